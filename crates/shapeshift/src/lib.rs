@@ -1,1 +1,14 @@
-//! x
+//! shapeshift: path planning for shape-shifting (reconfigurable) mobile robots.
+//!
+//! A modified potential field limited to the robot's visibility field, passing between the
+//! two nearest obstacles, switching configuration (T, d, L) by Table 1 to fit narrow gaps,
+//! after Li, Xia, Zhang and Liu, "A Path Planning Method Based on Adaptive Genetic
+//! Algorithm for a Shape-shifting Robot".
+#![deny(missing_docs)]
+
+pub mod geometry;
+pub mod params;
+pub mod record;
+pub mod robot;
+pub mod scenario;
+pub mod world;

@@ -1,0 +1,163 @@
+//! The run record: what a planner did, step by step, as JSON.
+
+use crate::geometry::Vec2;
+use serde::{Deserialize, Serialize};
+
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Outcome {
+    /// The robot is within the goal tolerance of the target.
+    Reached,
+    /// The planner gave up: no progress and no way out it could find.
+    Stuck,
+    /// The step budget ran out.
+    Timeout,
+    /// (Reference planner) no allowed configuration can reach the target.
+    Unreachable,
+}
+
+impl Outcome {
+    /// The name used in the record.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Outcome::Reached => "reached",
+            Outcome::Stuck => "stuck",
+            Outcome::Timeout => "timeout",
+            Outcome::Unreachable => "unreachable",
+        }
+    }
+}
+
+/// One pose of the run. The segment from this step to the next is travelled in this
+/// step's configuration.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Step {
+    /// Time since the start, seconds.
+    pub t: f64,
+    /// Position x, metres.
+    pub x: f64,
+    /// Position y, metres.
+    pub y: f64,
+    /// Heading, radians counter-clockwise from +x.
+    pub heading: f64,
+    /// The configuration in use from this pose on.
+    pub configuration: String,
+}
+
+impl Step {
+    /// The position.
+    pub fn pos(&self) -> Vec2 {
+        Vec2::new(self.x, self.y)
+    }
+}
+
+/// A change of configuration, made standing at pose `step`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Transformation {
+    /// Index of the step (pose) where the robot changed.
+    pub step: usize,
+    /// Configuration before.
+    pub from: String,
+    /// Configuration after.
+    pub to: String,
+}
+
+/// One escape from a local minimum.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Escape {
+    /// Index of the step where the trap was detected.
+    pub step: usize,
+    /// Why the planner judged it trapped.
+    pub reason: String,
+    /// Generations the GA ran.
+    pub generations: usize,
+    /// Fitness evaluations the GA made.
+    pub evaluations: usize,
+    /// The via-points chosen, in order; the last is the sub-goal.
+    pub via_points: Vec<[f64; 2]>,
+    /// The best fitness after each generation.
+    pub best_fitness: Vec<f64>,
+}
+
+/// A whole run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// Scenario name.
+    pub scenario: String,
+    /// Which planner made it (`paper`, `fixed`, `classic`, `reference`).
+    pub planner: String,
+    /// The allowed configurations, the first the initial one.
+    pub configurations: Vec<String>,
+    /// The seed of the run's random choices.
+    pub seed: u64,
+    /// How it ended.
+    pub outcome: Outcome,
+    /// Sum of the step segments, metres.
+    pub path_length: f64,
+    /// Time of the last step, seconds.
+    pub travel_time: f64,
+    /// The poses, `steps[0]` the start.
+    pub steps: Vec<Step>,
+    /// Every change of configuration between consecutive steps.
+    pub transformations: Vec<Transformation>,
+    /// Every local-minimum escape.
+    pub escapes: Vec<Escape>,
+}
+
+impl RunRecord {
+    /// A record from its steps: computes `path_length`, `travel_time` and `transformations`.
+    pub fn from_steps(
+        scenario: &str,
+        planner: &str,
+        configurations: Vec<String>,
+        seed: u64,
+        outcome: Outcome,
+        steps: Vec<Step>,
+        escapes: Vec<Escape>,
+    ) -> RunRecord {
+        let mut path_length = 0.0;
+        let mut transformations = Vec::new();
+        for i in 1..steps.len() {
+            path_length += steps[i - 1].pos().dist(steps[i].pos());
+            if steps[i].configuration != steps[i - 1].configuration {
+                transformations.push(Transformation {
+                    step: i,
+                    from: steps[i - 1].configuration.clone(),
+                    to: steps[i].configuration.clone(),
+                });
+            }
+        }
+        let travel_time = steps.last().map(|s| s.t).unwrap_or(0.0);
+        RunRecord {
+            scenario: scenario.to_string(),
+            planner: planner.to_string(),
+            configurations,
+            seed,
+            outcome,
+            path_length,
+            travel_time,
+            steps,
+            transformations,
+            escapes,
+        }
+    }
+
+    /// The record as pretty JSON (deterministic: the same record gives the same bytes).
+    pub fn to_json(&self) -> String {
+        let mut s = serde_json::to_string_pretty(self).expect("a run record always serialises");
+        s.push('\n');
+        s
+    }
+
+    /// The configurations used, in order of first use.
+    pub fn configurations_used(&self) -> Vec<String> {
+        let mut out: Vec<String> = Vec::new();
+        for s in &self.steps {
+            if !out.contains(&s.configuration) {
+                out.push(s.configuration.clone());
+            }
+        }
+        out
+    }
+}

@@ -1,0 +1,500 @@
+//! Scenario files (TOML): parsing, validation with file and line, and export.
+
+use crate::geometry::{polygon_self_intersection, signed_area2, Aabb, Vec2};
+use crate::params::PlannerParams;
+use crate::robot::{Configuration, Robot};
+use crate::world::{Obstacle, World};
+use serde::Deserialize;
+use std::fmt::Write as _;
+use std::ops::Range;
+use toml::Spanned;
+
+/// One problem found in a scenario, with the line it is on where there is one.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Problem {
+    /// 1-based line number in the file.
+    pub line: Option<usize>,
+    /// What is wrong.
+    pub message: String,
+}
+
+/// Why a scenario could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("{file}: cannot read: {source}")]
+    Io {
+        /// The file.
+        file: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The file was read but is not a valid scenario.
+    #[error("{}", format_problems(.file, .problems))]
+    Invalid {
+        /// The file.
+        file: String,
+        /// Every problem found.
+        problems: Vec<Problem>,
+    },
+    /// No built-in scenario has this name.
+    #[error("no built-in scenario named '{0}' (see `shapeshift scenarios`), and no such file")]
+    Unknown(String),
+}
+
+fn format_problems(file: &str, problems: &[Problem]) -> String {
+    let mut s = String::new();
+    for (i, p) in problems.iter().enumerate() {
+        if i > 0 {
+            s.push('\n');
+        }
+        match p.line {
+            Some(l) => write!(s, "{file}:{l}: {}", p.message).unwrap(),
+            None => write!(s, "{file}: {}", p.message).unwrap(),
+        }
+    }
+    s
+}
+
+/// A validated scenario: a world, a robot, the task and the planner's coefficients.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    /// Name.
+    pub name: String,
+    /// Free text.
+    pub description: String,
+    /// The world.
+    pub world: World,
+    /// Start position.
+    pub start: Vec2,
+    /// Target position.
+    pub goal: Vec2,
+    /// Initial heading, radians counter-clockwise from +x.
+    pub start_heading: f64,
+    /// Whether the file gave `start_heading` (else it faces the goal).
+    pub heading_given: bool,
+    /// The robot.
+    pub robot: Robot,
+    /// The configurations the robot may use; the first is the initial one.
+    pub configurations: Vec<String>,
+    /// Whether the file named `configurations`.
+    pub configurations_given: bool,
+    /// The run has reached the target within this distance, metres.
+    pub goal_tolerance: f64,
+    /// The planner's coefficients (defaults with the file's `[planner]` overrides).
+    pub params: PlannerParams,
+    /// The file's `[planner]` table, as written, for export.
+    pub planner_overrides: Option<toml::Table>,
+}
+
+/// Default `goal_tolerance`, metres.
+pub const DEFAULT_GOAL_TOLERANCE: f64 = 0.3;
+
+#[derive(Deserialize)]
+struct RawConfiguration {
+    name: Spanned<String>,
+    half_width: Spanned<f64>,
+    half_length: Spanned<f64>,
+    speed: Spanned<f64>,
+}
+
+#[derive(Deserialize)]
+struct RawRobot {
+    #[serde(default)]
+    configuration: Option<Spanned<Vec<Spanned<RawConfiguration>>>>,
+}
+
+#[derive(Deserialize)]
+struct RawObstacle {
+    points: Spanned<Vec<Spanned<Vec<f64>>>>,
+}
+
+#[derive(Deserialize)]
+struct RawScenario {
+    name: Spanned<String>,
+    #[serde(default)]
+    description: Option<String>,
+    bounds: Spanned<Vec<f64>>,
+    start: Spanned<Vec<f64>>,
+    goal: Spanned<Vec<f64>>,
+    start_heading: Option<Spanned<f64>>,
+    configurations: Option<Spanned<Vec<Spanned<String>>>>,
+    goal_tolerance: Option<Spanned<f64>>,
+    #[serde(default)]
+    obstacles: Vec<Spanned<RawObstacle>>,
+    robot: Option<Spanned<RawRobot>>,
+    planner: Option<Spanned<toml::Table>>,
+}
+
+struct Lines<'a>(&'a str);
+impl Lines<'_> {
+    fn line(&self, span: Range<usize>) -> Option<usize> {
+        let end = span.start.min(self.0.len());
+        Some(self.0.as_bytes()[..end].iter().filter(|&&b| b == b'\n').count() + 1)
+    }
+}
+
+impl Scenario {
+    /// Reads and validates a scenario file.
+    pub fn from_file(path: &std::path::Path) -> Result<Scenario, ScenarioError> {
+        let file = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|source| ScenarioError::Io { file: file.clone(), source })?;
+        let text = String::from_utf8(bytes).map_err(|e| ScenarioError::Invalid {
+            file: file.clone(),
+            problems: vec![Problem { line: None, message: format!("not UTF-8 text: {e}") }],
+        })?;
+        Scenario::from_toml(&text, &file)
+    }
+
+    /// Parses and validates scenario text; `file` names it in errors.
+    pub fn from_toml(text: &str, file: &str) -> Result<Scenario, ScenarioError> {
+        let lines = Lines(text);
+        let invalid = |problems| ScenarioError::Invalid { file: file.to_string(), problems };
+        let raw: RawScenario = toml::from_str(text).map_err(|e| {
+            let line = e.span().and_then(|s| lines.line(s));
+            invalid(vec![Problem { line, message: e.message().trim().to_string() }])
+        })?;
+        let mut problems = Vec::new();
+        let mut bad = |span: Range<usize>, message: String| {
+            problems.push(Problem { line: lines.line(span), message });
+        };
+
+        let name = raw.name.get_ref().trim().to_string();
+        if name.is_empty() {
+            bad(raw.name.span(), "name must not be empty".into());
+        }
+
+        // bounds
+        let bvals = raw.bounds.get_ref();
+        let mut bounds = Aabb { min: Vec2::new(0.0, 0.0), max: Vec2::new(1.0, 1.0) };
+        let mut bounds_ok = false;
+        if bvals.len() != 4 {
+            bad(raw.bounds.span(), format!("bounds must be [xmin, ymin, xmax, ymax], got {} numbers", bvals.len()));
+        } else if bvals.iter().any(|v| !v.is_finite()) {
+            bad(raw.bounds.span(), "bounds must be finite numbers".into());
+        } else if bvals[0] >= bvals[2] || bvals[1] >= bvals[3] {
+            bad(raw.bounds.span(), "bounds must have xmin < xmax and ymin < ymax".into());
+        } else {
+            bounds = Aabb { min: Vec2::new(bvals[0], bvals[1]), max: Vec2::new(bvals[2], bvals[3]) };
+            bounds_ok = true;
+        }
+
+        let point = |sp: &Spanned<Vec<f64>>, what: &str, bad: &mut dyn FnMut(Range<usize>, String)| -> Option<Vec2> {
+            let v = sp.get_ref();
+            if v.len() != 2 {
+                bad(sp.span(), format!("{what} must be a point [x, y], got {} numbers", v.len()));
+                None
+            } else if !(v[0].is_finite() && v[1].is_finite()) {
+                bad(sp.span(), format!("{what} must be finite numbers, got [{}, {}]", v[0], v[1]));
+                None
+            } else {
+                Some(Vec2::new(v[0], v[1]))
+            }
+        };
+        let start = point(&raw.start, "start", &mut bad);
+        let goal = point(&raw.goal, "goal", &mut bad);
+
+        // obstacles
+        let mut obstacles = Vec::new();
+        for (k, o) in raw.obstacles.iter().enumerate() {
+            let pts_sp = &o.get_ref().points;
+            let mut pts = Vec::new();
+            let mut ok = true;
+            for p in pts_sp.get_ref() {
+                match point(p, &format!("obstacle {} vertex", k + 1), &mut bad) {
+                    Some(v) => pts.push(v),
+                    None => ok = false,
+                }
+            }
+            if !ok {
+                continue;
+            }
+            if pts.len() < 3 {
+                bad(pts_sp.span(), format!("obstacle {} has {} points; a polygon needs at least 3", k + 1, pts.len()));
+                continue;
+            }
+            if let Some((i, j)) = polygon_self_intersection(&pts) {
+                bad(
+                    pts_sp.span(),
+                    format!("obstacle {} is self-intersecting: edge {} meets edge {}", k + 1, i + 1, j + 1),
+                );
+                continue;
+            }
+            if signed_area2(&pts).abs() < 1e-12 {
+                bad(pts_sp.span(), format!("obstacle {} has zero area", k + 1));
+                continue;
+            }
+            obstacles.push((o.span(), Obstacle::new(pts)));
+        }
+
+        // robot
+        let mut robot = Robot::default();
+        if let Some(r) = &raw.robot {
+            if let Some(list) = &r.get_ref().configuration {
+                let mut confs = Vec::new();
+                if list.get_ref().is_empty() {
+                    bad(list.span(), "robot.configuration must list at least one configuration".into());
+                }
+                for c in list.get_ref() {
+                    let c = c.get_ref();
+                    let n = c.name.get_ref().trim().to_string();
+                    if n.is_empty() || n.contains(',') || n.chars().any(char::is_whitespace) {
+                        bad(c.name.span(), format!("configuration name '{n}' must be non-empty, without spaces or commas"));
+                    }
+                    if confs.iter().any(|x: &Configuration| x.name == n) {
+                        bad(c.name.span(), format!("duplicate configuration name '{n}'"));
+                    }
+                    for (what, v) in [("half_width", &c.half_width), ("half_length", &c.half_length), ("speed", &c.speed)] {
+                        let x = *v.get_ref();
+                        if !(x.is_finite() && x > 0.0) {
+                            bad(v.span(), format!("configuration '{n}': {what} must be a positive finite number, got {x}"));
+                        }
+                    }
+                    confs.push(Configuration::new(&n, *c.half_width.get_ref(), *c.half_length.get_ref(), *c.speed.get_ref()));
+                }
+                robot = Robot { configurations: confs };
+            }
+        }
+
+        // allowed configurations
+        let configurations_given = raw.configurations.is_some();
+        let configurations: Vec<String> = match &raw.configurations {
+            Some(list) => {
+                let mut out: Vec<String> = Vec::new();
+                if list.get_ref().is_empty() {
+                    bad(list.span(), "configurations must name at least one configuration".into());
+                }
+                for n in list.get_ref() {
+                    let s = n.get_ref().trim().to_string();
+                    if robot.get(&s).is_none() {
+                        let known: Vec<&str> = robot.configurations.iter().map(|c| c.name.as_str()).collect();
+                        bad(n.span(), format!("unknown configuration '{s}' (the robot has {})", known.join(", ")));
+                    } else if out.contains(&s) {
+                        bad(n.span(), format!("duplicate configuration '{s}'"));
+                    } else {
+                        out.push(s);
+                    }
+                }
+                out
+            }
+            None => robot.default_selection(),
+        };
+
+        // planner
+        let mut params = PlannerParams::default();
+        let planner_overrides = raw.planner.as_ref().map(|p| p.get_ref().clone());
+        if let Some(p) = &raw.planner {
+            match p.get_ref().clone().try_into::<PlannerParams>() {
+                Ok(pp) => {
+                    for m in pp.problems() {
+                        bad(p.span(), m);
+                    }
+                    params = pp;
+                }
+                Err(e) => bad(p.span(), format!("[planner]: {}", e.message().trim())),
+            }
+        }
+
+        let goal_tolerance = match &raw.goal_tolerance {
+            Some(t) => {
+                let v = *t.get_ref();
+                if !(v.is_finite() && v > 0.0) {
+                    bad(t.span(), format!("goal_tolerance must be a positive finite number, got {v}"));
+                }
+                v
+            }
+            None => DEFAULT_GOAL_TOLERANCE,
+        };
+        let start_heading = match &raw.start_heading {
+            Some(h) => {
+                let v = *h.get_ref();
+                if !v.is_finite() {
+                    bad(h.span(), format!("start_heading must be finite, got {v}"));
+                }
+                v
+            }
+            None => match (start, goal) {
+                (Some(s), Some(g)) if s != g => (g - s).angle(),
+                _ => 0.0,
+            },
+        };
+
+        let world = World::new(bounds, obstacles.iter().map(|(_, o)| o.clone()).collect());
+        let mut sc = Scenario {
+            name,
+            description: raw.description.unwrap_or_default(),
+            world,
+            start: start.unwrap_or_default(),
+            goal: goal.unwrap_or_default(),
+            start_heading,
+            heading_given: raw.start_heading.is_some(),
+            robot,
+            configurations,
+            configurations_given,
+            goal_tolerance,
+            params,
+            planner_overrides,
+        };
+        if bounds_ok {
+            let pose_problem = |which: &str, p: Vec2, sp: Range<usize>, bad: &mut dyn FnMut(Range<usize>, String)| {
+                if !sc.world.bounds.contains(p) || sc.world.bounds.inner_distance(p) <= 0.0 {
+                    bad(sp, format!("{which} ({}, {}) is outside the bounds", p.x, p.y));
+                    return;
+                }
+                for (k, (osp, o)) in obstacles.iter().enumerate() {
+                    if crate::geometry::point_in_polygon(p, &o.points) {
+                        let _ = osp;
+                        bad(sp.clone(), format!("{which} ({}, {}) is inside obstacle {}", p.x, p.y, k + 1));
+                    }
+                }
+            };
+            if let Some(s) = start {
+                pose_problem("start", s, raw.start.span(), &mut bad);
+            }
+            if let Some(g) = goal {
+                pose_problem("goal", g, raw.goal.span(), &mut bad);
+            }
+        }
+        let _ = &mut sc;
+        drop(bad);
+        let mut extra = Vec::new();
+        if problems.is_empty() {
+            for m in sc.clearance_problems() {
+                let span = if m.starts_with("start") { raw.start.span() } else { raw.goal.span() };
+                extra.push(Problem { line: lines.line(span), message: m });
+            }
+            for m in sc.field_problems() {
+                extra.push(Problem { line: None, message: m });
+            }
+        }
+        problems.extend(extra);
+        if problems.is_empty() {
+            Ok(sc)
+        } else {
+            Err(invalid(problems))
+        }
+    }
+
+    /// The allowed configurations in the order given.
+    pub fn allowed(&self) -> Vec<&Configuration> {
+        self.configurations.iter().filter_map(|n| self.robot.get(n)).collect()
+    }
+
+    /// Replaces the allowed configurations (the CLI's `--configs`), checking them.
+    pub fn with_configurations(mut self, names: &[String]) -> Result<Scenario, String> {
+        let mut out: Vec<String> = Vec::new();
+        for n in names {
+            let n = n.trim();
+            if self.robot.get(n).is_none() {
+                let known: Vec<&str> = self.robot.configurations.iter().map(|c| c.name.as_str()).collect();
+                return Err(format!("unknown configuration '{n}' (the robot has {})", known.join(", ")));
+            }
+            if out.iter().any(|x| x == n) {
+                return Err(format!("duplicate configuration '{n}'"));
+            }
+            out.push(n.to_string());
+        }
+        if out.is_empty() {
+            return Err("--configs must name at least one configuration".into());
+        }
+        self.configurations = out;
+        self.configurations_given = true;
+        let mut p = self.clearance_problems();
+        p.extend(self.field_problems());
+        if p.is_empty() {
+            Ok(self)
+        } else {
+            Err(p.join("; "))
+        }
+    }
+
+    /// Start and goal clearance against the initial and the narrowest allowed configuration.
+    fn clearance_problems(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let allowed = self.allowed();
+        if let Some(first) = allowed.first() {
+            let c = self.world.clearance(self.start);
+            if c < first.half_width {
+                out.push(format!(
+                    "start ({}, {}) has clearance {:.3} m, less than the initial configuration {}'s half-width {} m",
+                    self.start.x, self.start.y, c, first.name, first.half_width
+                ));
+            }
+            let narrow = allowed.iter().min_by(|a, b| a.half_width.total_cmp(&b.half_width)).unwrap();
+            let c = self.world.clearance(self.goal);
+            if c < narrow.half_width {
+                out.push(format!(
+                    "goal ({}, {}) has clearance {:.3} m, less than the narrowest allowed configuration {}'s half-width {} m",
+                    self.goal.x, self.goal.y, c, narrow.name, narrow.half_width
+                ));
+            }
+        }
+        out
+    }
+
+    /// The planner sees only its field: each step's swept disc must lie inside it.
+    fn field_problems(&self) -> Vec<String> {
+        let p = &self.params;
+        let mut out = Vec::new();
+        for c in self.allowed() {
+            let reach = c.half_width + p.max_step.min(c.speed * p.dt) + p.safety_margin;
+            if reach >= p.sure_sight() {
+                out.push(format!(
+                    "configuration {}: half-width plus one step ({reach:.2} m) does not fit inside the visibility field's sure sight ({:.2} m); enlarge planner.field_rear / field_width or shorten the step",
+                    c.name,
+                    p.sure_sight()
+                ));
+            }
+        }
+        out
+    }
+
+    /// The scenario as a TOML file of the documented format, including its robot.
+    pub fn to_toml(&self) -> String {
+        let mut s = String::new();
+        let q = |x: &str| toml::Value::String(x.to_string()).to_string();
+        writeln!(s, "name = {}", q(&self.name)).unwrap();
+        if !self.description.is_empty() {
+            writeln!(s, "description = {}", q(&self.description)).unwrap();
+        }
+        let b = &self.world.bounds;
+        writeln!(s, "bounds = [{}, {}, {}, {}]", f(b.min.x), f(b.min.y), f(b.max.x), f(b.max.y)).unwrap();
+        writeln!(s, "start = [{}, {}]", f(self.start.x), f(self.start.y)).unwrap();
+        writeln!(s, "goal = [{}, {}]", f(self.goal.x), f(self.goal.y)).unwrap();
+        if self.heading_given {
+            writeln!(s, "start_heading = {}", f(self.start_heading)).unwrap();
+        }
+        let names: Vec<String> = self.configurations.iter().map(|n| q(n)).collect();
+        writeln!(s, "configurations = [{}]", names.join(", ")).unwrap();
+        writeln!(s, "goal_tolerance = {}", f(self.goal_tolerance)).unwrap();
+        for o in &self.world.obstacles {
+            writeln!(s, "\n[[obstacles]]").unwrap();
+            let pts: Vec<String> = o.points.iter().map(|p| format!("[{}, {}]", f(p.x), f(p.y))).collect();
+            writeln!(s, "points = [{}]", pts.join(", ")).unwrap();
+        }
+        writeln!(s, "\n[robot]").unwrap();
+        for c in &self.robot.configurations {
+            writeln!(s, "[[robot.configuration]]").unwrap();
+            writeln!(s, "name = {}", q(&c.name)).unwrap();
+            writeln!(s, "half_width = {}", f(c.half_width)).unwrap();
+            writeln!(s, "half_length = {}", f(c.half_length)).unwrap();
+            writeln!(s, "speed = {}\n", f(c.speed)).unwrap();
+        }
+        if let Some(t) = &self.planner_overrides {
+            if !t.is_empty() {
+                writeln!(s, "[planner]\n{}", toml::to_string(t).unwrap_or_default()).unwrap();
+            }
+        }
+        s
+    }
+}
+
+/// A float written so that TOML reads it back exactly and as a float.
+fn f(x: f64) -> String {
+    let s = format!("{x:?}");
+    if s.contains('.') || s.contains('e') || s.contains("inf") || s.contains("NaN") {
+        s
+    } else {
+        format!("{s}.0")
+    }
+}
