@@ -1,1 +1,56 @@
-fn main() {}
+//! The `shapeshift` command-line tool: a thin layer over the `shapeshift` library.
+
+mod cmd;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Path planning for shape-shifting robots.
+#[derive(Parser)]
+#[command(name = "shapeshift", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// List the built-in scenarios, or export one as TOML.
+    Scenarios(cmd::scenarios::Args),
+    /// Plan a run on a scenario and write its run record.
+    Plan(cmd::plan::Args),
+    /// Validate a scenario file and list every problem found.
+    Check(cmd::check::Args),
+    /// Audit a run record against its scenario.
+    Verify(cmd::verify::Args),
+}
+
+/// Exit code 2: bad input or usage.
+pub const EXIT_BAD_INPUT: u8 = 2;
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { EXIT_BAD_INPUT } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    match run(cli) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(EXIT_BAD_INPUT)
+        }
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        Command::Scenarios(a) => cmd::scenarios::run(a),
+        Command::Plan(a) => cmd::plan::run(a),
+        Command::Check(a) => cmd::check::run(a),
+        Command::Verify(a) => cmd::verify::run(a),
+    }
+}

@@ -6,9 +6,14 @@
 //! Algorithm for a Shape-shifting Robot".
 #![deny(missing_docs)]
 
+pub mod builtin;
+pub mod field;
 pub mod geometry;
 pub mod params;
+pub mod planner;
 pub mod record;
 pub mod robot;
 pub mod scenario;
+pub mod sim;
+pub mod verify;
 pub mod world;

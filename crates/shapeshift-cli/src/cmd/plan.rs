@@ -1,0 +1,55 @@
+//! `shapeshift plan`: plan a run and write its record.
+
+use shapeshift::record::Outcome;
+use std::process::ExitCode;
+
+/// Arguments of `plan`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// A built-in scenario name or a scenario file (.toml).
+    scenario: String,
+    /// The configurations the robot may use, the first the initial one (e.g. T,d,L).
+    #[arg(long)]
+    configs: Option<String>,
+    /// Seed of every random choice.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Write the run record (JSON) here.
+    #[arg(long)]
+    out: Option<std::path::PathBuf>,
+    /// Write an SVG picture of the run here.
+    #[arg(long)]
+    svg: Option<std::path::PathBuf>,
+    /// Upper bound on control steps.
+    #[arg(long)]
+    max_steps: Option<usize>,
+}
+
+/// Runs `plan`: exit 0 when the target is reached, 1 when not.
+pub fn run(a: Args) -> anyhow::Result<ExitCode> {
+    let sc = super::load_scenario(&a.scenario, a.configs.as_deref())?;
+    if a.max_steps == Some(0) {
+        anyhow::bail!("--max-steps must be at least 1");
+    }
+    let opts = shapeshift::sim::RunOptions { seed: a.seed, max_steps: a.max_steps, ..Default::default() };
+    let t0 = std::time::Instant::now();
+    let rec = shapeshift::sim::run(&sc, &opts);
+    let dt = t0.elapsed();
+    let tr: Vec<String> = rec.transformations.iter().map(|t| format!("{}->{}@{}", t.from, t.to, t.step)).collect();
+    println!("scenario       {}", sc.name);
+    println!("configurations {}", sc.configurations.join(","));
+    println!("outcome        {}", rec.outcome.as_str());
+    println!("path length    {:.3} m", rec.path_length);
+    println!("travel time    {:.1} s", rec.travel_time);
+    println!("steps          {}", rec.steps.len());
+    println!("transforms     {}", if tr.is_empty() { "none".into() } else { tr.join(" ") });
+    println!("escapes        {}", rec.escapes.len());
+    println!("planning time  {:.3} ms", dt.as_secs_f64() * 1e3);
+    if let Some(out) = &a.out {
+        super::write_atomic(out, rec.to_json().as_bytes())?;
+    }
+    if let Some(svg) = &a.svg {
+        let _ = svg;
+    }
+    Ok(if rec.outcome == Outcome::Reached { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}

@@ -1,0 +1,26 @@
+//! `shapeshift scenarios`: list the built-ins or export one.
+
+use std::process::ExitCode;
+
+/// Arguments of `scenarios`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Print this scenario as a TOML file (including its robot) instead of the list.
+    #[arg(long, value_name = "NAME")]
+    export: Option<String>,
+}
+
+/// Runs `scenarios`.
+pub fn run(a: Args) -> anyhow::Result<ExitCode> {
+    if let Some(name) = a.export {
+        let sc = shapeshift::builtin::get(&name)
+            .ok_or_else(|| anyhow::anyhow!("no built-in scenario named '{name}' (see `shapeshift scenarios`)"))?;
+        print!("{}", sc.to_toml());
+        return Ok(ExitCode::SUCCESS);
+    }
+    for n in shapeshift::builtin::names() {
+        let sc = shapeshift::builtin::get(n).expect("listed");
+        println!("{n:<18} [{}] {}", sc.configurations.join(","), sc.description);
+    }
+    Ok(ExitCode::SUCCESS)
+}

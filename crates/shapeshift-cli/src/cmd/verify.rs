@@ -1,0 +1,44 @@
+//! `shapeshift verify`: audit a run record against its scenario.
+
+use anyhow::Context;
+use std::process::ExitCode;
+
+/// Arguments of `verify`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The scenario (built-in name or file) the run was made on.
+    scenario: String,
+    /// The run record (JSON).
+    record: std::path::PathBuf,
+    /// The configurations the run was allowed (as given to `plan --configs`); default: the
+    /// ones the record claims.
+    #[arg(long)]
+    configs: Option<String>,
+}
+
+/// Runs `verify`: exit 0 when clean, 1 with every violation listed.
+pub fn run(a: Args) -> anyhow::Result<ExitCode> {
+    let text = std::fs::read_to_string(&a.record).with_context(|| format!("{}: cannot read", a.record.display()))?;
+    let record: shapeshift::record::RunRecord = serde_json::from_str(&text).map_err(|e| {
+        anyhow::anyhow!("{}:{}: not a run record: {e}", a.record.display(), e.line())
+    })?;
+    let configs = a.configs.unwrap_or_else(|| record.configurations.join(","));
+    let sc = super::load_scenario(&a.scenario, Some(&configs))?;
+    let v = shapeshift::verify::verify(&sc, &record);
+    if v.is_empty() {
+        println!(
+            "{}: clean: {} steps, {} m, outcome {}",
+            a.record.display(),
+            record.steps.len(),
+            (record.path_length * 1000.0).round() / 1000.0,
+            record.outcome.as_str()
+        );
+        Ok(ExitCode::SUCCESS)
+    } else {
+        for x in &v {
+            println!("{}: {x}", a.record.display());
+        }
+        println!("{}: {} violation(s)", a.record.display(), v.len());
+        Ok(ExitCode::from(1))
+    }
+}

@@ -1,0 +1,50 @@
+//! The built-in scenarios, shipped as TOML files of the documented format.
+
+use crate::scenario::{Scenario, ScenarioError};
+
+/// (name, one-line description, TOML text, configurations override)
+const BUILTIN: &[(&str, &str, Option<&[&str]>)] = &[
+    ("two-gaps", include_str!("../scenarios/two-gaps.toml"), None),
+    ("slalom", include_str!("../scenarios/slalom.toml"), None),
+];
+
+/// The names of the built-in scenarios, in listing order.
+pub fn names() -> Vec<&'static str> {
+    BUILTIN.iter().map(|b| b.0).collect()
+}
+
+/// The built-in scenario `name`.
+pub fn get(name: &str) -> Option<Scenario> {
+    let (n, text, configs) = BUILTIN.iter().find(|b| b.0 == name)?;
+    let sc = Scenario::from_toml(text, &format!("<built-in {n}>")).expect("built-in scenarios are valid");
+    match configs {
+        Some(c) => {
+            let names: Vec<String> = c.iter().map(|s| s.to_string()).collect();
+            Some(sc.with_configurations(&names).expect("built-in configurations are valid"))
+        }
+        None => Some(sc),
+    }
+}
+
+/// A built-in name or a path to a scenario file.
+pub fn load(name_or_path: &str) -> Result<Scenario, ScenarioError> {
+    let path = std::path::Path::new(name_or_path);
+    if path.exists() || name_or_path.ends_with(".toml") {
+        return Scenario::from_file(path);
+    }
+    get(name_or_path).ok_or_else(|| ScenarioError::Unknown(name_or_path.to_string()))
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn every_builtin_parses_and_round_trips_through_export() {
+        for n in super::names() {
+            let sc = super::get(n).unwrap();
+            let text = sc.to_toml();
+            let back = crate::scenario::Scenario::from_toml(&text, n).unwrap();
+            assert_eq!(back.to_toml(), text, "{n}");
+            assert_eq!(back.configurations, sc.configurations);
+        }
+    }
+}

@@ -1,0 +1,451 @@
+//! One control step of the paper's planner: visibility field, gaps, Table 1, route, field.
+//!
+//! Each step the robot:
+//! 1. gathers the obstacle and wall edges inside its visibility field (clipped to it);
+//! 2. pairs up the nearest visible obstacles into gaps; a gap that no allowed configuration
+//!    fits by Table 1 is *closed* with a virtual edge (Figure 2), so routes through it vanish;
+//! 3. picks a route: straight to the target if the way is clear for the narrowest allowed
+//!    configuration, else toward the silhouette corner of what it sees that makes the
+//!    shortest detour (l1 before l2 before l3);
+//! 4. picks the configuration by Table 1 from `F_rmax` of the gap it is about to pass,
+//!    switching before it enters and back to the widest that fits once through;
+//! 5. moves one step to the candidate pose of least penalty (eq. 5/7: repulsion of the
+//!    visible obstacles near it plus attraction along the route), among those whose swept
+//!    disc clears every visible edge by the configuration's half-width.
+
+use crate::field::{attraction, fits_gap, repulsion};
+use crate::geometry::{
+    closest_points_segment_segment, distance2_point_segment, distance2_segment_segment, segments_intersect, Aabb,
+    OrientedRect, Vec2,
+};
+use crate::params::PlannerParams;
+use crate::robot::Configuration;
+use crate::world::{Stamp, World};
+
+/// The robot's pose.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose {
+    /// Position.
+    pub pos: Vec2,
+    /// Heading, radians.
+    pub heading: f64,
+}
+
+/// A visible edge, clipped to the field.
+#[derive(Clone, Copy, Debug)]
+struct Edge {
+    a: Vec2,
+    b: Vec2,
+}
+
+/// What the robot sees of one obstacle (or wall, or closed gap).
+#[derive(Clone, Copy, Debug)]
+struct View {
+    /// Range of `Planner::edges`.
+    start: u32,
+    end: u32,
+    /// Distance from the robot.
+    dist: f64,
+    /// Box around the visible edges.
+    aabb: Aabb,
+    /// A virtual edge closing a gap.
+    virtual_: bool,
+}
+
+/// A gap between two visible obstacles.
+#[derive(Clone, Copy, Debug)]
+struct Gap {
+    p: Vec2,
+    q: Vec2,
+    width: f64,
+}
+
+/// What one step decided.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepResult {
+    /// The configuration (index into the allowed list) used from the current pose on.
+    pub config: usize,
+    /// The next pose; `None` when no move is possible.
+    pub next: Option<Pose>,
+    /// The point the route aimed at.
+    pub aim: Vec2,
+    /// Number of obstacles (including walls) seen.
+    pub visible: usize,
+}
+
+/// The planner's state and scratch buffers (reused every step: no allocation once warm).
+pub struct Planner<'w> {
+    world: &'w World,
+    params: PlannerParams,
+    configs: Vec<Configuration>,
+    /// Indices into `configs`, widest first.
+    by_width: Vec<usize>,
+    goal: Vec2,
+    stamp: Stamp,
+    edges: Vec<Edge>,
+    views: Vec<View>,
+    near: Vec<(f64, u32)>,
+    gaps: Vec<Gap>,
+    tangents: Vec<(f64, Vec2)>,
+    aim: Option<Vec2>,
+    unit: Vec<Vec2>,
+}
+
+impl<'w> Planner<'w> {
+    /// A planner for `configs` (the allowed ones, the first the initial) toward `goal`.
+    pub fn new(world: &'w World, params: &PlannerParams, configs: &[Configuration], goal: Vec2) -> Self {
+        let mut by_width: Vec<usize> = (0..configs.len()).collect();
+        by_width.sort_by(|&a, &b| configs[b].half_width.total_cmp(&configs[a].half_width).then(a.cmp(&b)));
+        let n = params.candidates.max(4);
+        let unit = (0..n).map(|k| Vec2::from_angle(std::f64::consts::TAU * k as f64 / n as f64)).collect();
+        Planner {
+            world,
+            params: params.clone(),
+            configs: configs.to_vec(),
+            by_width,
+            goal,
+            stamp: Stamp::default(),
+            edges: Vec::with_capacity(256),
+            views: Vec::with_capacity(64),
+            near: Vec::with_capacity(64),
+            gaps: Vec::with_capacity(32),
+            tangents: Vec::with_capacity(64),
+            aim: None,
+            unit,
+        }
+    }
+
+    /// The allowed configurations.
+    pub fn configs(&self) -> &[Configuration] {
+        &self.configs
+    }
+
+    /// The visibility field at `pose`.
+    pub fn field(&self, pose: &Pose) -> OrientedRect {
+        field_rect(pose, &self.params)
+    }
+
+    fn narrowest(&self) -> f64 {
+        self.configs[*self.by_width.last().unwrap()].half_width
+    }
+
+    /// Gathers what the robot sees at `pose` into `edges` / `views`.
+    fn sense(&mut self, pose: &Pose) {
+        self.edges.clear();
+        self.views.clear();
+        let rect = field_rect(pose, &self.params);
+        let region = rect.aabb();
+        let p = pose.pos;
+        let (edges, views) = (&mut self.edges, &mut self.views);
+        let add_view = |edges: &mut Vec<Edge>, views: &mut Vec<View>, start: usize| {
+            if edges.len() > start {
+                let mut d2 = f64::INFINITY;
+                let mut bb = Aabb::of_points(&[]);
+                for e in &edges[start..] {
+                    d2 = d2.min(distance2_point_segment(p, e.a, e.b));
+                    bb = Aabb::of_points(&[bb.min, bb.max, e.a, e.b]);
+                }
+                views.push(View {
+                    start: start as u32,
+                    end: edges.len() as u32,
+                    dist: d2.sqrt(),
+                    aabb: bb,
+                    virtual_: false,
+                });
+            }
+        };
+        let world = self.world;
+        world.for_each_obstacle_in(&region, &mut self.stamp, |id| {
+            let start = edges.len();
+            for (a, b) in world.obstacles[id].edges() {
+                if let Some((ca, cb)) = rect.clip_segment(a, b) {
+                    edges.push(Edge { a: ca, b: cb });
+                }
+            }
+            add_view(edges, views, start);
+        });
+        for (a, b) in world.walls() {
+            let start = edges.len();
+            if let Some((ca, cb)) = rect.clip_segment(a, b) {
+                edges.push(Edge { a: ca, b: cb });
+            }
+            add_view(edges, views, start);
+        }
+    }
+
+    /// Distance from the robot to the nearest visible real edge.
+    fn visible_clearance(&self) -> f64 {
+        self.views.iter().filter(|v| !v.virtual_).map(|v| v.dist).fold(f64::INFINITY, f64::min)
+    }
+
+    /// Finds gaps among the nearest visible obstacles; closes those no configuration fits.
+    fn find_gaps(&mut self) {
+        self.gaps.clear();
+        self.near.clear();
+        let p = &self.params;
+        for (i, v) in self.views.iter().enumerate() {
+            if v.dist < p.gap_radius {
+                self.near.push((v.dist, i as u32));
+            }
+        }
+        self.near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        self.near.truncate(p.gap_obstacles);
+        let widest = self.configs[self.by_width[0]].half_width;
+        // gaps wider than this are wide open for every configuration: they change nothing
+        let relevant = 2.0 * (widest + p.delta_d2) + 1e-9;
+        let narrow = self.narrowest();
+        let n = self.near.len();
+        for x in 0..n {
+            for y in (x + 1)..n {
+                let (vi, vj) = (self.views[self.near[x].1 as usize], self.views[self.near[y].1 as usize]);
+                if aabb_gap(&vi.aabb, &vj.aabb) > relevant {
+                    continue;
+                }
+                let mut best = (f64::INFINITY, Vec2::default(), Vec2::default());
+                for ei in &self.edges[vi.start as usize..vi.end as usize] {
+                    for ej in &self.edges[vj.start as usize..vj.end as usize] {
+                        let d2 = distance2_segment_segment(ei.a, ei.b, ej.a, ej.b);
+                        if d2 < best.0 {
+                            let (cp, cq) = closest_points_segment_segment(ei.a, ei.b, ej.a, ej.b);
+                            best = (d2, cp, cq);
+                        }
+                    }
+                }
+                let width = best.0.sqrt();
+                if width < 1e-9 || width > relevant {
+                    continue;
+                }
+                self.gaps.push(Gap { p: best.1, q: best.2, width });
+            }
+        }
+        // close the gaps that the narrowest allowed configuration does not fit
+        for g in 0..self.gaps.len() {
+            let gap = self.gaps[g];
+            if !fits_gap(gap.width, narrow, p) {
+                let start = self.edges.len();
+                self.edges.push(Edge { a: gap.p, b: gap.q });
+                self.views.push(View {
+                    start: start as u32,
+                    end: start as u32 + 1,
+                    dist: f64::INFINITY,
+                    aabb: Aabb::of_points(&[gap.p, gap.q]),
+                    virtual_: true,
+                });
+            }
+        }
+    }
+
+    /// Whether the segment `a`-`b` clears every visible edge by `r` (virtual edges: not crossed
+    /// and cleared by `r` too).
+    fn segment_clear(&self, a: Vec2, b: Vec2, r: f64) -> bool {
+        let bb = Aabb::of_points(&[a, b]).inflated(r);
+        let r2 = r * r;
+        for v in &self.views {
+            if !bb.overlaps(&v.aabb) {
+                continue;
+            }
+            for e in &self.edges[v.start as usize..v.end as usize] {
+                if distance2_segment_segment(a, b, e.a, e.b) < r2 {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// The route: the point the attraction pulls toward now.
+    fn choose_aim(&mut self, pos: Vec2) -> Vec2 {
+        let p = &self.params;
+        let r = self.narrowest() + p.safety_margin;
+        if self.segment_clear(pos, self.goal, r) {
+            self.aim = None;
+            return self.goal;
+        }
+        // silhouette corners of the visible edges, offset away from their obstacle
+        self.tangents.clear();
+        let off = r + 0.15;
+        for v in &self.views {
+            let es = &self.edges[v.start as usize..v.end as usize];
+            for (k, e) in es.iter().enumerate() {
+                for (end, other) in [(e.a, e.b), (e.b, e.a)] {
+                    let ray = end - pos;
+                    let len = ray.norm();
+                    if len < 1e-6 {
+                        continue;
+                    }
+                    // side of the ray the obstacle lies on, from every edge meeting this end
+                    let mut side = ray.cross(other - pos).signum();
+                    let mut silhouette = side != 0.0;
+                    for (m, f) in es.iter().enumerate() {
+                        if m == k {
+                            continue;
+                        }
+                        let o = if f.a == end {
+                            f.b
+                        } else if f.b == end {
+                            f.a
+                        } else {
+                            continue;
+                        };
+                        let s = ray.cross(o - pos).signum();
+                        if side == 0.0 {
+                            side = s;
+                            silhouette = s != 0.0;
+                        } else if s != 0.0 && s != side {
+                            silhouette = false;
+                        }
+                    }
+                    if !silhouette {
+                        continue;
+                    }
+                    let u = ray * (1.0 / len);
+                    let w = end + u.perp() * (-side * off) + u * off;
+                    let cost = pos.dist(w) + w.dist(self.goal);
+                    self.tangents.push((cost, w));
+                }
+            }
+        }
+        self.tangents.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // keep the current route unless another is clearly shorter
+        let best_clear = self
+            .tangents
+            .iter()
+            .copied()
+            .find(|&(_, w)| self.world.bounds.inflated(-r).contains(w) && self.segment_clear(pos, w, r));
+        let kept = self.aim.filter(|&w| {
+            w.dist(pos) > 0.3
+                && self.segment_clear(pos, w, r)
+                && best_clear.is_none_or(|(c, _)| pos.dist(w) + w.dist(self.goal) <= c + p.route_hysteresis)
+        });
+        let aim = kept.or(best_clear.map(|(_, w)| w));
+        self.aim = aim;
+        aim.unwrap_or(self.goal)
+    }
+
+    /// Table 1 at the gap the robot is about to pass: the widest allowed configuration that
+    /// fits it, or `None` when no gap is ahead.
+    fn gap_configuration(&self, pos: Vec2, aim: Vec2) -> Option<usize> {
+        let dir = (aim - pos).normalized();
+        let ahead = pos + dir * self.params.lookahead;
+        let mut nearest: Option<(f64, f64)> = None;
+        for g in &self.gaps {
+            let d2 = distance2_point_segment(pos, g.p, g.q);
+            let inside = d2 < (g.width * 0.5).powi(2) && {
+                let t = (pos - g.p).dot(g.q - g.p) / (g.q - g.p).norm2();
+                (0.0..=1.0).contains(&t)
+            };
+            if inside || segments_intersect(pos, ahead, g.p, g.q) {
+                if nearest.is_none_or(|(bd, _)| d2 < bd) {
+                    nearest = Some((d2, g.width));
+                }
+            }
+        }
+        let (_, width) = nearest?;
+        self.by_width.iter().copied().find(|&c| fits_gap(width, self.configs[c].half_width, &self.params))
+    }
+
+    /// Penalty (eq. 5/7) at `q` with the attraction measured along the route through `aim`.
+    fn penalty(&self, q: Vec2, aim: Vec2, route_rest: f64, cutoff2: f64) -> f64 {
+        let mut f = attraction(q.dist(aim) + route_rest, &self.params);
+        for v in &self.views {
+            if v.virtual_ || v.dist * v.dist <= cutoff2 {
+                let mut d2 = f64::INFINITY;
+                for e in &self.edges[v.start as usize..v.end as usize] {
+                    d2 = d2.min(distance2_point_segment(q, e.a, e.b));
+                }
+                if d2 < cutoff2 {
+                    f += repulsion(d2.sqrt(), &self.params);
+                }
+            }
+        }
+        f
+    }
+
+    /// The best move in configuration `c`, if any is clear.
+    fn best_move(&self, pose: &Pose, c: usize, aim: Vec2) -> Option<(f64, Pose)> {
+        let p = &self.params;
+        let cfg = &self.configs[c];
+        let step = (cfg.speed * p.dt).min(p.max_step);
+        let r = cfg.half_width + p.safety_margin;
+        let route_rest = if aim == self.goal { 0.0 } else { aim.dist(self.goal) };
+        let cutoff = p.repulsion_cutoff + step;
+        let cutoff2 = cutoff * cutoff;
+        let mut best: Option<(f64, Pose)> = None;
+        let h = Vec2::from_angle(pose.heading);
+        let consider = |q: Vec2, best: &mut Option<(f64, Pose)>| {
+            if !self.world.bounds.contains(q) || !self.segment_clear(pose.pos, q, r) {
+                return;
+            }
+            let f = self.penalty(q, aim, route_rest, cutoff2);
+            if best.is_none_or(|(bf, _)| f < bf) {
+                let d = q - pose.pos;
+                *best = Some((f, Pose { pos: q, heading: d.y.atan2(d.x) }));
+            }
+        };
+        let to_goal = self.goal.dist(pose.pos);
+        if to_goal <= step {
+            consider(self.goal, &mut best);
+        }
+        for u in &self.unit {
+            // rotate the fan so that its first ray is the current heading
+            let dir = Vec2::new(h.x * u.x - h.y * u.y, h.x * u.y + h.y * u.x);
+            consider(pose.pos + dir * step, &mut best);
+        }
+        best
+    }
+
+    /// One control step from `pose` in configuration `config`.
+    pub fn step(&mut self, pose: &Pose, config: usize) -> StepResult {
+        self.sense(pose);
+        self.find_gaps();
+        let seen = self.views.iter().filter(|v| !v.virtual_).count();
+        // virtual edges' distances
+        for v in self.views.iter_mut().filter(|v| v.virtual_) {
+            let e = self.edges[v.start as usize];
+            v.dist = distance2_point_segment(pose.pos, e.a, e.b).sqrt();
+        }
+        let aim = self.choose_aim(pose.pos);
+        let clearance = self.visible_clearance();
+        let p = &self.params;
+        let fits_here = |c: usize, extra: f64| clearance >= self.configs[c].half_width + p.safety_margin + extra;
+
+        // Table 1 at the gap ahead, else the widest that fits where the robot stands
+        let cur_w = self.configs[config].half_width;
+        let mut want = match self.gap_configuration(pose.pos, aim) {
+            Some(c) => c,
+            None => self.by_width.iter().copied().find(|&c| fits_here(c, p.widen_margin)).unwrap_or(config),
+        };
+        if self.configs[want].half_width > cur_w && !fits_here(want, p.widen_margin) {
+            want = config;
+        }
+        // the chosen configuration must have a move; else narrower ones are tried
+        let want_w = self.configs[want].half_width;
+        let order = std::iter::once(want)
+            .chain(self.by_width.iter().copied().filter(|&c| self.configs[c].half_width < want_w));
+        for c in order {
+            if let Some((_, next)) = self.best_move(pose, c, aim) {
+                return StepResult { config: c, next: Some(next), aim, visible: seen };
+            }
+        }
+        StepResult { config, next: None, aim, visible: seen }
+    }
+}
+
+/// Distance between two boxes (zero when they overlap).
+fn aabb_gap(a: &Aabb, b: &Aabb) -> f64 {
+    let dx = (b.min.x - a.max.x).max(a.min.x - b.max.x).max(0.0);
+    let dy = (b.min.y - a.max.y).max(a.min.y - b.max.y).max(0.0);
+    (dx * dx + dy * dy).sqrt()
+}
+
+/// The visibility field at `pose`: `field_length` along the heading from `field_rear`
+/// behind the centre, `field_width` across, centred.
+pub fn field_rect(pose: &Pose, p: &PlannerParams) -> OrientedRect {
+    let axis = Vec2::from_angle(pose.heading);
+    OrientedRect {
+        center: pose.pos + axis * (p.field_length / 2.0 - p.field_rear),
+        axis,
+        half_length: p.field_length / 2.0,
+        half_width: p.field_width / 2.0,
+    }
+}
