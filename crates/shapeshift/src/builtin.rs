@@ -2,8 +2,13 @@
 
 use crate::scenario::{Scenario, ScenarioError};
 
-/// (name, one-line description, TOML text, configurations override)
+/// (name, TOML text, configurations override)
 const BUILTIN: &[(&str, &str, Option<&[&str]>)] = &[
+    ("paper-fig2", include_str!("../scenarios/paper-fig2.toml"), None),
+    ("paper-complex", include_str!("../scenarios/paper-complex.toml"), None),
+    ("paper-fig3", include_str!("../scenarios/paper-complex.toml"), Some(&["T"])),
+    ("paper-fig4", include_str!("../scenarios/paper-complex.toml"), Some(&["T", "d"])),
+    ("paper-fig5", include_str!("../scenarios/paper-complex.toml"), Some(&["T", "d", "L"])),
     ("two-gaps", include_str!("../scenarios/two-gaps.toml"), None),
     ("slalom", include_str!("../scenarios/slalom.toml"), None),
 ];
@@ -16,7 +21,8 @@ pub fn names() -> Vec<&'static str> {
 /// The built-in scenario `name`.
 pub fn get(name: &str) -> Option<Scenario> {
     let (n, text, configs) = BUILTIN.iter().find(|b| b.0 == name)?;
-    let sc = Scenario::from_toml(text, &format!("<built-in {n}>")).expect("built-in scenarios are valid");
+    let mut sc = Scenario::from_toml(text, &format!("<built-in {n}>")).expect("built-in scenarios are valid");
+    sc.name = n.to_string();
     match configs {
         Some(c) => {
             let names: Vec<String> = c.iter().map(|s| s.to_string()).collect();

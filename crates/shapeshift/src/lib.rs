@@ -12,6 +12,7 @@ pub mod geometry;
 pub mod params;
 pub mod planner;
 pub mod record;
+pub mod render;
 pub mod robot;
 pub mod scenario;
 pub mod sim;

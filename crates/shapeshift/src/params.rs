@@ -58,6 +58,9 @@ pub struct PlannerParams {
     pub repulsion_cutoff: f64,
     /// Keep the current sub-goal unless another route is shorter by this much, metres. Default 0.5.
     pub route_hysteresis: f64,
+    /// Extra cost, metres, of a route round the other side of what blocks the way than the
+    /// side the robot has committed to (so it does not dither between the two). Default 4.0.
+    pub side_commitment: f64,
     /// Steps without getting closer to the target than before, after which the run is
     /// declared stuck. Default 150.
     pub stuck_window: usize,
@@ -90,6 +93,7 @@ impl Default for PlannerParams {
             widen_margin: 0.1,
             repulsion_cutoff: 2.5,
             route_hysteresis: 0.5,
+            side_commitment: 4.0,
             stuck_window: 150,
             max_steps: 5000,
         }
@@ -127,6 +131,7 @@ impl PlannerParams {
             ("safety_margin", self.safety_margin),
             ("widen_margin", self.widen_margin),
             ("route_hysteresis", self.route_hysteresis),
+            ("side_commitment", self.side_commitment),
         ];
         for (k, v) in nonneg {
             if !(v.is_finite() && v >= 0.0) {

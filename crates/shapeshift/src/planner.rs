@@ -88,6 +88,9 @@ pub struct Planner<'w> {
     gaps: Vec<Gap>,
     tangents: Vec<(f64, Vec2)>,
     aim: Option<Vec2>,
+    /// The side (sign of the cross product of target and aim directions) the robot has
+    /// committed to while going around what blocks its way.
+    side: f64,
     unit: Vec<Vec2>,
 }
 
@@ -111,6 +114,7 @@ impl<'w> Planner<'w> {
             gaps: Vec::with_capacity(32),
             tangents: Vec::with_capacity(64),
             aim: None,
+            side: 0.0,
             unit,
         }
     }
@@ -179,7 +183,7 @@ impl<'w> Planner<'w> {
     }
 
     /// Finds gaps among the nearest visible obstacles; closes those no configuration fits.
-    fn find_gaps(&mut self) {
+    fn find_gaps(&mut self, robot: Vec2) {
         self.gaps.clear();
         self.near.clear();
         let p = &self.params;
@@ -201,16 +205,30 @@ impl<'w> Planner<'w> {
                 if aabb_gap(&vi.aabb, &vj.aabb) > relevant {
                     continue;
                 }
-                let mut best = (f64::INFINITY, Vec2::default(), Vec2::default());
+                // the closest pair; among (near) ties, the one nearest the robot (parallel
+                // edges have many closest pairs)
+                let mut best = (f64::INFINITY, f64::INFINITY, Vec2::default(), Vec2::default());
                 for ei in &self.edges[vi.start as usize..vi.end as usize] {
                     for ej in &self.edges[vj.start as usize..vj.end as usize] {
                         let d2 = distance2_segment_segment(ei.a, ei.b, ej.a, ej.b);
-                        if d2 < best.0 {
-                            let (cp, cq) = closest_points_segment_segment(ei.a, ei.b, ej.a, ej.b);
-                            best = (d2, cp, cq);
+                        if d2 > best.0 + 1e-9 {
+                            continue;
+                        }
+                        for (cp, cq) in closest_pairs(ei, ej) {
+                            let pd2 = cp.dist(cq).powi(2);
+                            if pd2 > d2 + 1e-9 {
+                                continue;
+                            }
+                            let m = (cp + cq) * 0.5;
+                            let key = (pd2.min(best.0) - pd2).abs() < 1e-9 && pd2 <= best.0 + 1e-9;
+                            let md = m.dist(robot);
+                            if pd2 < best.0 - 1e-9 || (key && md < best.1) {
+                                best = (pd2.min(best.0), md, cp, cq);
+                            }
                         }
                     }
                 }
+                let best = (best.0, best.2, best.3);
                 let width = best.0.sqrt();
                 if width < 1e-9 || width > relevant {
                     continue;
@@ -259,8 +277,10 @@ impl<'w> Planner<'w> {
         let r = self.narrowest() + p.safety_margin;
         if self.segment_clear(pos, self.goal, r) {
             self.aim = None;
+            self.side = 0.0;
             return self.goal;
         }
+        let to_goal = self.goal - pos;
         // silhouette corners of the visible edges, offset away from their obstacle
         self.tangents.clear();
         let off = r + 0.15;
@@ -300,7 +320,10 @@ impl<'w> Planner<'w> {
                     }
                     let u = ray * (1.0 / len);
                     let w = end + u.perp() * (-side * off) + u * off;
-                    let cost = pos.dist(w) + w.dist(self.goal);
+                    let mut cost = pos.dist(w) + w.dist(self.goal);
+                    if self.side != 0.0 && to_goal.cross(w - pos) * self.side < 0.0 {
+                        cost += p.side_commitment;
+                    }
                     self.tangents.push((cost, w));
                 }
             }
@@ -319,6 +342,12 @@ impl<'w> Planner<'w> {
         });
         let aim = kept.or(best_clear.map(|(_, w)| w));
         self.aim = aim;
+        if let Some(w) = aim {
+            let side = to_goal.cross(w - pos).signum();
+            if side != 0.0 {
+                self.side = side;
+            }
+        }
         aim.unwrap_or(self.goal)
     }
 
@@ -386,6 +415,10 @@ impl<'w> Planner<'w> {
         if to_goal <= step {
             consider(self.goal, &mut best);
         }
+        if aim != pose.pos {
+            let d = aim - pose.pos;
+            consider(pose.pos + d * (step.min(d.norm()) / d.norm()), &mut best);
+        }
         for u in &self.unit {
             // rotate the fan so that its first ray is the current heading
             let dir = Vec2::new(h.x * u.x - h.y * u.y, h.x * u.y + h.y * u.x);
@@ -397,7 +430,7 @@ impl<'w> Planner<'w> {
     /// One control step from `pose` in configuration `config`.
     pub fn step(&mut self, pose: &Pose, config: usize) -> StepResult {
         self.sense(pose);
-        self.find_gaps();
+        self.find_gaps(pose.pos);
         let seen = self.views.iter().filter(|v| !v.virtual_).count();
         // virtual edges' distances
         for v in self.views.iter_mut().filter(|v| v.virtual_) {
@@ -409,14 +442,41 @@ impl<'w> Planner<'w> {
         let p = &self.params;
         let fits_here = |c: usize, extra: f64| clearance >= self.configs[c].half_width + p.safety_margin + extra;
 
-        // Table 1 at the gap ahead, else the widest that fits where the robot stands
-        let cur_w = self.configs[config].half_width;
-        let mut want = match self.gap_configuration(pose.pos, aim) {
-            Some(c) => c,
-            None => self.by_width.iter().copied().find(|&c| fits_here(c, p.widen_margin)).unwrap_or(config),
+        // Table 1 at the gap ahead; widen back only where the wider configuration fits
+        // both here and along the way ahead
+        let width = |c: usize| self.configs[c].half_width;
+        let gap_choice = self.gap_configuration(pose.pos, aim);
+        let mut want = gap_choice.unwrap_or(config);
+        let ahead = {
+            let d = aim - pose.pos;
+            let n = d.norm();
+            if n > 1e-9 {
+                pose.pos + d * (p.lookahead.min(n) / n)
+            } else {
+                pose.pos
+            }
         };
-        if self.configs[want].half_width > cur_w && !fits_here(want, p.widen_margin) {
+        for &c in &self.by_width {
+            if width(c) <= width(want) {
+                break;
+            }
+            if gap_choice.is_some_and(|g| width(c) > width(g)) {
+                continue;
+            }
+            if fits_here(c, p.widen_margin) && self.segment_clear(pose.pos, ahead, width(c) + p.safety_margin + p.widen_margin) {
+                want = c;
+                break;
+            }
+        }
+        if width(want) > width(config) && !fits_here(want, 0.0) {
             want = config;
+        }
+        if std::env::var_os("SHAPESHIFT_DEBUG").is_some() {
+            eprintln!(
+                "pos ({:.2},{:.2}) h {:.2} cfg {} aim ({:.2},{:.2}) gapcfg {:?} want {} gaps {:?} clear {:.2}",
+                pose.pos.x, pose.pos.y, pose.heading, config, aim.x, aim.y, gap_choice, want,
+                self.gaps.iter().map(|g| (g.width * 100.0).round() / 100.0).collect::<Vec<_>>(), clearance
+            );
         }
         // the chosen configuration must have a move; else narrower ones are tried
         let want_w = self.configs[want].half_width;
@@ -429,6 +489,19 @@ impl<'w> Planner<'w> {
         }
         StepResult { config, next: None, aim, visible: seen }
     }
+}
+
+/// Candidate closest pairs of two segments: each end with its projection on the other,
+/// or the crossing point.
+fn closest_pairs(e: &Edge, f: &Edge) -> [(Vec2, Vec2); 5] {
+    use crate::geometry::closest_point_segment as cp;
+    [
+        (e.a, cp(e.a, f.a, f.b)),
+        (e.b, cp(e.b, f.a, f.b)),
+        (cp(f.a, e.a, e.b), f.a),
+        (cp(f.b, e.a, e.b), f.b),
+        closest_points_segment_segment(e.a, e.b, f.a, f.b),
+    ]
 }
 
 /// Distance between two boxes (zero when they overlap).

@@ -49,7 +49,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         super::write_atomic(out, rec.to_json().as_bytes())?;
     }
     if let Some(svg) = &a.svg {
-        let _ = svg;
+        let pic = shapeshift::render::svg(&sc, Some(&rec), &sc.params, &Default::default());
+        super::write_atomic(svg, pic.as_bytes())?;
     }
     Ok(if rec.outcome == Outcome::Reached { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }
