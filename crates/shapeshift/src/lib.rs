@@ -6,6 +6,7 @@
 //! Algorithm for a Shape-shifting Robot".
 #![deny(missing_docs)]
 
+pub mod aga;
 pub mod builtin;
 pub mod field;
 pub mod geometry;
