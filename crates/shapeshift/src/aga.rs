@@ -133,11 +133,7 @@ pub fn mutation_probability(f: f64, f_avg: f64, f_max: f64, p: &GaParams) -> f64
             if converged(f_avg, f_max) {
                 p.pm2
             } else if f >= f_avg {
-                let num = if p.mode == GaMode::Adaptive {
-                    f - f_avg
-                } else {
-                    f_max - f
-                };
+                let num = if p.mode == GaMode::Adaptive { f - f_avg } else { f_max - f };
                 p.pm1 - (p.pm1 - p.pm2) * ratio(num, f_avg, f_max)
             } else {
                 p.pm1
@@ -274,10 +270,7 @@ pub fn optimize_seeded<F: FnMut(&[f64]) -> f64>(
     mut fitness: F,
 ) -> GaResult {
     for (i, &(lo, hi)) in bounds.iter().enumerate() {
-        assert!(
-            lo.is_finite() && hi.is_finite() && lo <= hi,
-            "aga: invalid bounds for gene {i}: ({lo}, {hi})"
-        );
+        assert!(lo.is_finite() && hi.is_finite() && lo <= hi, "aga: invalid bounds for gene {i}: ({lo}, {hi})");
     }
     let n = bounds.len();
     let pop = params.population.max(1);
@@ -296,12 +289,7 @@ pub fn optimize_seeded<F: FnMut(&[f64]) -> f64>(
     // Initial population.
     for (i, ind) in genes.chunks_exact_mut(n.max(1)).take(pop).enumerate() {
         if let Some(seed) = initial.get(i) {
-            assert_eq!(
-                seed.len(),
-                n,
-                "aga: seed genome {i} has {} genes, bounds have {n}",
-                seed.len()
-            );
+            assert_eq!(seed.len(), n, "aga: seed genome {i} has {} genes, bounds have {n}", seed.len());
             for ((g, &s), &(lo, hi)) in ind.iter_mut().zip(seed).zip(bounds) {
                 *g = s.clamp(lo, hi);
             }
@@ -341,11 +329,7 @@ pub fn optimize_seeded<F: FnMut(&[f64]) -> f64>(
                 f_max = f_max.max(f);
             }
         }
-        let f_avg = if count > 0 {
-            sum / count as f64
-        } else {
-            f64::NEG_INFINITY
-        };
+        let f_avg = if count > 0 { sum / count as f64 } else { f64::NEG_INFINITY };
 
         // 2. Elitism: the `elite` best (ties to the lower index), copied unchanged.
         if elite > 0 {
@@ -354,8 +338,7 @@ pub fn optimize_seeded<F: FnMut(&[f64]) -> f64>(
             }
             order.sort_unstable_by(|&a, &b| fit[b].total_cmp(&fit[a]).then(a.cmp(&b)));
             for (slot, &src) in order[..elite].iter().enumerate() {
-                next_genes[slot * n..(slot + 1) * n]
-                    .copy_from_slice(&genes[src * n..(src + 1) * n]);
+                next_genes[slot * n..(slot + 1) * n].copy_from_slice(&genes[src * n..(src + 1) * n]);
                 next_fit[slot] = fit[src];
             }
         }
@@ -455,14 +438,7 @@ fn tournament(fit: &[f64], k: usize, rng: &mut ChaCha8Rng) -> usize {
 }
 
 /// Per-gene Gaussian mutation with probability `pm`, clamped to bounds.
-fn mutate(
-    child: &mut [f64],
-    bounds: &[(f64, f64)],
-    pm: f64,
-    scale: f64,
-    rng: &mut ChaCha8Rng,
-    gauss: &mut Gauss,
-) {
+fn mutate(child: &mut [f64], bounds: &[(f64, f64)], pm: f64, scale: f64, rng: &mut ChaCha8Rng, gauss: &mut Gauss) {
     for (g, &(lo, hi)) in child.iter_mut().zip(bounds) {
         if rng.gen::<f64>() < pm {
             *g = (*g + gauss.sample(rng) * scale * (hi - lo)).clamp(lo, hi);
@@ -483,10 +459,7 @@ pub mod test_functions {
     /// Global minimum `0` at the origin; many local minima near integer points.
     /// Usual domain `[-5.12, 5.12]^n`. Maximise `-rastrigin(x)` with the GA.
     pub fn rastrigin(x: &[f64]) -> f64 {
-        10.0 * x.len() as f64
-            + x.iter()
-                .map(|&v| v * v - 10.0 * (TAU * v).cos())
-                .sum::<f64>()
+        10.0 * x.len() as f64 + x.iter().map(|&v| v * v - 10.0 * (TAU * v).cos()).sum::<f64>()
     }
 
     /// Schaffer's F6 function `0.5 + (sin²(√r²) - 0.5) / (1 + 0.001 r²)²` with
@@ -554,11 +527,7 @@ pub mod test_functions {
         modes
             .iter()
             .map(|&mode| {
-                let p = GaParams {
-                    mode,
-                    target_fitness: Some(target),
-                    ..params.clone()
-                };
+                let p = GaParams { mode, target_fitness: Some(target), ..params.clone() };
                 let (mut gens, mut evals, mut times) = (Vec::new(), Vec::new(), Vec::new());
                 for r in 0..runs {
                     let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_add(r as u64));
@@ -592,10 +561,7 @@ mod tests {
     use rand::SeedableRng;
 
     fn params(mode: GaMode) -> GaParams {
-        GaParams {
-            mode,
-            ..GaParams::default()
-        }
+        GaParams { mode, ..GaParams::default() }
     }
 
     const F_AVG: f64 = 2.0;
@@ -621,10 +587,7 @@ mod tests {
         assert_eq!(p.max_generations, 40);
         let p: GaParams = toml::from_str("").unwrap();
         assert_eq!(p, GaParams::default());
-        assert_eq!(
-            serde_json::to_string(&GaMode::Simple).unwrap(),
-            r#""simple""#
-        );
+        assert_eq!(serde_json::to_string(&GaMode::Simple).unwrap(), r#""simple""#);
     }
 
     #[test]
@@ -633,18 +596,10 @@ mod tests {
         let below = F_AVG - 1e-9;
         assert_relative_eq!(mutation_probability(below, F_AVG, F_MAX, &p), p.pm1);
         assert_relative_eq!(mutation_probability(F_AVG, F_AVG, F_MAX, &p), p.pm1);
-        assert_relative_eq!(
-            mutation_probability(F_AVG + 1e-9, F_AVG, F_MAX, &p),
-            p.pm1,
-            epsilon = 1e-9
-        );
+        assert_relative_eq!(mutation_probability(F_AVG + 1e-9, F_AVG, F_MAX, &p), p.pm1, epsilon = 1e-9);
         assert_relative_eq!(crossover_probability(below, F_AVG, F_MAX, &p), p.pc1);
         assert_relative_eq!(crossover_probability(F_AVG, F_AVG, F_MAX, &p), p.pc1);
-        assert_relative_eq!(
-            crossover_probability(F_AVG + 1e-9, F_AVG, F_MAX, &p),
-            p.pc1,
-            epsilon = 1e-9
-        );
+        assert_relative_eq!(crossover_probability(F_AVG + 1e-9, F_AVG, F_MAX, &p), p.pc1, epsilon = 1e-9);
     }
 
     #[test]
@@ -661,14 +616,8 @@ mod tests {
         }
         // Midpoint is the mean of the two rates.
         let mid = 0.5 * (F_AVG + F_MAX);
-        assert_relative_eq!(
-            mutation_probability(mid, F_AVG, F_MAX, &p),
-            0.5 * (p.pm1 + p.pm2)
-        );
-        assert_relative_eq!(
-            crossover_probability(mid, F_AVG, F_MAX, &p),
-            0.5 * (p.pc1 + p.pc2)
-        );
+        assert_relative_eq!(mutation_probability(mid, F_AVG, F_MAX, &p), 0.5 * (p.pm1 + p.pm2));
+        assert_relative_eq!(crossover_probability(mid, F_AVG, F_MAX, &p), 0.5 * (p.pc1 + p.pc2));
     }
 
     #[test]
@@ -705,10 +654,7 @@ mod tests {
         assert_relative_eq!(mutation_probability(F_MAX, F_AVG, F_MAX, &pp), pp.pm1);
         // ... and Pm2 at f_av, a jump from Pm1 just below f_av.
         assert_relative_eq!(mutation_probability(F_AVG, F_AVG, F_MAX, &pp), pp.pm2);
-        assert_relative_eq!(
-            mutation_probability(F_AVG - 1e-9, F_AVG, F_MAX, &pp),
-            pp.pm1
-        );
+        assert_relative_eq!(mutation_probability(F_AVG - 1e-9, F_AVG, F_MAX, &pp), pp.pm1);
         // Increasing above f_av, the mirror image of the corrected form.
         for k in 0..=10 {
             let f = F_AVG + (F_MAX - F_AVG) * k as f64 / 10.0;
@@ -719,15 +665,9 @@ mod tests {
                 epsilon = 1e-15
             );
             // Eq. 8 is the same in both modes.
-            assert_eq!(
-                crossover_probability(f, F_AVG, F_MAX, &pp),
-                crossover_probability(f, F_AVG, F_MAX, &pa)
-            );
+            assert_eq!(crossover_probability(f, F_AVG, F_MAX, &pp), crossover_probability(f, F_AVG, F_MAX, &pa));
         }
-        assert_ne!(
-            mutation_probability(F_MAX, F_AVG, F_MAX, &pp),
-            mutation_probability(F_MAX, F_AVG, F_MAX, &pa)
-        );
+        assert_ne!(mutation_probability(F_MAX, F_AVG, F_MAX, &pp), mutation_probability(F_MAX, F_AVG, F_MAX, &pa));
     }
 
     #[test]
@@ -763,11 +703,7 @@ mod tests {
     // the operators re-rolls the random stream, this fixed seed may need revisiting.
     #[test]
     fn finds_max_of_concave_function() {
-        let p = GaParams {
-            max_generations: 200,
-            stall_generations: 0,
-            ..GaParams::default()
-        };
+        let p = GaParams { max_generations: 200, stall_generations: 0, ..GaParams::default() };
         for mode in [GaMode::Adaptive, GaMode::Simple] {
             let p = GaParams { mode, ..p.clone() };
             let mut rng = ChaCha8Rng::seed_from_u64(1);
@@ -783,11 +719,7 @@ mod tests {
     #[test]
     fn respects_bounds() {
         let b = [(0.0, 1.0), (-3.0, -2.0), (4.0, 4.0)];
-        let p = GaParams {
-            mutation_scale: 2.0,
-            stall_generations: 0,
-            ..GaParams::default()
-        };
+        let p = GaParams { mutation_scale: 2.0, stall_generations: 0, ..GaParams::default() };
         // Out-of-bounds seeds are clamped too.
         let seeds = vec![vec![10.0, 10.0, 10.0], vec![-10.0, -10.0, -10.0]];
         let mut rng = ChaCha8Rng::seed_from_u64(3);
@@ -808,34 +740,12 @@ mod tests {
         let b = [(-5.12, 5.12); 2];
         let cases = [
             GaParams::default(),
-            GaParams {
-                elite: 0,
-                population: 7,
-                ..GaParams::default()
-            },
-            GaParams {
-                elite: 3,
-                population: 9,
-                stall_generations: 0,
-                ..GaParams::default()
-            },
-            GaParams {
-                elite: 50,
-                population: 4,
-                ..GaParams::default()
-            },
-            GaParams {
-                population: 1,
-                ..GaParams::default()
-            },
-            GaParams {
-                target_fitness: Some(-1.0),
-                ..GaParams::default()
-            },
-            GaParams {
-                max_generations: 0,
-                ..GaParams::default()
-            },
+            GaParams { elite: 0, population: 7, ..GaParams::default() },
+            GaParams { elite: 3, population: 9, stall_generations: 0, ..GaParams::default() },
+            GaParams { elite: 50, population: 4, ..GaParams::default() },
+            GaParams { population: 1, ..GaParams::default() },
+            GaParams { target_fitness: Some(-1.0), ..GaParams::default() },
+            GaParams { max_generations: 0, ..GaParams::default() },
         ];
         for p in cases {
             let mut calls = 0;
@@ -846,10 +756,7 @@ mod tests {
             });
             let pop = p.population.max(1);
             assert_eq!(r.evaluations, calls);
-            assert_eq!(
-                r.evaluations,
-                pop + r.generations * (pop - p.elite.min(pop))
-            );
+            assert_eq!(r.evaluations, pop + r.generations * (pop - p.elite.min(pop)));
             assert_eq!(r.best_per_generation.len(), r.generations + 1);
             assert!(r.generations <= p.max_generations);
             assert!(r.best_per_generation.windows(2).all(|w| w[0] <= w[1]));
@@ -861,12 +768,8 @@ mod tests {
     #[test]
     fn target_and_stall_stop_early() {
         let b = [(-5.12, 5.12); 2];
-        let p = GaParams {
-            target_fitness: Some(-0.5),
-            max_generations: 1000,
-            stall_generations: 0,
-            ..GaParams::default()
-        };
+        let p =
+            GaParams { target_fitness: Some(-0.5), max_generations: 1000, stall_generations: 0, ..GaParams::default() };
         let r = optimize(&b, &p, &mut ChaCha8Rng::seed_from_u64(2), neg_rastrigin);
         assert!(r.reached_target && r.best_fitness >= -0.5);
         assert!(r.generations < 1000);
@@ -874,22 +777,13 @@ mod tests {
         assert!(before < -0.5, "stopped late");
 
         // Target met by a seed genome: no generation is run.
-        let r = optimize_seeded(
-            &b,
-            &p,
-            &[vec![0.0, 0.0]],
-            &mut ChaCha8Rng::seed_from_u64(2),
-            neg_rastrigin,
-        );
+        let r = optimize_seeded(&b, &p, &[vec![0.0, 0.0]], &mut ChaCha8Rng::seed_from_u64(2), neg_rastrigin);
         assert_eq!((r.generations, r.evaluations), (0, 30));
         assert!(r.reached_target);
         assert_eq!(r.best, vec![0.0, 0.0]);
 
         // A constant function never improves: stops after `stall_generations`.
-        let p = GaParams {
-            stall_generations: 4,
-            ..GaParams::default()
-        };
+        let p = GaParams { stall_generations: 4, ..GaParams::default() };
         let r = optimize(&b, &p, &mut ChaCha8Rng::seed_from_u64(2), |_| 1.0);
         assert_eq!(r.generations, 4);
         assert!(!r.reached_target);
@@ -898,11 +792,7 @@ mod tests {
     #[test]
     fn non_finite_fitness_does_not_poison() {
         let b = [(-1.0, 1.0); 2];
-        let p = GaParams {
-            max_generations: 60,
-            stall_generations: 0,
-            ..GaParams::default()
-        };
+        let p = GaParams { max_generations: 60, stall_generations: 0, ..GaParams::default() };
         let r = optimize(&b, &p, &mut ChaCha8Rng::seed_from_u64(4), |x| {
             if x[0] < 0.0 {
                 f64::NAN
@@ -923,12 +813,7 @@ mod tests {
 
     #[test]
     fn empty_genome() {
-        let r = optimize(
-            &[],
-            &GaParams::default(),
-            &mut ChaCha8Rng::seed_from_u64(0),
-            |x| x.len() as f64,
-        );
+        let r = optimize(&[], &GaParams::default(), &mut ChaCha8Rng::seed_from_u64(0), |x| x.len() as f64);
         assert!(r.best.is_empty());
         assert_eq!(r.best_fitness, 0.0);
     }
@@ -936,12 +821,7 @@ mod tests {
     #[test]
     #[should_panic(expected = "invalid bounds")]
     fn inverted_bounds_panic() {
-        optimize(
-            &[(1.0, 0.0)],
-            &GaParams::default(),
-            &mut ChaCha8Rng::seed_from_u64(0),
-            |_| 0.0,
-        );
+        optimize(&[(1.0, 0.0)], &GaParams::default(), &mut ChaCha8Rng::seed_from_u64(0), |_| 0.0);
     }
 
     #[test]
@@ -959,16 +839,7 @@ mod tests {
     fn compare_on_uses_same_seeds() {
         let b = [(-5.12, 5.12); 2];
         let modes = [GaMode::Adaptive, GaMode::Simple, GaMode::Adaptive];
-        let rows = compare_on(
-            "rastrigin2",
-            &b,
-            -0.5,
-            &GaParams::default(),
-            &modes,
-            6,
-            100,
-            neg_rastrigin,
-        );
+        let rows = compare_on("rastrigin2", &b, -0.5, &GaParams::default(), &modes, 6, 100, neg_rastrigin);
         assert_eq!(rows.len(), 3);
         assert_eq!(rows[0].problem, "rastrigin2");
         assert_eq!(rows[1].mode, GaMode::Simple);
@@ -984,16 +855,7 @@ mod tests {
             assert!(r.median_time_us >= 0.0);
         }
         // Unreachable target: no successes, NaN medians.
-        let rows = compare_on(
-            "x",
-            &b,
-            1.0,
-            &GaParams::default(),
-            &modes[..1],
-            2,
-            0,
-            neg_rastrigin,
-        );
+        let rows = compare_on("x", &b, 1.0, &GaParams::default(), &modes[..1], 2, 0, neg_rastrigin);
         assert_eq!(rows[0].successes, 0);
         assert!(rows[0].median_generations.is_nan() && rows[0].median_evaluations.is_nan());
         assert!(rows[0].median_time_us.is_finite());
@@ -1005,10 +867,7 @@ mod tests {
     #[ignore]
     fn timing_and_comparison() {
         let b = [(-5.12, 5.12); 2];
-        let p = GaParams {
-            stall_generations: 0,
-            ..GaParams::default()
-        };
+        let p = GaParams { stall_generations: 0, ..GaParams::default() };
         let n = 200;
         let t0 = std::time::Instant::now();
         let mut sink = 0.0;
@@ -1016,10 +875,7 @@ mod tests {
             sink += optimize(&b, &p, &mut ChaCha8Rng::seed_from_u64(s), neg_rastrigin).best_fitness;
         }
         let us = t0.elapsed().as_secs_f64() * 1e6 / n as f64;
-        println!(
-            "30x40 Rastrigin-2D: {us:.1} us per run (mean best {:.4})",
-            sink / n as f64
-        );
+        println!("30x40 Rastrigin-2D: {us:.1} us per run (mean best {:.4})", sink / n as f64);
         let t0 = std::time::Instant::now();
         for _ in 0..n * 1170 {
             sink += std::hint::black_box(neg_rastrigin(std::hint::black_box(&[0.3, 0.2])));
@@ -1033,15 +889,16 @@ mod tests {
             ("schaffer_f6", &sb, -0.005, |x: &[f64]| -schaffer_f6(x)),
         ] {
             for budget in [40, 200] {
-                let q = GaParams {
-                    max_generations: budget,
-                    ..p.clone()
-                };
+                let q = GaParams { max_generations: budget, ..p.clone() };
                 for r in compare_on(name, bounds, target, &q, &modes, 100, 1000, f) {
                     println!(
                         "{name:12} gens<={budget:3} {:9} {:3}/{} med gens {:6.1} med evals {:7.1} med time {:7.1} us",
-                        format!("{:?}", r.mode), r.successes, r.runs,
-                        r.median_generations, r.median_evaluations, r.median_time_us
+                        format!("{:?}", r.mode),
+                        r.successes,
+                        r.runs,
+                        r.median_generations,
+                        r.median_evaluations,
+                        r.median_time_us
                     );
                 }
             }

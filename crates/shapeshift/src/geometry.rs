@@ -175,9 +175,7 @@ pub fn segments_intersect(a0: Vec2, a1: Vec2, b0: Vec2, b1: Vec2) -> bool {
     let d2 = orient(b0, b1, a1);
     let d3 = orient(a0, a1, b0);
     let d4 = orient(a0, a1, b1);
-    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
-        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
-    {
+    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0)) && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0)) {
         return true;
     }
     (d1 == 0.0 && on_segment(b0, b1, a0))
@@ -308,10 +306,8 @@ pub struct Aabb {
 impl Aabb {
     /// The box of a set of points (an empty set gives an inverted box).
     pub fn of_points(points: &[Vec2]) -> Aabb {
-        let mut b = Aabb {
-            min: Vec2::new(f64::INFINITY, f64::INFINITY),
-            max: Vec2::new(f64::NEG_INFINITY, f64::NEG_INFINITY),
-        };
+        let mut b =
+            Aabb { min: Vec2::new(f64::INFINITY, f64::INFINITY), max: Vec2::new(f64::NEG_INFINITY, f64::NEG_INFINITY) };
         for p in points {
             b.min.x = b.min.x.min(p.x);
             b.min.y = b.min.y.min(p.y);
@@ -333,27 +329,16 @@ impl Aabb {
     /// The box grown by `r` on every side.
     #[inline]
     pub fn inflated(&self, r: f64) -> Aabb {
-        Aabb {
-            min: Vec2::new(self.min.x - r, self.min.y - r),
-            max: Vec2::new(self.max.x + r, self.max.y + r),
-        }
+        Aabb { min: Vec2::new(self.min.x - r, self.min.y - r), max: Vec2::new(self.max.x + r, self.max.y + r) }
     }
     /// Distance from `p` to the outside of the box, for `p` inside (the clearance from walls).
     #[inline]
     pub fn inner_distance(&self, p: Vec2) -> f64 {
-        (p.x - self.min.x)
-            .min(self.max.x - p.x)
-            .min(p.y - self.min.y)
-            .min(self.max.y - p.y)
+        (p.x - self.min.x).min(self.max.x - p.x).min(p.y - self.min.y).min(self.max.y - p.y)
     }
     /// The four corners, counter-clockwise from the lower left.
     pub fn corners(&self) -> [Vec2; 4] {
-        [
-            self.min,
-            Vec2::new(self.max.x, self.min.y),
-            self.max,
-            Vec2::new(self.min.x, self.max.y),
-        ]
+        [self.min, Vec2::new(self.max.x, self.min.y), self.max, Vec2::new(self.min.x, self.max.y)]
     }
 }
 
@@ -375,12 +360,7 @@ impl OrientedRect {
     pub fn corners(&self) -> [Vec2; 4] {
         let u = self.axis * self.half_length;
         let v = self.axis.perp() * self.half_width;
-        [
-            self.center - u - v,
-            self.center + u - v,
-            self.center + u + v,
-            self.center - u + v,
-        ]
+        [self.center - u - v, self.center + u - v, self.center + u + v, self.center - u + v]
     }
     /// The axis-aligned box around the rectangle.
     pub fn aabb(&self) -> Aabb {
@@ -495,16 +475,7 @@ mod tests {
         let spike = [v(0., 0.), v(2., 0.), v(1., 0.), v(1., 1.)];
         assert!(polygon_self_intersection(&spike).is_some());
         // a concave U is simple
-        let u = [
-            v(0., 0.),
-            v(3., 0.),
-            v(3., 3.),
-            v(2., 3.),
-            v(2., 1.),
-            v(1., 1.),
-            v(1., 3.),
-            v(0., 3.),
-        ];
+        let u = [v(0., 0.), v(3., 0.), v(3., 3.), v(2., 3.), v(2., 1.), v(1., 1.), v(1., 3.), v(0., 3.)];
         assert!(polygon_self_intersection(&u).is_none());
         assert!(!point_in_polygon(v(1.5, 2.0), &u));
         assert!(point_in_polygon(v(0.5, 2.0), &u));

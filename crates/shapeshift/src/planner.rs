@@ -363,10 +363,8 @@ impl<'w> Planner<'w> {
                 let t = (pos - g.p).dot(g.q - g.p) / (g.q - g.p).norm2();
                 (0.0..=1.0).contains(&t)
             };
-            if inside || segments_intersect(pos, ahead, g.p, g.q) {
-                if nearest.is_none_or(|(bd, _)| d2 < bd) {
-                    nearest = Some((d2, g.width));
-                }
+            if (inside || segments_intersect(pos, ahead, g.p, g.q)) && nearest.is_none_or(|(bd, _)| d2 < bd) {
+                nearest = Some((d2, g.width));
             }
         }
         let (_, width) = nearest?;
@@ -427,6 +425,19 @@ impl<'w> Planner<'w> {
         best
     }
 
+    /// The last short step straight onto the target, if the robot is within one step of it
+    /// and the way is clear for `config`.
+    pub fn final_step(&mut self, pose: &Pose, config: usize) -> Option<Pose> {
+        let (speed, r) = (self.configs[config].speed, self.configs[config].half_width + self.params.safety_margin);
+        let step = (speed * self.params.dt).min(self.params.max_step);
+        let d = self.goal - pose.pos;
+        if d.norm() > step.max(self.params.max_step) || d.norm() < 1e-12 {
+            return None;
+        }
+        self.sense(pose);
+        self.segment_clear(pose.pos, self.goal, r).then(|| Pose { pos: self.goal, heading: d.y.atan2(d.x) })
+    }
+
     /// One control step from `pose` in configuration `config`.
     pub fn step(&mut self, pose: &Pose, config: usize) -> StepResult {
         self.sense(pose);
@@ -463,7 +474,9 @@ impl<'w> Planner<'w> {
             if gap_choice.is_some_and(|g| width(c) > width(g)) {
                 continue;
             }
-            if fits_here(c, p.widen_margin) && self.segment_clear(pose.pos, ahead, width(c) + p.safety_margin + p.widen_margin) {
+            if fits_here(c, p.widen_margin)
+                && self.segment_clear(pose.pos, ahead, width(c) + p.safety_margin + p.widen_margin)
+            {
                 want = c;
                 break;
             }
@@ -474,14 +487,22 @@ impl<'w> Planner<'w> {
         if std::env::var_os("SHAPESHIFT_DEBUG").is_some() {
             eprintln!(
                 "pos ({:.2},{:.2}) h {:.2} cfg {} aim ({:.2},{:.2}) gapcfg {:?} want {} gaps {:?} clear {:.2}",
-                pose.pos.x, pose.pos.y, pose.heading, config, aim.x, aim.y, gap_choice, want,
-                self.gaps.iter().map(|g| (g.width * 100.0).round() / 100.0).collect::<Vec<_>>(), clearance
+                pose.pos.x,
+                pose.pos.y,
+                pose.heading,
+                config,
+                aim.x,
+                aim.y,
+                gap_choice,
+                want,
+                self.gaps.iter().map(|g| (g.width * 100.0).round() / 100.0).collect::<Vec<_>>(),
+                clearance
             );
         }
         // the chosen configuration must have a move; else narrower ones are tried
         let want_w = self.configs[want].half_width;
-        let order = std::iter::once(want)
-            .chain(self.by_width.iter().copied().filter(|&c| self.configs[c].half_width < want_w));
+        let order =
+            std::iter::once(want).chain(self.by_width.iter().copied().filter(|&c| self.configs[c].half_width < want_w));
         for c in order {
             if let Some((_, next)) = self.best_move(pose, c, aim) {
                 return StepResult { config: c, next: Some(next), aim, visible: seen };

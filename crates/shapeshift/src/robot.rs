@@ -70,10 +70,6 @@ impl Robot {
     /// default robot's R is left out.
     pub fn default_selection(&self) -> Vec<String> {
         let default = self.is_default();
-        self.configurations
-            .iter()
-            .filter(|c| !(default && c.name == "R"))
-            .map(|c| c.name.clone())
-            .collect()
+        self.configurations.iter().filter(|c| !(default && c.name == "R")).map(|c| c.name.clone()).collect()
     }
 }

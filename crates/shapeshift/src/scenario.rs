@@ -239,18 +239,31 @@ impl Scenario {
                     let c = c.get_ref();
                     let n = c.name.get_ref().trim().to_string();
                     if n.is_empty() || n.contains(',') || n.chars().any(char::is_whitespace) {
-                        bad(c.name.span(), format!("configuration name '{n}' must be non-empty, without spaces or commas"));
+                        bad(
+                            c.name.span(),
+                            format!("configuration name '{n}' must be non-empty, without spaces or commas"),
+                        );
                     }
                     if confs.iter().any(|x: &Configuration| x.name == n) {
                         bad(c.name.span(), format!("duplicate configuration name '{n}'"));
                     }
-                    for (what, v) in [("half_width", &c.half_width), ("half_length", &c.half_length), ("speed", &c.speed)] {
+                    for (what, v) in
+                        [("half_width", &c.half_width), ("half_length", &c.half_length), ("speed", &c.speed)]
+                    {
                         let x = *v.get_ref();
                         if !(x.is_finite() && x > 0.0) {
-                            bad(v.span(), format!("configuration '{n}': {what} must be a positive finite number, got {x}"));
+                            bad(
+                                v.span(),
+                                format!("configuration '{n}': {what} must be a positive finite number, got {x}"),
+                            );
                         }
                     }
-                    confs.push(Configuration::new(&n, *c.half_width.get_ref(), *c.half_length.get_ref(), *c.speed.get_ref()));
+                    confs.push(Configuration::new(
+                        &n,
+                        *c.half_width.get_ref(),
+                        *c.half_length.get_ref(),
+                        *c.speed.get_ref(),
+                    ));
                 }
                 robot = Robot { configurations: confs };
             }
@@ -320,7 +333,7 @@ impl Scenario {
         };
 
         let world = World::new(bounds, obstacles.iter().map(|(_, o)| o.clone()).collect());
-        let mut sc = Scenario {
+        let sc = Scenario {
             name,
             description: raw.description.unwrap_or_default(),
             world,
@@ -355,8 +368,6 @@ impl Scenario {
                 pose_problem("goal", g, raw.goal.span(), &mut bad);
             }
         }
-        let _ = &mut sc;
-        drop(bad);
         let mut extra = Vec::new();
         if problems.is_empty() {
             for m in sc.clearance_problems() {

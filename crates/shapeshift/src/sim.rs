@@ -30,11 +30,23 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> RunRecord {
     let mut pose = Pose { pos: scenario.start, heading: scenario.start_heading };
     let mut config = 0usize;
     let mut t = 0.0;
-    let mut steps = vec![Step { t, x: pose.pos.x, y: pose.pos.y, heading: pose.heading, configuration: allowed[0].name.clone() }];
+    let mut steps =
+        vec![Step { t, x: pose.pos.x, y: pose.pos.y, heading: pose.heading, configuration: allowed[0].name.clone() }];
     let mut best = pose.pos.dist(scenario.goal);
     let mut since_best = 0usize;
     let outcome = loop {
         if pose.pos.dist(scenario.goal) <= scenario.goal_tolerance {
+            if let Some(last) = planner.final_step(&pose, config) {
+                t += last.pos.dist(pose.pos) / allowed[config].speed;
+                pose = last;
+                steps.push(Step {
+                    t,
+                    x: pose.pos.x,
+                    y: pose.pos.y,
+                    heading: pose.heading,
+                    configuration: allowed[config].name.clone(),
+                });
+            }
             break Outcome::Reached;
         }
         if steps.len() > max_steps {
@@ -44,12 +56,24 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> RunRecord {
         if r.config != config {
             // transform standing here: a new step at the same pose in the new configuration
             config = r.config;
-            steps.push(Step { t, x: pose.pos.x, y: pose.pos.y, heading: pose.heading, configuration: allowed[config].name.clone() });
+            steps.push(Step {
+                t,
+                x: pose.pos.x,
+                y: pose.pos.y,
+                heading: pose.heading,
+                configuration: allowed[config].name.clone(),
+            });
         }
         let Some(next) = r.next else { break Outcome::Stuck };
         t += next.pos.dist(pose.pos) / allowed[config].speed;
         pose = next;
-        steps.push(Step { t, x: pose.pos.x, y: pose.pos.y, heading: pose.heading, configuration: allowed[config].name.clone() });
+        steps.push(Step {
+            t,
+            x: pose.pos.x,
+            y: pose.pos.y,
+            heading: pose.heading,
+            configuration: allowed[config].name.clone(),
+        });
         let d = pose.pos.dist(scenario.goal);
         if d < best - 0.05 {
             best = d;

@@ -59,9 +59,8 @@ fn seg_meet(a: P, b: P, c: P, d: P) -> bool {
     if o1 * o2 < 0.0 && o3 * o4 < 0.0 {
         return true;
     }
-    let within = |p: P, q: P, r: P| {
-        r.0 >= p.0.min(q.0) && r.0 <= p.0.max(q.0) && r.1 >= p.1.min(q.1) && r.1 <= p.1.max(q.1)
-    };
+    let within =
+        |p: P, q: P, r: P| r.0 >= p.0.min(q.0) && r.0 <= p.0.max(q.0) && r.1 >= p.1.min(q.1) && r.1 <= p.1.max(q.1);
     (o1 == 0.0 && within(a, b, c))
         || (o2 == 0.0 && within(a, b, d))
         || (o3 == 0.0 && within(c, d, a))
@@ -117,13 +116,26 @@ pub fn verify(scenario: &Scenario, record: &RunRecord) -> Vec<Violation> {
     // start pose and configuration
     let s0 = &steps[0];
     if (s0.x - scenario.start.x).abs() > 1e-9 || (s0.y - scenario.start.y).abs() > 1e-9 {
-        bad(Some(0), format!("starts at ({}, {}), not at the scenario's start ({}, {})", s0.x, s0.y, scenario.start.x, scenario.start.y));
+        bad(
+            Some(0),
+            format!(
+                "starts at ({}, {}), not at the scenario's start ({}, {})",
+                s0.x, s0.y, scenario.start.x, scenario.start.y
+            ),
+        );
     }
     if s0.t != 0.0 {
         bad(Some(0), format!("starts at t = {}, not 0", s0.t));
     }
     if allowed.first() != Some(&s0.configuration) {
-        bad(Some(0), format!("starts in configuration {}, not the initial {}", s0.configuration, allowed.first().cloned().unwrap_or_default()));
+        bad(
+            Some(0),
+            format!(
+                "starts in configuration {}, not the initial {}",
+                s0.configuration,
+                allowed.first().cloned().unwrap_or_default()
+            ),
+        );
     }
     if record.configurations != *allowed {
         bad(None, format!("claims configurations {:?}, the scenario allows {:?}", record.configurations, allowed));
@@ -190,7 +202,13 @@ pub fn verify(scenario: &Scenario, record: &RunRecord) -> Vec<Violation> {
     }
     let to_goal = ((last.x - scenario.goal.x).powi(2) + (last.y - scenario.goal.y).powi(2)).sqrt();
     if record.outcome == Outcome::Reached && to_goal > scenario.goal_tolerance + 1e-9 {
-        bad(Some(steps.len() - 1), format!("claims the target reached but ends {to_goal:.3} m from it (tolerance {})", scenario.goal_tolerance));
+        bad(
+            Some(steps.len() - 1),
+            format!(
+                "claims the target reached but ends {to_goal:.3} m from it (tolerance {})",
+                scenario.goal_tolerance
+            ),
+        );
     }
     out
 }

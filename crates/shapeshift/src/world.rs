@@ -209,11 +209,7 @@ mod tests {
         for i in 0..20 {
             for j in 0..10 {
                 let (x, y) = (i as f64 * 5.0 + 1.0, j as f64 * 5.0 + 1.0);
-                obs.push(Obstacle::new(vec![
-                    Vec2::new(x, y),
-                    Vec2::new(x + 1.0, y),
-                    Vec2::new(x + 1.0, y + 1.0),
-                ]));
+                obs.push(Obstacle::new(vec![Vec2::new(x, y), Vec2::new(x + 1.0, y), Vec2::new(x + 1.0, y + 1.0)]));
             }
         }
         let w = World::new(Aabb { min: Vec2::new(0.0, 0.0), max: Vec2::new(100.0, 50.0) }, obs);
@@ -222,8 +218,7 @@ mod tests {
         let mut got = Vec::new();
         w.for_each_obstacle_in(&region, &mut st, |i| got.push(i));
         got.sort();
-        let want: Vec<usize> =
-            (0..w.obstacles.len()).filter(|&i| w.obstacles[i].aabb.overlaps(&region)).collect();
+        let want: Vec<usize> = (0..w.obstacles.len()).filter(|&i| w.obstacles[i].aabb.overlaps(&region)).collect();
         assert_eq!(got, want);
         assert!(!want.is_empty());
     }
@@ -232,7 +227,12 @@ mod tests {
     fn clearance_inside_outside() {
         let w = World::new(
             Aabb { min: Vec2::new(0.0, 0.0), max: Vec2::new(10.0, 10.0) },
-            vec![Obstacle::new(vec![Vec2::new(4.0, 4.0), Vec2::new(6.0, 4.0), Vec2::new(6.0, 6.0), Vec2::new(4.0, 6.0)])],
+            vec![Obstacle::new(vec![
+                Vec2::new(4.0, 4.0),
+                Vec2::new(6.0, 4.0),
+                Vec2::new(6.0, 6.0),
+                Vec2::new(4.0, 6.0),
+            ])],
         );
         assert_eq!(w.clearance(Vec2::new(5.0, 5.0)), 0.0);
         assert!((w.clearance(Vec2::new(2.0, 5.0)) - 2.0).abs() < 1e-12);

@@ -19,9 +19,8 @@ pub struct Args {
 /// Runs `verify`: exit 0 when clean, 1 with every violation listed.
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let text = std::fs::read_to_string(&a.record).with_context(|| format!("{}: cannot read", a.record.display()))?;
-    let record: shapeshift::record::RunRecord = serde_json::from_str(&text).map_err(|e| {
-        anyhow::anyhow!("{}:{}: not a run record: {e}", a.record.display(), e.line())
-    })?;
+    let record: shapeshift::record::RunRecord = serde_json::from_str(&text)
+        .map_err(|e| anyhow::anyhow!("{}:{}: not a run record: {e}", a.record.display(), e.line()))?;
     let configs = a.configs.unwrap_or_else(|| record.configurations.join(","));
     let sc = super::load_scenario(&a.scenario, Some(&configs))?;
     let v = shapeshift::verify::verify(&sc, &record);

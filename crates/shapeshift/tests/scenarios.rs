@@ -1,0 +1,171 @@
+//! Scenario tests: every planned run goes through the auditor; the paper's orderings hold.
+
+use shapeshift::builtin;
+use shapeshift::record::{Outcome, RunRecord};
+use shapeshift::scenario::Scenario;
+use shapeshift::sim::{run, RunOptions};
+use shapeshift::verify::verify;
+
+fn plan(sc: &Scenario) -> RunRecord {
+    let rec = run(sc, &RunOptions::default());
+    let v = verify(sc, &rec);
+    assert!(v.is_empty(), "{} [{}]: auditor found {:?}", sc.name, sc.configurations.join(","), v);
+    rec
+}
+
+fn with(name: &str, configs: &[&str]) -> Scenario {
+    let names: Vec<String> = configs.iter().map(|s| s.to_string()).collect();
+    builtin::get(name).unwrap().with_configurations(&names).unwrap()
+}
+
+#[test]
+fn every_builtin_scenario_reaches_its_target_and_passes_the_auditor() {
+    for n in builtin::names() {
+        let sc = builtin::get(n).unwrap();
+        let rec = plan(&sc);
+        assert_eq!(rec.outcome, Outcome::Reached, "{n}");
+        let last = rec.steps.last().unwrap();
+        assert!(last.pos().dist(sc.goal) < 1e-9, "{n}: the run ends on the target");
+    }
+}
+
+#[test]
+fn paper_fig2_more_configurations_take_nearer_routes() {
+    let t = plan(&with("paper-fig2", &["T"]));
+    let td = plan(&with("paper-fig2", &["T", "d"]));
+    let tdl = plan(&with("paper-fig2", &["T", "d", "L"]));
+    for r in [&t, &td, &tdl] {
+        assert_eq!(r.outcome, Outcome::Reached);
+    }
+    assert!(
+        t.path_length > td.path_length && td.path_length > tdl.path_length,
+        "lengths T {} T,d {} T,d,L {}",
+        t.path_length,
+        td.path_length,
+        tdl.path_length
+    );
+    // where each crosses the barrier (x = 9..11): l3 above 15.6, l2 in 11.6..12.6, l1 in 8.6..9.3
+    let cross_y = |r: &RunRecord| {
+        let s = r.steps.iter().find(|s| s.x > 10.0).unwrap();
+        s.y
+    };
+    assert!(cross_y(&t) > 15.6, "T crosses at y {}", cross_y(&t));
+    assert!((11.6..12.6).contains(&cross_y(&td)), "T,d crosses at y {}", cross_y(&td));
+    assert!((8.6..9.3).contains(&cross_y(&tdl)), "T,d,L crosses at y {}", cross_y(&tdl));
+    // and in the configuration that fits there
+    let cfg_at = |r: &RunRecord| r.steps.iter().find(|s| s.x > 10.0).unwrap().configuration.clone();
+    assert_eq!(cfg_at(&t), "T");
+    assert_eq!(cfg_at(&td), "d");
+    assert_eq!(cfg_at(&tdl), "L");
+}
+
+#[test]
+fn paper_figs_3_4_5_lengths_fall_and_configurations_change_at_the_narrow_spaces() {
+    let f3 = plan(&builtin::get("paper-fig3").unwrap());
+    let f4 = plan(&builtin::get("paper-fig4").unwrap());
+    let f5 = plan(&builtin::get("paper-fig5").unwrap());
+    for r in [&f3, &f4, &f5] {
+        assert_eq!(r.outcome, Outcome::Reached);
+    }
+    assert!(
+        f3.path_length > f4.path_length && f4.path_length > f5.path_length,
+        "lengths {} {} {}",
+        f3.path_length,
+        f4.path_length,
+        f5.path_length
+    );
+    assert!(f3.transformations.is_empty());
+    // fig4: T -> d at the first narrow space (x 12-14.6) and back to T after it
+    let first = |r: &RunRecord, x0: f64, x1: f64| -> Vec<String> {
+        let mut v: Vec<String> =
+            r.steps.iter().filter(|s| s.x > x0 && s.x < x1).map(|s| s.configuration.clone()).collect();
+        v.dedup();
+        v
+    };
+    assert_eq!(f4.transformations[0].from, "T");
+    assert_eq!(f4.transformations[0].to, "d");
+    assert!(first(&f4, 12.9, 14.2).contains(&"d".to_string()), "fig4 passes the first narrow space in d");
+    assert_eq!(f4.steps.last().unwrap().configuration, "T", "fig4 goes back to T");
+    // fig5: d at the first narrow space, L at the second
+    assert!(first(&f5, 12.9, 14.2).contains(&"d".to_string()));
+    assert!(first(&f5, 26.3, 26.9).contains(&"L".to_string()), "fig5 passes the funnel's throat in L");
+    assert_eq!(f5.steps.last().unwrap().configuration, "T");
+}
+
+#[test]
+fn shared_worlds_are_reached_by_every_single_configuration() {
+    for f in ["two-gaps.toml", "slalom.toml"] {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/worlds").join(f);
+        let Ok(sc) = Scenario::from_file(&path) else {
+            eprintln!("skipping {f}: ../shared/worlds not found beside the repo");
+            continue;
+        };
+        for c in ["T", "d", "L"] {
+            let sc = sc.clone().with_configurations(&[c.to_string()]).unwrap();
+            let rec = plan(&sc);
+            assert_eq!(rec.outcome, Outcome::Reached, "{f} {c}");
+        }
+    }
+}
+
+#[test]
+fn same_seed_same_record_byte_for_byte() {
+    for n in ["paper-fig5", "paper-fig2"] {
+        let sc = builtin::get(n).unwrap();
+        let a = run(&sc, &RunOptions { seed: 7, ..Default::default() }).to_json();
+        let b = run(&sc, &RunOptions { seed: 7, ..Default::default() }).to_json();
+        assert_eq!(a, b);
+    }
+}
+
+/// Worlds nobody drew: seeded random boxes and triangles. The planner must never touch an
+/// obstacle, whatever happens; and on sparse worlds it should mostly arrive.
+#[test]
+fn random_worlds_never_collide() {
+    use rand::{Rng, SeedableRng};
+    let mut reached = 0;
+    let mut total = 0;
+    for seed in 0..60 {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let mut text = String::from(
+            "name = \"random\"\nbounds = [0.0, 0.0, 30.0, 20.0]\nstart = [1.5, 10.0]\ngoal = [28.5, 10.0]\n",
+        );
+        let n = rng.gen_range(5..25);
+        for _ in 0..n {
+            let (cx, cy) = (rng.gen_range(4.0..26.0), rng.gen_range(1.0..19.0));
+            let (w, h) = (rng.gen_range(0.3..2.5), rng.gen_range(0.3..2.5));
+            if rng.gen_bool(0.5) {
+                text += &format!(
+                    "[[obstacles]]\npoints = [[{}, {}], [{}, {}], [{}, {}], [{}, {}]]\n",
+                    cx - w,
+                    cy - h,
+                    cx + w,
+                    cy - h,
+                    cx + w,
+                    cy + h,
+                    cx - w,
+                    cy + h
+                );
+            } else {
+                text += &format!(
+                    "[[obstacles]]\npoints = [[{}, {}], [{}, {}], [{}, {}]]\n",
+                    cx - w,
+                    cy - h,
+                    cx + w,
+                    cy - h * 0.3,
+                    cx - w * 0.2,
+                    cy + h
+                );
+            }
+        }
+        let Ok(sc) = Scenario::from_toml(&text, "random") else { continue };
+        total += 1;
+        let rec = plan(&sc);
+        if rec.outcome == Outcome::Reached {
+            reached += 1;
+        }
+    }
+    eprintln!("random worlds: reached {reached} of {total}");
+    assert!(total >= 30);
+    assert!(reached * 10 >= total * 6, "reached only {reached} of {total}");
+}
