@@ -54,10 +54,13 @@ pub struct PlannerParams {
     /// Extra clearance needed before switching back to a wider configuration, metres. Default 0.1.
     pub widen_margin: f64,
     /// Obstacles farther than this from the robot are left out of the penalty, metres
-    /// (their repulsion is below `w1 * exp(-c1 * cutoff^2)`). Default 2.5.
+    /// (their repulsion is below `w1 * exp(-c1 * cutoff^2)`, 1.2e-4 w1 with the defaults). Default 1.5.
     pub repulsion_cutoff: f64,
     /// Keep the current sub-goal unless another route is shorter by this much, metres. Default 0.5.
     pub route_hysteresis: f64,
+    /// How many of the shortest candidate routes are tested for a clear way each step
+    /// (bounds the work in clutter). Default 24.
+    pub route_candidates: usize,
     /// Extra cost, metres, of a route round the other side of what blocks the way than the
     /// side the robot has committed to (so it does not dither between the two). Default 4.0.
     pub side_commitment: f64,
@@ -91,9 +94,10 @@ impl Default for PlannerParams {
             gap_radius: 3.0,
             lookahead: 1.5,
             widen_margin: 0.1,
-            repulsion_cutoff: 2.5,
+            repulsion_cutoff: 1.5,
             route_hysteresis: 0.5,
             side_commitment: 4.0,
+            route_candidates: 24,
             stuck_window: 150,
             max_steps: 5000,
         }
@@ -152,6 +156,9 @@ impl PlannerParams {
         }
         if self.max_steps == 0 || self.max_steps > 10_000_000 {
             out.push(format!("planner.max_steps must be 1 to 10000000, got {}", self.max_steps));
+        }
+        if self.route_candidates == 0 {
+            out.push("planner.route_candidates must be at least 1".into());
         }
         if self.stuck_window == 0 {
             out.push("planner.stuck_window must be at least 1".into());

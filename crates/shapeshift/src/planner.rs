@@ -87,6 +87,10 @@ pub struct Planner<'w> {
     near: Vec<(f64, u32)>,
     gaps: Vec<Gap>,
     tangents: Vec<(f64, Vec2)>,
+    /// Views a step can touch (feasibility is checked against these only).
+    close: Vec<u32>,
+    /// Views near enough to repel (the penalty sums over these only).
+    repel: Vec<u32>,
     aim: Option<Vec2>,
     /// The side (sign of the cross product of target and aim directions) the robot has
     /// committed to while going around what blocks its way.
@@ -113,6 +117,8 @@ impl<'w> Planner<'w> {
             near: Vec::with_capacity(64),
             gaps: Vec::with_capacity(32),
             tangents: Vec::with_capacity(64),
+            close: Vec::with_capacity(64),
+            repel: Vec::with_capacity(64),
             aim: None,
             side: 0.0,
             unit,
@@ -328,11 +334,18 @@ impl<'w> Planner<'w> {
                 }
             }
         }
-        self.tangents.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // only the shortest few are ever tested: select them, then sort those
+        let k = p.route_candidates.min(self.tangents.len());
+        if k > 0 && k < self.tangents.len() {
+            self.tangents.select_nth_unstable_by(k - 1, |a, b| a.0.total_cmp(&b.0));
+        }
+        self.tangents[..k]
+            .sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.x.total_cmp(&b.1.x)).then(a.1.y.total_cmp(&b.1.y)));
         // keep the current route unless another is clearly shorter
         let best_clear = self
             .tangents
             .iter()
+            .take(k)
             .copied()
             .find(|&(_, w)| self.world.bounds.inflated(-r).contains(w) && self.segment_clear(pos, w, r));
         let kept = self.aim.filter(|&w| {
@@ -374,18 +387,26 @@ impl<'w> Planner<'w> {
     /// Penalty (eq. 5/7) at `q` with the attraction measured along the route through `aim`.
     fn penalty(&self, q: Vec2, aim: Vec2, route_rest: f64, cutoff2: f64) -> f64 {
         let mut f = attraction(q.dist(aim) + route_rest, &self.params);
-        for v in &self.views {
-            if v.virtual_ || v.dist * v.dist <= cutoff2 {
-                let mut d2 = f64::INFINITY;
-                for e in &self.edges[v.start as usize..v.end as usize] {
-                    d2 = d2.min(distance2_point_segment(q, e.a, e.b));
-                }
-                if d2 < cutoff2 {
-                    f += repulsion(d2.sqrt(), &self.params);
-                }
+        for &i in &self.repel {
+            let v = &self.views[i as usize];
+            let mut d2 = f64::INFINITY;
+            for e in &self.edges[v.start as usize..v.end as usize] {
+                d2 = d2.min(distance2_point_segment(q, e.a, e.b));
+            }
+            if d2 < cutoff2 {
+                f += repulsion(d2.sqrt(), &self.params);
             }
         }
         f
+    }
+
+    /// Whether the step `a`-`b` clears the views a step can touch by `r`.
+    fn step_clear(&self, a: Vec2, b: Vec2, r: f64) -> bool {
+        let r2 = r * r;
+        self.close.iter().all(|&i| {
+            let v = &self.views[i as usize];
+            self.edges[v.start as usize..v.end as usize].iter().all(|e| distance2_segment_segment(a, b, e.a, e.b) >= r2)
+        })
     }
 
     /// The best move in configuration `c`, if any is clear.
@@ -395,12 +416,11 @@ impl<'w> Planner<'w> {
         let step = (cfg.speed * p.dt).min(p.max_step);
         let r = cfg.half_width + p.safety_margin;
         let route_rest = if aim == self.goal { 0.0 } else { aim.dist(self.goal) };
-        let cutoff = p.repulsion_cutoff + step;
-        let cutoff2 = cutoff * cutoff;
+        let cutoff2 = p.repulsion_cutoff * p.repulsion_cutoff;
         let mut best: Option<(f64, Pose)> = None;
         let h = Vec2::from_angle(pose.heading);
         let consider = |q: Vec2, best: &mut Option<(f64, Pose)>| {
-            if !self.world.bounds.contains(q) || !self.segment_clear(pose.pos, q, r) {
+            if !self.world.bounds.contains(q) || !self.step_clear(pose.pos, q, r) {
                 return;
             }
             let f = self.penalty(q, aim, route_rest, cutoff2);
@@ -447,6 +467,20 @@ impl<'w> Planner<'w> {
         for v in self.views.iter_mut().filter(|v| v.virtual_) {
             let e = self.edges[v.start as usize];
             v.dist = distance2_point_segment(pose.pos, e.a, e.b).sqrt();
+        }
+        let max_step =
+            self.configs.iter().map(|c| (c.speed * self.params.dt).min(self.params.max_step)).fold(0.0, f64::max);
+        let reach = max_step + self.configs[self.by_width[0]].half_width + self.params.safety_margin;
+        let repel_reach = self.params.repulsion_cutoff + max_step;
+        self.close.clear();
+        self.repel.clear();
+        for (i, v) in self.views.iter().enumerate() {
+            if v.dist < reach {
+                self.close.push(i as u32);
+            }
+            if v.dist < repel_reach {
+                self.repel.push(i as u32);
+            }
         }
         let aim = self.choose_aim(pose.pos);
         let clearance = self.visible_clearance();
