@@ -39,7 +39,7 @@ fn per_step(c: &mut Criterion) {
         let mut planner = Planner::new(&world, &params, &configs, Vec2::new(38.0, 10.0));
         let pose = Pose { pos: Vec2::new(10.0, 10.0), heading: 0.0 };
         let r = planner.step(&pose, 0);
-        assert_eq!(r.visible, n + 0, "all {n} obstacles in view (walls out of view)");
+        assert_eq!(r.visible, n, "all {n} obstacles in view (walls out of view)");
         g.bench_with_input(BenchmarkId::new("obstacles_in_view", n), &n, |b, _| {
             b.iter(|| black_box(planner.step(black_box(&pose), 0)))
         });
