@@ -210,6 +210,43 @@ pub fn distance_segment_segment(a0: Vec2, a1: Vec2, b0: Vec2, b1: Vec2) -> f64 {
     distance2_segment_segment(a0, a1, b0, b1).sqrt()
 }
 
+/// A segment prepared for many "does this edge come within r" tests: its frame is computed
+/// once, and most edges are rejected with four dot products.
+#[derive(Clone, Copy, Debug)]
+pub struct SweptSegment {
+    a: Vec2,
+    b: Vec2,
+    u: Vec2,
+    len: f64,
+    r: f64,
+    r2: f64,
+}
+
+impl SweptSegment {
+    /// The segment `a`-`b` swept by a disc of radius `r`.
+    #[inline]
+    pub fn new(a: Vec2, b: Vec2, r: f64) -> Self {
+        let d = b - a;
+        let len = d.norm();
+        let u = if len > 0.0 { d * (1.0 / len) } else { Vec2::new(1.0, 0.0) };
+        SweptSegment { a, b, u, len, r, r2: r * r }
+    }
+    /// Whether segment `c`-`d` comes closer than `r` to the segment.
+    #[inline]
+    pub fn hits(&self, c: Vec2, d: Vec2) -> bool {
+        let (rc, rd) = (c - self.a, d - self.a);
+        let (yc, yd) = (self.u.cross(rc), self.u.cross(rd));
+        if (yc >= self.r && yd >= self.r) || (yc <= -self.r && yd <= -self.r) {
+            return false;
+        }
+        let (xc, xd) = (self.u.dot(rc), self.u.dot(rd));
+        if (xc <= -self.r && xd <= -self.r) || (xc >= self.len + self.r && xd >= self.len + self.r) {
+            return false;
+        }
+        distance2_segment_segment(self.a, self.b, c, d) < self.r2
+    }
+}
+
 /// The closest pair of points between two segments: (point on a, point on b).
 pub fn closest_points_segment_segment(a0: Vec2, a1: Vec2, b0: Vec2, b1: Vec2) -> (Vec2, Vec2) {
     let mut best = (a0, closest_point_segment(a0, b0, b1));
@@ -508,6 +545,17 @@ mod tests {
     }
 
     proptest! {
+        #[test]
+        fn swept_segment_agrees_with_the_distance(
+            ax in -5.0..5.0f64, ay in -5.0..5.0f64, bx in -5.0..5.0f64, by in -5.0..5.0f64,
+            cx in -5.0..5.0f64, cy in -5.0..5.0f64, dx in -5.0..5.0f64, dy in -5.0..5.0f64, r in 0.0..2.0f64) {
+            let (a, b, c, d) = (v(ax, ay), v(bx, by), v(cx, cy), v(dx, dy));
+            let dist = distance_segment_segment(a, b, c, d);
+            if (dist - r).abs() > 1e-9 {
+                prop_assert_eq!(SweptSegment::new(a, b, r).hits(c, d), dist < r);
+            }
+        }
+
         #[test]
         fn seg_seg_distance_matches_sampling(
             ax in -5.0..5.0f64, ay in -5.0..5.0f64, bx in -5.0..5.0f64, by in -5.0..5.0f64,

@@ -56,6 +56,10 @@ pub struct PlannerParams {
     /// Obstacles farther than this from the robot are left out of the penalty, metres
     /// (their repulsion is below `w1 * exp(-c1 * cutoff^2)`, 1.2e-4 w1 with the defaults). Default 1.5.
     pub repulsion_cutoff: f64,
+    /// How many of the nearest visible obstacles repel: 2 is eq. 6-7 (`F_rmax = F_r1 + F_r2`,
+    /// the two nearest, which the robot passes between); 0 sums every obstacle within
+    /// `repulsion_cutoff` (eq. 5). Default 2.
+    pub repulsion_obstacles: usize,
     /// Keep the current sub-goal unless another route is shorter by this much, metres. Default 0.5.
     pub route_hysteresis: f64,
     /// How many of the shortest candidate routes are tested for a clear way each step
@@ -95,6 +99,7 @@ impl Default for PlannerParams {
             lookahead: 1.5,
             widen_margin: 0.1,
             repulsion_cutoff: 1.5,
+            repulsion_obstacles: 2,
             route_hysteresis: 0.5,
             side_commitment: 4.0,
             route_candidates: 24,

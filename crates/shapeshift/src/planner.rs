@@ -16,7 +16,7 @@
 use crate::field::{attraction, fits_gap, repulsion};
 use crate::geometry::{
     closest_points_segment_segment, distance2_point_segment, distance2_segment_segment, segments_intersect, Aabb,
-    OrientedRect, Vec2,
+    OrientedRect, SweptSegment, Vec2,
 };
 use crate::params::PlannerParams;
 use crate::robot::Configuration;
@@ -150,10 +150,13 @@ impl<'w> Planner<'w> {
         let add_view = |edges: &mut Vec<Edge>, views: &mut Vec<View>, start: usize| {
             if edges.len() > start {
                 let mut d2 = f64::INFINITY;
-                let mut bb = Aabb::of_points(&[]);
+                let mut bb = Aabb { min: edges[start].a, max: edges[start].a };
                 for e in &edges[start..] {
                     d2 = d2.min(distance2_point_segment(p, e.a, e.b));
-                    bb = Aabb::of_points(&[bb.min, bb.max, e.a, e.b]);
+                    bb.min.x = bb.min.x.min(e.a.x).min(e.b.x);
+                    bb.min.y = bb.min.y.min(e.a.y).min(e.b.y);
+                    bb.max.x = bb.max.x.max(e.a.x).max(e.b.x);
+                    bb.max.y = bb.max.y.max(e.a.y).max(e.b.y);
                 }
                 views.push(View {
                     start: start as u32,
@@ -211,25 +214,32 @@ impl<'w> Planner<'w> {
                 if aabb_gap(&vi.aabb, &vj.aabb) > relevant {
                     continue;
                 }
+                let (ei_s, ej_s) =
+                    (&self.edges[vi.start as usize..vi.end as usize], &self.edges[vj.start as usize..vj.end as usize]);
+                let mut min2 = f64::INFINITY;
+                for ei in ei_s {
+                    for ej in ej_s {
+                        min2 = min2.min(distance2_segment_segment(ei.a, ei.b, ej.a, ej.b));
+                    }
+                }
+                if min2 > relevant * relevant {
+                    continue;
+                }
                 // the closest pair; among (near) ties, the one nearest the robot (parallel
                 // edges have many closest pairs)
-                let mut best = (f64::INFINITY, f64::INFINITY, Vec2::default(), Vec2::default());
-                for ei in &self.edges[vi.start as usize..vi.end as usize] {
-                    for ej in &self.edges[vj.start as usize..vj.end as usize] {
-                        let d2 = distance2_segment_segment(ei.a, ei.b, ej.a, ej.b);
-                        if d2 > best.0 + 1e-9 {
+                let mut best = (min2, f64::INFINITY, Vec2::default(), Vec2::default());
+                for ei in ei_s {
+                    for ej in ej_s {
+                        if distance2_segment_segment(ei.a, ei.b, ej.a, ej.b) > min2 + 1e-9 {
                             continue;
                         }
                         for (cp, cq) in closest_pairs(ei, ej) {
-                            let pd2 = cp.dist(cq).powi(2);
-                            if pd2 > d2 + 1e-9 {
+                            if cp.dist(cq).powi(2) > min2 + 1e-9 {
                                 continue;
                             }
-                            let m = (cp + cq) * 0.5;
-                            let key = (pd2.min(best.0) - pd2).abs() < 1e-9 && pd2 <= best.0 + 1e-9;
-                            let md = m.dist(robot);
-                            if pd2 < best.0 - 1e-9 || (key && md < best.1) {
-                                best = (pd2.min(best.0), md, cp, cq);
+                            let md = ((cp + cq) * 0.5).dist(robot);
+                            if md < best.1 {
+                                best = (min2, md, cp, cq);
                             }
                         }
                     }
@@ -263,18 +273,10 @@ impl<'w> Planner<'w> {
     /// and cleared by `r` too).
     fn segment_clear(&self, a: Vec2, b: Vec2, r: f64) -> bool {
         let bb = Aabb::of_points(&[a, b]).inflated(r);
-        let r2 = r * r;
-        for v in &self.views {
-            if !bb.overlaps(&v.aabb) {
-                continue;
-            }
-            for e in &self.edges[v.start as usize..v.end as usize] {
-                if distance2_segment_segment(a, b, e.a, e.b) < r2 {
-                    return false;
-                }
-            }
-        }
-        true
+        let sweep = SweptSegment::new(a, b, r);
+        self.views.iter().all(|v| {
+            !bb.overlaps(&v.aabb) || !self.edges[v.start as usize..v.end as usize].iter().any(|e| sweep.hits(e.a, e.b))
+        })
     }
 
     /// The route: the point the attraction pulls toward now.
@@ -402,10 +404,10 @@ impl<'w> Planner<'w> {
 
     /// Whether the step `a`-`b` clears the views a step can touch by `r`.
     fn step_clear(&self, a: Vec2, b: Vec2, r: f64) -> bool {
-        let r2 = r * r;
+        let sweep = SweptSegment::new(a, b, r);
         self.close.iter().all(|&i| {
             let v = &self.views[i as usize];
-            self.edges[v.start as usize..v.end as usize].iter().all(|e| distance2_segment_segment(a, b, e.a, e.b) >= r2)
+            !self.edges[v.start as usize..v.end as usize].iter().any(|e| sweep.hits(e.a, e.b))
         })
     }
 
@@ -481,6 +483,13 @@ impl<'w> Planner<'w> {
             if v.dist < repel_reach {
                 self.repel.push(i as u32);
             }
+        }
+        let k = self.params.repulsion_obstacles;
+        if k > 0 && self.repel.len() > k {
+            let views = &self.views;
+            let key = |&i: &u32| (views[i as usize].dist, i);
+            self.repel.select_nth_unstable_by(k - 1, |a, b| key(a).partial_cmp(&key(b)).unwrap());
+            self.repel.truncate(k);
         }
         let aim = self.choose_aim(pose.pos);
         let clearance = self.visible_clearance();
