@@ -356,7 +356,6 @@ impl Scenario {
             }
         }
         let _ = &mut sc;
-        drop(bad);
         let mut extra = Vec::new();
         if problems.is_empty() {
             for m in sc.clearance_problems() {
