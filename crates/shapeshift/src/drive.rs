@@ -292,7 +292,7 @@ impl Drive {
 
     /// Advances the simulation by `dt` seconds.
     pub fn step(&mut self, dt: f64) {
-        if !(dt > 0.0) {
+        if dt.is_nan() || dt <= 0.0 {
             return;
         }
         let mut rem = dt;

@@ -12,4 +12,5 @@ pub mod params;
 pub mod record;
 pub mod robot;
 pub mod scenario;
+pub mod sensors;
 pub mod world;
