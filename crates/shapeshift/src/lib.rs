@@ -6,6 +6,7 @@
 //! Algorithm for a Shape-shifting Robot".
 #![deny(missing_docs)]
 
+pub mod can;
 pub mod drive;
 pub mod geometry;
 pub mod params;
