@@ -8,6 +8,8 @@
 
 pub mod aga;
 pub mod builtin;
+pub mod can;
+pub mod drive;
 pub mod field;
 pub mod geometry;
 pub mod params;
@@ -16,6 +18,7 @@ pub mod record;
 pub mod render;
 pub mod robot;
 pub mod scenario;
+pub mod sensors;
 pub mod sim;
 pub mod verify;
 pub mod world;
