@@ -91,6 +91,7 @@ pub struct Planner<'w> {
     close: Vec<u32>,
     /// Views near enough to repel (the penalty sums over these only).
     repel: Vec<u32>,
+
     aim: Option<Vec2>,
     /// The side (sign of the cross product of target and aim directions) the robot has
     /// committed to while going around what blocks its way.
@@ -119,6 +120,7 @@ impl<'w> Planner<'w> {
             tangents: Vec::with_capacity(64),
             close: Vec::with_capacity(64),
             repel: Vec::with_capacity(64),
+
             aim: None,
             side: 0.0,
             unit,
@@ -289,7 +291,7 @@ impl<'w> Planner<'w> {
             return self.goal;
         }
         let to_goal = self.goal - pos;
-        // silhouette corners of the visible edges, offset away from their obstacle
+        // silhouette corners of what the robot sees, offset away from their obstacle
         self.tangents.clear();
         let off = r + 0.15;
         for v in &self.views {
@@ -334,6 +336,17 @@ impl<'w> Planner<'w> {
                     }
                     self.tangents.push((cost, w));
                 }
+            }
+        }
+        // the middles of the open gaps nearby (Corollary 1: pass through the centre)
+        for g in &self.gaps {
+            if fits_gap(g.width, self.narrowest(), p) {
+                let m = (g.p + g.q) * 0.5;
+                let mut cost = pos.dist(m) + m.dist(self.goal);
+                if self.side != 0.0 && to_goal.cross(m - pos) * self.side < 0.0 {
+                    cost += p.side_commitment;
+                }
+                self.tangents.push((cost, m));
             }
         }
         // only the shortest few are ever tested: select them, then sort those
