@@ -10,6 +10,7 @@ pub mod aga;
 pub mod builtin;
 pub mod can;
 pub mod drive;
+pub mod escape;
 pub mod field;
 pub mod geometry;
 pub mod params;

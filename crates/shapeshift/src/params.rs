@@ -73,6 +73,8 @@ pub struct PlannerParams {
     pub stuck_window: usize,
     /// Upper bound on steps; reaching it ends the run as `timeout`. Default 5000.
     pub max_steps: usize,
+    /// Local-minimum detection and the GA escape (`[planner.escape]`).
+    pub escape: crate::escape::EscapeParams,
 }
 
 impl Default for PlannerParams {
@@ -105,6 +107,7 @@ impl Default for PlannerParams {
             route_candidates: 24,
             stuck_window: 150,
             max_steps: 5000,
+            escape: Default::default(),
         }
     }
 }
@@ -165,6 +168,7 @@ impl PlannerParams {
         if self.route_candidates == 0 {
             out.push("planner.route_candidates must be at least 1".into());
         }
+        out.extend(self.escape.problems());
         if self.stuck_window == 0 {
             out.push("planner.stuck_window must be at least 1".into());
         }

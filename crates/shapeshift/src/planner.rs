@@ -36,7 +36,12 @@ pub struct Pose {
 struct Edge {
     a: Vec2,
     b: Vec2,
+    /// Obstacle index (walls after the obstacles) in the high half, edge index in the low.
+    key: u64,
 }
+
+/// Key of a virtual edge (a closed gap).
+const VIRTUAL_KEY: u64 = u64::MAX;
 
 /// What the robot sees of one obstacle (or wall, or closed gap).
 #[derive(Clone, Copy, Debug)]
@@ -172,17 +177,18 @@ impl<'w> Planner<'w> {
         let world = self.world;
         world.for_each_obstacle_in(&region, &mut self.stamp, |id| {
             let start = edges.len();
-            for (a, b) in world.obstacles[id].edges() {
+            for (k, (a, b)) in world.obstacles[id].edges().enumerate() {
                 if let Some((ca, cb)) = rect.clip_segment(a, b) {
-                    edges.push(Edge { a: ca, b: cb });
+                    edges.push(Edge { a: ca, b: cb, key: ((id as u64) << 32) | k as u64 });
                 }
             }
             add_view(edges, views, start);
         });
-        for (a, b) in world.walls() {
+        let n = world.obstacles.len() as u64;
+        for (k, (a, b)) in world.walls().into_iter().enumerate() {
             let start = edges.len();
             if let Some((ca, cb)) = rect.clip_segment(a, b) {
-                edges.push(Edge { a: ca, b: cb });
+                edges.push(Edge { a: ca, b: cb, key: (n + k as u64) << 32 });
             }
             add_view(edges, views, start);
         }
@@ -259,7 +265,7 @@ impl<'w> Planner<'w> {
             let gap = self.gaps[g];
             if !fits_gap(gap.width, narrow, p) {
                 let start = self.edges.len();
-                self.edges.push(Edge { a: gap.p, b: gap.q });
+                self.edges.push(Edge { a: gap.p, b: gap.q, key: VIRTUAL_KEY });
                 self.views.push(View {
                     start: start as u32,
                     end: start as u32 + 1,
@@ -473,8 +479,21 @@ impl<'w> Planner<'w> {
         self.segment_clear(pose.pos, self.goal, r).then(|| Pose { pos: self.goal, heading: d.y.atan2(d.x) })
     }
 
+    /// The real (not virtual) edges seen at the last step, clipped to the field, with their
+    /// keys: obstacle index (walls after the obstacles: bottom, right, top, left) times 2^32
+    /// plus the edge's index in its polygon.
+    pub fn seen_edges(&self) -> impl Iterator<Item = (u64, Vec2, Vec2)> + '_ {
+        self.edges.iter().filter(|e| e.key != VIRTUAL_KEY).map(|e| (e.key, e.a, e.b))
+    }
+
     /// One control step from `pose` in configuration `config`.
     pub fn step(&mut self, pose: &Pose, config: usize) -> StepResult {
+        self.step_toward(pose, config, None)
+    }
+
+    /// One control step, heading for `via` instead of the planner's own route when given
+    /// (an escape's via-point).
+    pub fn step_toward(&mut self, pose: &Pose, config: usize, via: Option<Vec2>) -> StepResult {
         self.sense(pose);
         self.find_gaps(pose.pos);
         let seen = self.views.iter().filter(|v| !v.virtual_).count();
@@ -504,7 +523,10 @@ impl<'w> Planner<'w> {
             self.repel.select_nth_unstable_by(k - 1, |a, b| key(a).partial_cmp(&key(b)).unwrap());
             self.repel.truncate(k);
         }
-        let aim = self.choose_aim(pose.pos);
+        let aim = match via {
+            Some(v) => v,
+            None => self.choose_aim(pose.pos),
+        };
         let clearance = self.visible_clearance();
         let p = &self.params;
         let fits_here = |c: usize, extra: f64| clearance >= self.configs[c].half_width + p.safety_margin + extra;

@@ -1,8 +1,12 @@
 //! The fixed-step run loop: from a scenario to a run record.
 
+use crate::aga::GaMode;
+use crate::escape::{EscapeProblem, Memory, TrapDetector};
+use crate::geometry::Vec2;
 use crate::planner::{Planner, Pose};
-use crate::record::{Outcome, RunRecord, Step};
+use crate::record::{Escape, Outcome, RunRecord, Step};
 use crate::scenario::Scenario;
+use rand::SeedableRng;
 
 /// Options of a run that are not planner coefficients.
 #[derive(Clone, Debug, PartialEq)]
@@ -13,25 +17,57 @@ pub struct RunOptions {
     pub max_steps: Option<usize>,
     /// Planner name written into the record. Default `"paper"`.
     pub planner: String,
+    /// Override of `escape.enabled` (`--no-escape` sets false). Default `None`.
+    pub escape: Option<bool>,
+    /// Override of the GA's mode (`--ga`). Default `None`.
+    pub ga: Option<GaMode>,
 }
 
 impl Default for RunOptions {
     fn default() -> Self {
-        RunOptions { seed: 0, max_steps: None, planner: "paper".into() }
+        RunOptions { seed: 0, max_steps: None, planner: "paper".into(), escape: None, ga: None }
     }
+}
+
+/// An escape being followed.
+struct Follow {
+    via: Vec<Vec2>,
+    next: usize,
+    steps: usize,
 }
 
 /// Runs the paper's planner on `scenario` until it reaches the target, is stuck or times out.
 pub fn run(scenario: &Scenario, opts: &RunOptions) -> RunRecord {
     let allowed: Vec<_> = scenario.allowed().into_iter().cloned().collect();
-    let params = &scenario.params;
-    let mut planner = Planner::new(&scenario.world, params, &allowed, scenario.goal);
+    let mut params = scenario.params.clone();
+    if let Some(e) = opts.escape {
+        params.escape.enabled = e;
+    }
+    if let Some(m) = opts.ga {
+        params.escape.ga.mode = m;
+    }
+    let esc = params.escape.clone();
+    let mut planner = Planner::new(&scenario.world, &params, &allowed, scenario.goal);
     let max_steps = opts.max_steps.unwrap_or(params.max_steps);
+    let narrowest = allowed.iter().map(|c| c.half_width).fold(f64::INFINITY, f64::min);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(opts.seed);
+    let mut memory = Memory::new(esc.visit_cell);
+    let mut detector = TrapDetector::default();
+    let mut follow: Option<Follow> = None;
+    let mut escapes: Vec<Escape> = Vec::new();
+    let mut segments = Vec::new();
+
     let mut pose = Pose { pos: scenario.start, heading: scenario.start_heading };
     let mut config = 0usize;
     let mut t = 0.0;
-    let mut steps =
-        vec![Step { t, x: pose.pos.x, y: pose.pos.y, heading: pose.heading, configuration: allowed[0].name.clone() }];
+    let step_at = |t: f64, pose: &Pose, c: usize| Step {
+        t,
+        x: pose.pos.x,
+        y: pose.pos.y,
+        heading: pose.heading,
+        configuration: allowed[c].name.clone(),
+    };
+    let mut steps = vec![step_at(t, &pose, config)];
     let mut best = pose.pos.dist(scenario.goal);
     let mut since_best = 0usize;
     let outcome = loop {
@@ -39,59 +75,90 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> RunRecord {
             if let Some(last) = planner.final_step(&pose, config) {
                 t += last.pos.dist(pose.pos) / allowed[config].speed;
                 pose = last;
-                steps.push(Step {
-                    t,
-                    x: pose.pos.x,
-                    y: pose.pos.y,
-                    heading: pose.heading,
-                    configuration: allowed[config].name.clone(),
-                });
+                steps.push(step_at(t, &pose, config));
             }
             break Outcome::Reached;
         }
         if steps.len() > max_steps {
             break Outcome::Timeout;
         }
-        let r = planner.step(&pose, config);
+        let via = follow.as_ref().map(|f| f.via[f.next]);
+        let r = planner.step_toward(&pose, config, via);
+        if esc.enabled {
+            memory.observe(&scenario.world, planner.seen_edges());
+        }
         if r.config != config {
             // transform standing here: a new step at the same pose in the new configuration
             config = r.config;
-            steps.push(Step {
-                t,
-                x: pose.pos.x,
-                y: pose.pos.y,
-                heading: pose.heading,
-                configuration: allowed[config].name.clone(),
-            });
+            steps.push(step_at(t, &pose, config));
         }
-        let Some(next) = r.next else { break Outcome::Stuck };
-        t += next.pos.dist(pose.pos) / allowed[config].speed;
-        pose = next;
-        steps.push(Step {
-            t,
-            x: pose.pos.x,
-            y: pose.pos.y,
-            heading: pose.heading,
-            configuration: allowed[config].name.clone(),
-        });
+        let mut trapped: Option<&'static str> = None;
+        match r.next {
+            None => trapped = Some("no move"),
+            Some(next) => {
+                t += next.pos.dist(pose.pos) / allowed[config].speed;
+                pose = next;
+                steps.push(step_at(t, &pose, config));
+                if esc.enabled {
+                    memory.visit(pose.pos, 1);
+                }
+            }
+        }
         let d = pose.pos.dist(scenario.goal);
         if d < best - 0.05 {
             best = d;
             since_best = 0;
         } else {
             since_best += 1;
-            if since_best >= params.stuck_window {
+        }
+        if let Some(f) = follow.as_mut() {
+            f.steps += 1;
+            if pose.pos.dist(f.via[f.next]) < 0.4 {
+                f.next += 1;
+                f.steps = 0;
+            }
+            if f.next >= f.via.len() || f.steps > esc.follow_steps || trapped.is_some() {
+                follow = None;
+                detector.reset();
+                since_best = 0;
+            }
+        } else if esc.enabled && trapped.is_none() {
+            trapped = detector.update(pose.pos, d, &esc);
+        }
+        let can_escape = esc.enabled && escapes.len() < esc.max_escapes;
+        if let Some(why) = trapped {
+            if !can_escape {
                 break Outcome::Stuck;
             }
+            // the GA picks via-points among what the robot has sensed
+            segments.clear();
+            memory.segments_near(&scenario.world, pose.pos, esc.memory_radius, &mut segments);
+            memory.visit(pose.pos, 4);
+            let problem = EscapeProblem {
+                from: pose.pos,
+                goal: scenario.goal,
+                segments: &segments,
+                world: &scenario.world,
+                clearance: narrowest + params.safety_margin,
+                memory: &memory,
+                params: &esc,
+            };
+            let res = problem.solve(&mut rng);
+            let via = problem.via_points(&res.best);
+            escapes.push(Escape {
+                step: steps.len() - 1,
+                reason: why.to_string(),
+                generations: res.generations,
+                evaluations: res.evaluations,
+                via_points: via.iter().map(|v| [v.x, v.y]).collect(),
+                best_fitness: res.best_per_generation.iter().map(|f| if f.is_finite() { *f } else { f64::MIN }).collect(),
+            });
+            follow = Some(Follow { via, next: 0, steps: 0 });
+            detector.reset();
+            since_best = 0;
+        } else if since_best >= params.stuck_window && !can_escape {
+            break Outcome::Stuck;
         }
     };
-    RunRecord::from_steps(
-        &scenario.name,
-        &opts.planner,
-        scenario.configurations.clone(),
-        opts.seed,
-        outcome,
-        steps,
-        Vec::new(),
-    )
+    RunRecord::from_steps(&scenario.name, &opts.planner, scenario.configurations.clone(), opts.seed, outcome, steps, escapes)
 }

@@ -23,6 +23,34 @@ pub struct Args {
     /// Upper bound on control steps.
     #[arg(long)]
     max_steps: Option<usize>,
+    /// How the escape GA sets its crossover and mutation rates: adaptive (eq. 8-9 as
+    /// corrected in NOTES.md), printed (eq. 9 as printed), simple (fixed Pc 0.8, Pm 0.05).
+    #[arg(long, value_enum)]
+    ga: Option<GaArg>,
+    /// The bare field: no local-minimum escape.
+    #[arg(long)]
+    no_escape: bool,
+}
+
+/// `--ga` values.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum GaArg {
+    /// Eq. 8-9 with the corrections of NOTES.md.
+    Adaptive,
+    /// Eq. 9 exactly as printed.
+    Printed,
+    /// Fixed rates.
+    Simple,
+}
+
+impl From<GaArg> for shapeshift::aga::GaMode {
+    fn from(g: GaArg) -> Self {
+        match g {
+            GaArg::Adaptive => Self::Adaptive,
+            GaArg::Printed => Self::Printed,
+            GaArg::Simple => Self::Simple,
+        }
+    }
 }
 
 /// Runs `plan`: exit 0 when the target is reached, 1 when not.
@@ -31,7 +59,13 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     if a.max_steps == Some(0) {
         anyhow::bail!("--max-steps must be at least 1");
     }
-    let opts = shapeshift::sim::RunOptions { seed: a.seed, max_steps: a.max_steps, ..Default::default() };
+    let opts = shapeshift::sim::RunOptions {
+        seed: a.seed,
+        max_steps: a.max_steps,
+        escape: a.no_escape.then_some(false),
+        ga: a.ga.map(Into::into),
+        ..Default::default()
+    };
     let t0 = std::time::Instant::now();
     let rec = shapeshift::sim::run(&sc, &opts);
     let dt = t0.elapsed();
