@@ -9,6 +9,11 @@ const BUILTIN: &[(&str, &str, Option<&[&str]>)] = &[
     ("paper-fig3", include_str!("../scenarios/paper-complex.toml"), Some(&["T"])),
     ("paper-fig4", include_str!("../scenarios/paper-complex.toml"), Some(&["T", "d"])),
     ("paper-fig5", include_str!("../scenarios/paper-complex.toml"), Some(&["T", "d", "L"])),
+    ("trap-cup", include_str!("../scenarios/trap-cup.toml"), None),
+    ("trap-bay-wall", include_str!("../scenarios/trap-bay-wall.toml"), None),
+    ("trap-dead-end", include_str!("../scenarios/trap-dead-end.toml"), None),
+    ("trap-close-pair", include_str!("../scenarios/trap-close-pair.toml"), None),
+    ("trap-maze", include_str!("../scenarios/trap-maze.toml"), None),
     ("two-gaps", include_str!("../scenarios/two-gaps.toml"), None),
     ("slalom", include_str!("../scenarios/slalom.toml"), None),
 ];

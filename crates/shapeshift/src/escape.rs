@@ -33,9 +33,9 @@ pub struct EscapeParams {
     pub progress: f64,
     /// Trapped when every pose of the window lies within this radius of their mean, metres. Default 0.6.
     pub oscillation_radius: f64,
-    /// Via-points per escape. Default 2.
+    /// Via-points per escape, each an offset of up to `radius` from the one before. Default 3.
     pub via_points: usize,
-    /// How far from the robot a via-point may be, metres. Default 8.0.
+    /// How far a via-point may be from the one before (the first from the robot), metres. Default 6.0.
     pub radius: f64,
     /// Remembered obstacles farther than this from the robot are ignored by the fitness, metres. Default 16.0.
     pub memory_radius: f64,
@@ -43,14 +43,24 @@ pub struct EscapeParams {
     pub blocked_penalty: f64,
     /// Fitness weight of the escape path's length. Default 0.3.
     pub length_weight: f64,
-    /// Fitness weight of each remembered visit near a via-point, metres per visit. Default 0.5.
+    /// Fitness weight of each remembered visit in a via-point's cell, metres per visit. Default 0.3.
     pub visit_weight: f64,
-    /// Fitness penalty per colliding escape segment, metres. Default 100.0.
+    /// Fitness penalty per colliding escape segment, metres. Default 1000.0.
     pub collision_penalty: f64,
+    /// Cells a side of the grid on which the cost-to-go over what was sensed is computed. Default 160.
+    pub field_cells: usize,
     /// Side of the square cells in which visits are counted, metres. Default 1.0.
     pub visit_cell: f64,
     /// Escapes allowed in one run before the run is declared stuck. Default 30.
     pub max_escapes: usize,
+    /// After the via-points, the robot keeps to the cost-to-go over what it has sensed (and
+    /// does not fall back into the trap) until it is this much nearer the target than where
+    /// it was trapped, metres. Default 1.0.
+    pub leave_margin: f64,
+    /// While so guided, the aim is this far down the cost-to-go, metres. Default 2.0.
+    pub guide_ahead: f64,
+    /// While so guided, the cost-to-go is rebuilt from memory every this many steps. Default 25.
+    pub guide_rebuild: usize,
     /// Steps allowed to reach one via-point before the escape is abandoned. Default 120.
     pub follow_steps: usize,
     /// The genetic algorithm (`[planner.escape.ga]`); `mode` is what `--ga` sets.
@@ -64,15 +74,19 @@ impl Default for EscapeParams {
             window: 40,
             progress: 0.5,
             oscillation_radius: 0.6,
-            via_points: 2,
-            radius: 8.0,
+            via_points: 3,
+            radius: 6.0,
             memory_radius: 16.0,
             blocked_penalty: 12.0,
             length_weight: 0.3,
-            visit_weight: 0.5,
-            collision_penalty: 100.0,
+            visit_weight: 0.3,
+            collision_penalty: 1000.0,
+            field_cells: 160,
             visit_cell: 1.0,
             max_escapes: 30,
+            leave_margin: 1.0,
+            guide_ahead: 2.0,
+            guide_rebuild: 25,
             follow_steps: 120,
             ga: GaParams::default(),
         }
@@ -89,6 +103,7 @@ impl EscapeParams {
             ("radius", self.radius),
             ("memory_radius", self.memory_radius),
             ("visit_cell", self.visit_cell),
+            ("guide_ahead", self.guide_ahead),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 out.push(format!("planner.escape.{k} must be a positive finite number, got {v}"));
@@ -99,6 +114,7 @@ impl EscapeParams {
             ("length_weight", self.length_weight),
             ("visit_weight", self.visit_weight),
             ("collision_penalty", self.collision_penalty),
+            ("leave_margin", self.leave_margin),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 out.push(format!("planner.escape.{k} must be a non-negative finite number, got {v}"));
@@ -110,15 +126,24 @@ impl EscapeParams {
         if self.via_points == 0 || self.via_points > 8 {
             out.push(format!("planner.escape.via_points must be 1 to 8, got {}", self.via_points));
         }
-        if self.follow_steps == 0 {
-            out.push("planner.escape.follow_steps must be at least 1".into());
+        if self.field_cells < 8 || self.field_cells > 2000 {
+            out.push(format!("planner.escape.field_cells must be 8 to 2000, got {}", self.field_cells));
+        }
+        if self.follow_steps == 0 || self.guide_rebuild == 0 {
+            out.push("planner.escape.follow_steps and guide_rebuild must be at least 1".into());
         }
         let g = &self.ga;
         if g.population < 2 || g.population > 10_000 || g.max_generations > 100_000 {
             out.push("planner.escape.ga: population must be 2 to 10000 and max_generations at most 100000".into());
         }
-        for (k, v) in [("pc1", g.pc1), ("pc2", g.pc2), ("pm1", g.pm1), ("pm2", g.pm2), ("simple_pc", g.simple_pc), ("simple_pm", g.simple_pm)]
-        {
+        for (k, v) in [
+            ("pc1", g.pc1),
+            ("pc2", g.pc2),
+            ("pm1", g.pm1),
+            ("pm2", g.pm2),
+            ("simple_pc", g.simple_pc),
+            ("simple_pm", g.simple_pm),
+        ] {
             if !(0.0..=1.0).contains(&v) {
                 out.push(format!("planner.escape.ga.{k} must be a probability in [0, 1], got {v}"));
             }
@@ -191,16 +216,9 @@ impl Memory {
         *self.visits.entry(c).or_insert(0) += times;
     }
 
-    /// Visits counted in the cell of `p` and its eight neighbours.
+    /// Visits counted in the cell of `p`.
     pub fn visits_near(&self, p: Vec2) -> u32 {
-        let (cx, cy) = self.cell_of(p);
-        let mut n = 0;
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                n += self.visits.get(&(cx + dx, cy + dy)).copied().unwrap_or(0);
-            }
-        }
-        n
+        self.visits.get(&self.cell_of(p)).copied().unwrap_or(0)
     }
 
     /// The remembered segments within `r` (by box) of `c`, appended to `out`.
@@ -227,6 +245,139 @@ impl Memory {
     }
 }
 
+/// Distance to the target over a grid, going round the remembered obstacles and treating
+/// unknown space as free (an optimistic cost-to-go on what the robot has sensed).
+#[derive(Clone, Debug, Default)]
+pub struct DistanceField {
+    origin: Vec2,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    dist: Vec<f64>,
+}
+
+impl DistanceField {
+    /// Builds the field over the bounds (at most `max_cells` cells a side) from `goal`,
+    /// with cells nearer than `clearance` to a segment blocked.
+    pub fn build(world: &World, segments: &[(Vec2, Vec2)], goal: Vec2, clearance: f64, max_cells: usize) -> Self {
+        use std::cmp::Reverse;
+        use std::collections::BinaryHeap;
+        let b = world.bounds;
+        let (w, h) = (b.max.x - b.min.x, b.max.y - b.min.y);
+        let cell = (w.max(h) / max_cells as f64).max(0.25);
+        let nx = ((w / cell).ceil() as usize).max(1);
+        let ny = ((h / cell).ceil() as usize).max(1);
+        let mut blocked = vec![false; nx * ny];
+        let centre =
+            |i: usize, j: usize| Vec2::new(b.min.x + (i as f64 + 0.5) * cell, b.min.y + (j as f64 + 0.5) * cell);
+        for (i, blk) in blocked.iter_mut().enumerate() {
+            let c = centre(i % nx, i / nx);
+            if b.inner_distance(c) < clearance {
+                *blk = true;
+            }
+        }
+        let r = clearance;
+        for &(p, q) in segments {
+            let lo = |v: f64, o: f64, n: usize| (((v - o) / cell).floor().max(0.0) as usize).min(n - 1);
+            let (i0, i1) = (lo(p.x.min(q.x) - r, b.min.x, nx), lo(p.x.max(q.x) + r, b.min.x, nx));
+            let (j0, j1) = (lo(p.y.min(q.y) - r, b.min.y, ny), lo(p.y.max(q.y) + r, b.min.y, ny));
+            for j in j0..=j1 {
+                for i in i0..=i1 {
+                    if crate::geometry::distance_point_segment(centre(i, j), p, q) < r {
+                        blocked[j * nx + i] = true;
+                    }
+                }
+            }
+        }
+        let mut dist = vec![f64::INFINITY; nx * ny];
+        let gi = (((goal.x - b.min.x) / cell) as usize).min(nx - 1);
+        let gj = (((goal.y - b.min.y) / cell) as usize).min(ny - 1);
+        let mut heap = BinaryHeap::new();
+        dist[gj * nx + gi] = goal.dist(centre(gi, gj));
+        heap.push(Reverse((ordered(dist[gj * nx + gi]), gj * nx + gi)));
+        let diag = cell * std::f64::consts::SQRT_2;
+        while let Some(Reverse((d, k))) = heap.pop() {
+            let d = d.0;
+            if d > dist[k] {
+                continue;
+            }
+            let (i, j) = ((k % nx) as i64, (k / nx) as i64);
+            for (di, dj) in [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1)] {
+                let (a, c) = (i + di, j + dj);
+                if a < 0 || c < 0 || a >= nx as i64 || c >= ny as i64 {
+                    continue;
+                }
+                let m = c as usize * nx + a as usize;
+                if blocked[m] {
+                    continue;
+                }
+                let step = if di != 0 && dj != 0 { diag } else { cell };
+                let nd = d + step;
+                if nd < dist[m] {
+                    dist[m] = nd;
+                    heap.push(Reverse((ordered(nd), m)));
+                }
+            }
+        }
+        DistanceField { origin: b.min, cell, nx, ny, dist }
+    }
+
+    /// The point about `ahead` metres down the field from `p` (steepest descent over the
+    /// grid), or `None` when `p` is cut off.
+    pub fn descend(&self, p: Vec2, ahead: f64) -> Option<Vec2> {
+        if self.nx == 0 || !self.at(p).is_finite() {
+            return None;
+        }
+        let mut i = (((p.x - self.origin.x) / self.cell).max(0.0) as usize).min(self.nx - 1) as i64;
+        let mut j = (((p.y - self.origin.y) / self.cell).max(0.0) as usize).min(self.ny - 1) as i64;
+        let mut walked = 0.0;
+        while walked < ahead {
+            let here = self.dist[j as usize * self.nx + i as usize];
+            let mut best = (here, i, j);
+            for (di, dj) in [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1)] {
+                let (a, c) = (i + di, j + dj);
+                if a < 0 || c < 0 || a >= self.nx as i64 || c >= self.ny as i64 {
+                    continue;
+                }
+                let d = self.dist[c as usize * self.nx + a as usize];
+                if d < best.0 {
+                    best = (d, a, c);
+                }
+            }
+            if best.1 == i && best.2 == j {
+                break;
+            }
+            walked += self.cell * if best.1 != i && best.2 != j { std::f64::consts::SQRT_2 } else { 1.0 };
+            (i, j) = (best.1, best.2);
+        }
+        Some(Vec2::new(self.origin.x + (i as f64 + 0.5) * self.cell, self.origin.y + (j as f64 + 0.5) * self.cell))
+    }
+
+    /// The cost-to-go at `p` (infinite where blocked or cut off).
+    pub fn at(&self, p: Vec2) -> f64 {
+        if self.nx == 0 {
+            return f64::INFINITY;
+        }
+        let i = (((p.x - self.origin.x) / self.cell).max(0.0) as usize).min(self.nx - 1);
+        let j = (((p.y - self.origin.y) / self.cell).max(0.0) as usize).min(self.ny - 1);
+        self.dist[j * self.nx + i]
+    }
+}
+
+/// A total order on non-NaN floats for the heap.
+#[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
+struct Ordered(f64);
+impl Eq for Ordered {}
+#[allow(clippy::derive_ord_xor_partial_ord)]
+impl Ord for Ordered {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&o.0)
+    }
+}
+fn ordered(x: f64) -> Ordered {
+    Ordered(x)
+}
+
 /// The escape problem posed to the GA at one trap.
 pub struct EscapeProblem<'a> {
     /// Where the robot stands.
@@ -241,6 +392,11 @@ pub struct EscapeProblem<'a> {
     pub clearance: f64,
     /// The robot's memory (for visits).
     pub memory: &'a Memory,
+    /// Cost-to-go over what was sensed; `None` uses the straight line plus a penalty when blocked.
+    pub field: Option<&'a DistanceField>,
+    /// The robot's own path so far, oldest first: known to be free, it seeds the population
+    /// with ways back out.
+    pub trail: &'a [Vec2],
     /// Coefficients.
     pub params: &'a EscapeParams,
 }
@@ -252,14 +408,17 @@ impl EscapeProblem<'_> {
         vec![(-r, r); 2 * self.params.via_points]
     }
 
-    /// The via-points a genome encodes (clamped inside the bounds by the clearance).
+    /// The via-points a genome encodes: each an offset from the one before (the first from
+    /// the robot), clamped inside the bounds by the clearance.
     pub fn via_points(&self, genome: &[f64]) -> Vec<Vec2> {
         let b = self.world.bounds.inflated(-self.clearance);
+        let mut prev = self.from;
         genome
             .chunks(2)
             .map(|g| {
-                let p = self.from + Vec2::new(g[0], g[1]);
-                Vec2::new(p.x.clamp(b.min.x, b.max.x), p.y.clamp(b.min.y, b.max.y))
+                let p = prev + Vec2::new(g[0], g[1]);
+                prev = Vec2::new(p.x.clamp(b.min.x, b.max.x), p.y.clamp(b.min.y, b.max.y));
+                prev
             })
             .collect()
     }
@@ -276,6 +435,12 @@ impl EscapeProblem<'_> {
         worst
     }
 
+    /// How many remembered segments the way `a`-`b` runs into.
+    fn crossings(&self, a: Vec2, b: Vec2, r: f64) -> usize {
+        let sweep = SweptSegment::new(a, b, r);
+        self.segments.iter().filter(|&&(p, q)| sweep.hits(p, q)).count()
+    }
+
     /// The fitness of a genome (higher is better).
     pub fn fitness(&self, genome: &[f64]) -> f64 {
         let p = self.params;
@@ -285,9 +450,9 @@ impl EscapeProblem<'_> {
         let mut first = true;
         let mut last = self.from;
         // walk the via-points in the order encoded
+        let b = self.world.bounds.inflated(-self.clearance);
         for g in genome.chunks(2) {
-            let b = self.world.bounds.inflated(-self.clearance);
-            let q = self.from + Vec2::new(g[0], g[1]);
+            let q = prev + Vec2::new(g[0], g[1]);
             let q = Vec2::new(q.x.clamp(b.min.x, b.max.x), q.y.clamp(b.min.y, b.max.y));
             length += prev.dist(q);
             if let Some(depth) = self.blocked(prev, q, self.clearance) {
@@ -298,17 +463,59 @@ impl EscapeProblem<'_> {
             prev = q;
             last = q;
         }
-        let mut h = last.dist(self.goal);
-        if self.blocked(last, self.goal, self.clearance).is_some() {
-            h += p.blocked_penalty;
-        }
+        let straight = last.dist(self.goal);
+        let h = match self.field.map(|f| f.at(last)) {
+            Some(d) if d.is_finite() => d,
+            Some(_) => straight + 2.0 * p.blocked_penalty,
+            None => {
+                let crossings = self.crossings(last, self.goal, self.clearance);
+                if crossings > 0 {
+                    straight + p.blocked_penalty * (1.0 + 0.25 * (crossings.min(8) as f64 - 1.0))
+                } else {
+                    straight
+                }
+            }
+        };
         -(h + p.length_weight * length + cost)
     }
 
-    /// Runs the GA on this problem.
+    /// Genomes that retrace the trail backwards, spaced `k` metres apart for a few `k`.
+    pub fn trail_seeds(&self) -> Vec<Vec<f64>> {
+        let n = self.params.via_points;
+        let r = self.params.radius;
+        let mut seeds = Vec::new();
+        for frac in [1.0, 0.75, 0.5, 0.25] {
+            let spacing = r * frac;
+            let mut genome = Vec::with_capacity(2 * n);
+            let mut prev = self.from;
+            let mut walked = 0.0;
+            let mut target = spacing;
+            let mut last = self.from;
+            for &p in self.trail.iter().rev() {
+                walked += last.dist(p);
+                last = p;
+                if walked >= target && genome.len() < 2 * n {
+                    let off = p - prev;
+                    if off.x.abs() > r || off.y.abs() > r {
+                        break;
+                    }
+                    genome.extend_from_slice(&[off.x, off.y]);
+                    prev = p;
+                    target += spacing;
+                }
+            }
+            if genome.len() == 2 * n {
+                seeds.push(genome);
+            }
+        }
+        seeds
+    }
+
+    /// Runs the GA on this problem, its population seeded with the trail back.
     pub fn solve(&self, rng: &mut ChaCha8Rng) -> GaResult {
         let bounds = self.bounds();
-        aga::optimize(&bounds, &self.params.ga, rng, |g| self.fitness(g))
+        let seeds = self.trail_seeds();
+        aga::optimize_seeded(&bounds, &self.params.ga, &seeds, rng, |g| self.fitness(g))
     }
 }
 
@@ -390,6 +597,8 @@ mod tests {
             clearance: 0.3,
             memory: &mem,
             params: &params,
+            field: None,
+            trail: &[],
         };
         let stay = pr.fitness(&[0.0, 0.0]);
         let round = pr.fitness(&[-1.0, 7.0]); // (10, 17): past the wall's end
@@ -402,5 +611,13 @@ mod tests {
         let v = pr.via_points(&best.best)[0];
         assert!(v.y > 15.3 || v.y < 4.7, "via-point {v:?} goes round an end of the wall");
         assert!(best.best_fitness > stay);
+        // and with the distance field over what was sensed
+        let df = DistanceField::build(&world, &segs, pr.goal, 0.3, 200);
+        assert!(df.at(Vec2::new(11.0, 10.0)) > 14.0 + 5.0, "round the wall: {}", df.at(Vec2::new(11.0, 10.0)));
+        assert!((df.at(Vec2::new(24.0, 10.0)) - 1.0).abs() < 0.3);
+        let pr = EscapeProblem { field: Some(&df), ..pr };
+        let best = pr.solve(&mut rng);
+        let v = *pr.via_points(&best.best).last().unwrap();
+        assert!(pr.fitness(&best.best) > pr.fitness(&[0.0; 2]), "{v:?}");
     }
 }

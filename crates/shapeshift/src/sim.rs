@@ -1,7 +1,7 @@
 //! The fixed-step run loop: from a scenario to a run record.
 
 use crate::aga::GaMode;
-use crate::escape::{EscapeProblem, Memory, TrapDetector};
+use crate::escape::{DistanceField, EscapeProblem, Memory, TrapDetector};
 use crate::geometry::Vec2;
 use crate::planner::{Planner, Pose};
 use crate::record::{Escape, Outcome, RunRecord, Step};
@@ -29,11 +29,14 @@ impl Default for RunOptions {
     }
 }
 
-/// An escape being followed.
+/// An escape being followed: the GA's via-points, then the cost-to-go over memory until
+/// the robot is nearer the target than where it was trapped.
 struct Follow {
     via: Vec<Vec2>,
     next: usize,
     steps: usize,
+    trap_distance: f64,
+    guide: Option<(DistanceField, usize)>,
 }
 
 /// Runs the paper's planner on `scenario` until it reaches the target, is stuck or times out.
@@ -56,6 +59,7 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> RunRecord {
     let mut follow: Option<Follow> = None;
     let mut escapes: Vec<Escape> = Vec::new();
     let mut segments = Vec::new();
+    let mut trail: Vec<Vec2> = Vec::new();
 
     let mut pose = Pose { pos: scenario.start, heading: scenario.start_heading };
     let mut config = 0usize;
@@ -82,7 +86,10 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> RunRecord {
         if steps.len() > max_steps {
             break Outcome::Timeout;
         }
-        let via = follow.as_ref().map(|f| f.via[f.next]);
+        let via = follow.as_ref().and_then(|f| match &f.guide {
+            None => Some(f.via[f.next]),
+            Some((field, _)) => field.descend(pose.pos, esc.guide_ahead),
+        });
         let r = planner.step_toward(&pose, config, via);
         if esc.enabled {
             memory.observe(&scenario.world, planner.seen_edges());
@@ -111,16 +118,47 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> RunRecord {
         } else {
             since_best += 1;
         }
+        let clearance = narrowest + params.safety_margin;
         if let Some(f) = follow.as_mut() {
             f.steps += 1;
-            if pose.pos.dist(f.via[f.next]) < 0.4 {
-                f.next += 1;
-                f.steps = 0;
+            let mut done = trapped.is_some();
+            match &mut f.guide {
+                None => {
+                    if pose.pos.dist(f.via[f.next]) < 0.4 {
+                        f.next += 1;
+                        f.steps = 0;
+                    }
+                    if f.next >= f.via.len() {
+                        // via-points done: keep to the cost-to-go until past the trap
+                        segments.clear();
+                        memory.segments_near(&scenario.world, pose.pos, esc.memory_radius, &mut segments);
+                        let field =
+                            DistanceField::build(&scenario.world, &segments, scenario.goal, clearance, esc.field_cells);
+                        f.guide = Some((field, 0));
+                        f.steps = 0;
+                    } else if f.steps > esc.follow_steps {
+                        done = true;
+                    }
+                }
+                Some((field, age)) => {
+                    *age += 1;
+                    if d < f.trap_distance - esc.leave_margin || f.steps > 4 * esc.follow_steps {
+                        done = true;
+                    } else if *age >= esc.guide_rebuild {
+                        segments.clear();
+                        memory.segments_near(&scenario.world, pose.pos, esc.memory_radius, &mut segments);
+                        *field =
+                            DistanceField::build(&scenario.world, &segments, scenario.goal, clearance, esc.field_cells);
+                        *age = 0;
+                    }
+                }
             }
-            if f.next >= f.via.len() || f.steps > esc.follow_steps || trapped.is_some() {
+            if done {
                 follow = None;
                 detector.reset();
                 since_best = 0;
+            } else if f_guided_stalled(&mut detector, &pose, d, &esc, follow.as_ref()) {
+                trapped = Some("no progress while guided");
             }
         } else if esc.enabled && trapped.is_none() {
             trapped = detector.update(pose.pos, d, &esc);
@@ -133,8 +171,19 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> RunRecord {
             // the GA picks via-points among what the robot has sensed
             segments.clear();
             memory.segments_near(&scenario.world, pose.pos, esc.memory_radius, &mut segments);
-            memory.visit(pose.pos, 4);
+            memory.visit(pose.pos, 10);
+            let field = DistanceField::build(
+                &scenario.world,
+                &segments,
+                scenario.goal,
+                narrowest + params.safety_margin,
+                esc.field_cells,
+            );
+            trail.clear();
+            trail.extend(steps.iter().map(|s| s.pos()));
             let problem = EscapeProblem {
+                trail: &trail,
+                field: Some(&field),
                 from: pose.pos,
                 goal: scenario.goal,
                 segments: &segments,
@@ -151,14 +200,38 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> RunRecord {
                 generations: res.generations,
                 evaluations: res.evaluations,
                 via_points: via.iter().map(|v| [v.x, v.y]).collect(),
-                best_fitness: res.best_per_generation.iter().map(|f| if f.is_finite() { *f } else { f64::MIN }).collect(),
+                best_fitness: res
+                    .best_per_generation
+                    .iter()
+                    .map(|f| if f.is_finite() { *f } else { f64::MIN })
+                    .collect(),
             });
-            follow = Some(Follow { via, next: 0, steps: 0 });
+            follow = Some(Follow { via, next: 0, steps: 0, trap_distance: d, guide: None });
             detector.reset();
             since_best = 0;
         } else if since_best >= params.stuck_window && !can_escape {
             break Outcome::Stuck;
         }
     };
-    RunRecord::from_steps(&scenario.name, &opts.planner, scenario.configurations.clone(), opts.seed, outcome, steps, escapes)
+    RunRecord::from_steps(
+        &scenario.name,
+        &opts.planner,
+        scenario.configurations.clone(),
+        opts.seed,
+        outcome,
+        steps,
+        escapes,
+    )
+}
+
+/// While guided by the cost-to-go, the robot can still be trapped (the memory was wrong or
+/// incomplete): the detector keeps watching.
+fn f_guided_stalled(
+    detector: &mut TrapDetector,
+    pose: &Pose,
+    d: f64,
+    esc: &crate::escape::EscapeParams,
+    follow: Option<&Follow>,
+) -> bool {
+    matches!(follow, Some(f) if f.guide.is_some()) && detector.update(pose.pos, d, esc).is_some()
 }
