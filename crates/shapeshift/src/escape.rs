@@ -588,7 +588,7 @@ mod tests {
         // a wall across the way at x = 12 from y = 5 to 15
         let segs = vec![(Vec2::new(12.0, 5.0), Vec2::new(12.0, 15.0))];
         let mem = Memory::new(1.0);
-        let params = EscapeParams { via_points: 1, ..Default::default() };
+        let params = EscapeParams { via_points: 1, radius: 8.0, ..Default::default() };
         let pr = EscapeProblem {
             from: Vec2::new(11.0, 10.0),
             goal: Vec2::new(25.0, 10.0),
