@@ -23,6 +23,8 @@ enum Command {
     Check(cmd::check::Args),
     /// Audit a run record against its scenario.
     Verify(cmd::verify::Args),
+    /// Compare the adaptive, printed and simple GA on escape problems and test functions.
+    GaCompare(cmd::ga_compare::Args),
 }
 
 /// Exit code 2: bad input or usage.
@@ -52,5 +54,6 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Plan(a) => cmd::plan::run(a),
         Command::Check(a) => cmd::check::run(a),
         Command::Verify(a) => cmd::verify::run(a),
+        Command::GaCompare(a) => cmd::ga_compare::run(a),
     }
 }

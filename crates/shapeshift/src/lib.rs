@@ -12,6 +12,7 @@ pub mod can;
 pub mod drive;
 pub mod escape;
 pub mod field;
+pub mod gacompare;
 pub mod geometry;
 pub mod params;
 pub mod planner;

@@ -41,6 +41,54 @@ struct Follow {
 
 /// Runs the paper's planner on `scenario` until it reaches the target, is stuck or times out.
 pub fn run(scenario: &Scenario, opts: &RunOptions) -> RunRecord {
+    run_collecting(scenario, opts, None)
+}
+
+/// Everything an escape's GA saw at one trap, owned, so the problem can be posed again
+/// (`ga-compare` runs the three GA modes on it).
+#[derive(Clone, Debug)]
+pub struct EscapeSnapshot {
+    /// The scenario's name.
+    pub scenario: String,
+    /// Where the robot stood.
+    pub from: Vec2,
+    /// Remembered obstacle segments near it.
+    pub segments: Vec<(Vec2, Vec2)>,
+    /// The memory (visits).
+    pub memory: Memory,
+    /// The cost-to-go over memory.
+    pub field: DistanceField,
+    /// The robot's path so far.
+    pub trail: Vec<Vec2>,
+    /// Clearance of the escape path.
+    pub clearance: f64,
+    /// The escape coefficients.
+    pub params: crate::escape::EscapeParams,
+}
+
+impl EscapeSnapshot {
+    /// The escape problem again.
+    pub fn problem<'a>(&'a self, scenario: &'a Scenario) -> EscapeProblem<'a> {
+        EscapeProblem {
+            from: self.from,
+            goal: scenario.goal,
+            segments: &self.segments,
+            world: &scenario.world,
+            clearance: self.clearance,
+            memory: &self.memory,
+            field: Some(&self.field),
+            trail: &self.trail,
+            params: &self.params,
+        }
+    }
+}
+
+/// [`run`], keeping a snapshot of every escape problem in `snapshots` when given.
+pub fn run_collecting(
+    scenario: &Scenario,
+    opts: &RunOptions,
+    mut snapshots: Option<&mut Vec<EscapeSnapshot>>,
+) -> RunRecord {
     let allowed: Vec<_> = scenario.allowed().into_iter().cloned().collect();
     let mut params = scenario.params.clone();
     if let Some(e) = opts.escape {
@@ -192,6 +240,18 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> RunRecord {
                 memory: &memory,
                 params: &esc,
             };
+            if let Some(out) = snapshots.as_deref_mut() {
+                out.push(EscapeSnapshot {
+                    scenario: scenario.name.clone(),
+                    from: pose.pos,
+                    segments: segments.clone(),
+                    memory: memory.clone(),
+                    field: field.clone(),
+                    trail: trail.clone(),
+                    clearance: narrowest + params.safety_margin,
+                    params: esc.clone(),
+                });
+            }
             let res = problem.solve(&mut rng);
             let via = problem.via_points(&res.best);
             escapes.push(Escape {

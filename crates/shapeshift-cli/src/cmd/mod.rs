@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 pub mod check;
+pub mod ga_compare;
 pub mod plan;
 pub mod scenarios;
 pub mod verify;

@@ -1,0 +1,134 @@
+//! Adaptive vs printed vs simple GA on the trap scenarios' escape problems and on two
+//! standard test functions, with the same budget and seeds (`shapeshift ga-compare`).
+
+use crate::aga::test_functions::{rastrigin, schaffer_f6, CompareRow};
+use crate::aga::{self, GaMode, GaParams};
+use crate::sim::{run_collecting, RunOptions};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// The trap scenarios whose first escape problem is compared.
+pub const TRAP_SCENARIOS: [&str; 5] = ["trap-cup", "trap-bay-wall", "trap-dead-end", "trap-close-pair", "trap-maze"];
+
+/// The modes compared, in table order.
+pub const MODES: [GaMode; 3] = [GaMode::Adaptive, GaMode::Printed, GaMode::Simple];
+
+fn median(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// Runs every mode `runs` times (seeds `seed`, `seed + 1`, ...) on `fitness`; a run
+/// succeeds when its best fitness reaches `target` within the budget of `params`.
+#[allow(clippy::too_many_arguments)]
+fn compare<F: Fn(&[f64]) -> f64>(
+    problem: &str,
+    bounds: &[(f64, f64)],
+    seeds: &[Vec<f64>],
+    target: f64,
+    params: &GaParams,
+    runs: usize,
+    seed: u64,
+    fitness: F,
+) -> Vec<CompareRow> {
+    MODES
+        .iter()
+        .map(|&mode| {
+            let p = GaParams { mode, target_fitness: Some(target), stall_generations: 0, ..params.clone() };
+            let (mut gens, mut evals, mut times) = (Vec::new(), Vec::new(), Vec::new());
+            for r in 0..runs {
+                let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_add(r as u64));
+                let t0 = std::time::Instant::now();
+                let res = aga::optimize_seeded(bounds, &p, seeds, &mut rng, &fitness);
+                times.push(t0.elapsed().as_secs_f64() * 1e6);
+                if res.reached_target {
+                    gens.push(res.generations as f64);
+                    evals.push(res.evaluations as f64);
+                }
+            }
+            CompareRow {
+                problem: problem.to_string(),
+                mode,
+                runs,
+                successes: gens.len(),
+                median_generations: median(&mut gens),
+                median_evaluations: median(&mut evals),
+                median_time_us: median(&mut times),
+            }
+        })
+        .collect()
+}
+
+/// The whole comparison: one row per (problem, mode).
+///
+/// The escape problems are the first trap of each trap scenario (default planner, seed 0).
+/// Their optimum is unknown, so the target is the best fitness any mode found with ten
+/// times the budget (three seeds each), less 3% (at least 1 m of cost). The test functions' targets
+/// are near their known optimum 0: Rastrigin-2D -0.05, Schaffer F6 -0.005 (below the first
+/// ring of local minima at 0.0097).
+pub fn ga_compare(runs: usize, seed: u64) -> Vec<CompareRow> {
+    let mut rows = Vec::new();
+    for name in TRAP_SCENARIOS {
+        let sc = crate::builtin::get(name).expect("built-in");
+        let mut snaps = Vec::new();
+        run_collecting(&sc, &RunOptions::default(), Some(&mut snaps));
+        let Some(snap) = snaps.first() else { continue };
+        let problem = snap.problem(&sc);
+        let bounds = problem.bounds();
+        let seeds = problem.trail_seeds();
+        let params = snap.params.ga.clone();
+        let big = GaParams {
+            population: params.population * 2,
+            max_generations: params.max_generations * 5,
+            stall_generations: 0,
+            ..params.clone()
+        };
+        let mut best = f64::NEG_INFINITY;
+        for mode in MODES {
+            for s in 0..3 {
+                let mut rng = ChaCha8Rng::seed_from_u64(1_000_000 + s);
+                let r = aga::optimize_seeded(&bounds, &GaParams { mode, ..big.clone() }, &seeds, &mut rng, |g| {
+                    problem.fitness(g)
+                });
+                best = best.max(r.best_fitness);
+            }
+        }
+        let target = best - (0.03 * best.abs()).max(1.0);
+        rows.extend(compare(&format!("escape {name}"), &bounds, &seeds, target, &params, runs, seed, |g| {
+            problem.fitness(g)
+        }));
+    }
+    let params = crate::escape::EscapeParams::default().ga;
+    rows.extend(compare("rastrigin-2d", &[(-5.12, 5.12); 2], &[], -0.05, &params, runs, seed, |x| -rastrigin(x)));
+    rows.extend(compare("schaffer-f6", &[(-100.0, 100.0); 2], &[], -0.005, &params, runs, seed, |x| -schaffer_f6(x)));
+    rows
+}
+
+/// The rows as a Markdown table.
+pub fn table(rows: &[CompareRow]) -> String {
+    let mut s = String::from(
+        "| problem | GA | success | median generations | median evaluations | median time (µs) |\n|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        let f = |x: f64| if x.is_nan() { "-".to_string() } else { format!("{x:.0}") };
+        s += &format!(
+            "| {} | {} | {}/{} | {} | {} | {:.0} |\n",
+            r.problem,
+            format!("{:?}", r.mode).to_lowercase(),
+            r.successes,
+            r.runs,
+            f(r.median_generations),
+            f(r.median_evaluations),
+            r.median_time_us
+        );
+    }
+    s
+}
