@@ -56,5 +56,32 @@ fn whole_runs(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, per_step, whole_runs);
+/// One escape: the cost-to-go over memory plus the GA, at the first trap of each trap scenario.
+fn escapes(c: &mut Criterion) {
+    let mut g = c.benchmark_group("escape");
+    for name in shapeshift::gacompare::TRAP_SCENARIOS {
+        let sc = shapeshift::builtin::get(name).unwrap();
+        let mut snaps = Vec::new();
+        shapeshift::sim::run_collecting(&sc, &Default::default(), Some(&mut snaps));
+        let snap = snaps.into_iter().next().expect("a trap");
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let field = shapeshift::escape::DistanceField::build(
+                    &sc.world,
+                    &snap.segments,
+                    sc.goal,
+                    snap.clearance,
+                    snap.params.field_cells,
+                );
+                let mut problem = snap.problem(&sc);
+                problem.field = Some(&field);
+                let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+                black_box(problem.solve(&mut rng))
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, per_step, whole_runs, escapes);
 criterion_main!(benches);
