@@ -146,8 +146,15 @@ impl<'w> Planner<'w> {
         self.configs[*self.by_width.last().unwrap()].half_width
     }
 
-    /// Gathers what the robot sees at `pose` into `edges` / `views`.
-    fn sense(&mut self, pose: &Pose) {
+    /// Gathers what the robot sees at `pose` into `edges` / `views`: from the world's
+    /// polygons (oracle perception), or from `sensed` segments when given (keys as in
+    /// [`Planner::seen_edges`]: segments with the same `key >> 32` form one obstacle; they
+    /// must come grouped by it).
+    fn sense(&mut self, pose: &Pose, sensed: Option<&[(u64, Vec2, Vec2)]>) {
+        if let Some(segs) = sensed {
+            self.sense_segments(pose, segs);
+            return;
+        }
         self.edges.clear();
         self.views.clear();
         let rect = field_rect(pose, &self.params);
@@ -191,6 +198,43 @@ impl<'w> Planner<'w> {
                 edges.push(Edge { a: ca, b: cb, key: (n + k as u64) << 32 });
             }
             add_view(edges, views, start);
+        }
+    }
+
+    fn sense_segments(&mut self, pose: &Pose, segs: &[(u64, Vec2, Vec2)]) {
+        self.edges.clear();
+        self.views.clear();
+        let rect = field_rect(pose, &self.params);
+        let p = pose.pos;
+        let mut i = 0;
+        while i < segs.len() {
+            let id = segs[i].0 >> 32;
+            let start = self.edges.len();
+            while i < segs.len() && segs[i].0 >> 32 == id {
+                let (key, a, b) = segs[i];
+                if let Some((ca, cb)) = rect.clip_segment(a, b) {
+                    self.edges.push(Edge { a: ca, b: cb, key });
+                }
+                i += 1;
+            }
+            if self.edges.len() > start {
+                let mut d2 = f64::INFINITY;
+                let mut bb = Aabb { min: self.edges[start].a, max: self.edges[start].a };
+                for e in &self.edges[start..] {
+                    d2 = d2.min(distance2_point_segment(p, e.a, e.b));
+                    bb.min.x = bb.min.x.min(e.a.x).min(e.b.x);
+                    bb.min.y = bb.min.y.min(e.a.y).min(e.b.y);
+                    bb.max.x = bb.max.x.max(e.a.x).max(e.b.x);
+                    bb.max.y = bb.max.y.max(e.a.y).max(e.b.y);
+                }
+                self.views.push(View {
+                    start: start as u32,
+                    end: self.edges.len() as u32,
+                    dist: d2.sqrt(),
+                    aabb: bb,
+                    virtual_: false,
+                });
+            }
         }
     }
 
@@ -469,13 +513,18 @@ impl<'w> Planner<'w> {
     /// The last short step straight onto the target, if the robot is within one step of it
     /// and the way is clear for `config`.
     pub fn final_step(&mut self, pose: &Pose, config: usize) -> Option<Pose> {
+        self.final_step_sensed(pose, config, None)
+    }
+
+    /// [`Planner::final_step`] on sensed segments (see [`Planner::step_sensed`]).
+    pub fn final_step_sensed(&mut self, pose: &Pose, config: usize, sensed: Option<&[(u64, Vec2, Vec2)]>) -> Option<Pose> {
         let (speed, r) = (self.configs[config].speed, self.configs[config].half_width + self.params.safety_margin);
         let step = (speed * self.params.dt).min(self.params.max_step);
         let d = self.goal - pose.pos;
         if d.norm() > step.max(self.params.max_step) || d.norm() < 1e-12 {
             return None;
         }
-        self.sense(pose);
+        self.sense(pose, sensed);
         self.segment_clear(pose.pos, self.goal, r).then(|| Pose { pos: self.goal, heading: d.y.atan2(d.x) })
     }
 
@@ -494,7 +543,21 @@ impl<'w> Planner<'w> {
     /// One control step, heading for `via` instead of the planner's own route when given
     /// (an escape's via-point).
     pub fn step_toward(&mut self, pose: &Pose, config: usize, via: Option<Vec2>) -> StepResult {
-        self.sense(pose);
+        self.step_sensed(pose, config, via, None)
+    }
+
+    /// One control step on what the robot sensed rather than the world's polygons: the
+    /// field, the gaps, Table 1 and the route all run on `sensed` (a local obstacle memory
+    /// in world coordinates, e.g. built from sonar returns at the estimated pose). `None`
+    /// reads the world (oracle perception).
+    pub fn step_sensed(
+        &mut self,
+        pose: &Pose,
+        config: usize,
+        via: Option<Vec2>,
+        sensed: Option<&[(u64, Vec2, Vec2)]>,
+    ) -> StepResult {
+        self.sense(pose, sensed);
         self.find_gaps(pose.pos);
         let seen = self.views.iter().filter(|v| !v.virtual_).count();
         // virtual edges' distances
