@@ -102,6 +102,8 @@ pub struct Planner<'w> {
     /// committed to while going around what blocks its way.
     side: f64,
     unit: Vec<Vec2>,
+    /// See [`Planner::set_recovery`].
+    recovery: Option<f64>,
 }
 
 impl<'w> Planner<'w> {
@@ -129,7 +131,17 @@ impl<'w> Planner<'w> {
             aim: None,
             side: 0.0,
             unit,
+            recovery: None,
         }
+    }
+
+    /// When the robot already stands closer to what it sees than `half_width +
+    /// safety_margin` (sensed obstacles appear late, tracking is not exact) every step
+    /// would be refused. With `Some(m)`, a step that finds no move then retries with the
+    /// clearance lowered to what the robot has now (less 1 cm), but never below
+    /// `half_width + m`: it may move, but not closer. `None` (the default) never retries.
+    pub fn set_recovery(&mut self, min_margin: Option<f64>) {
+        self.recovery = min_margin;
     }
 
     /// The allowed configurations.
@@ -476,10 +488,14 @@ impl<'w> Planner<'w> {
 
     /// The best move in configuration `c`, if any is clear.
     fn best_move(&self, pose: &Pose, c: usize, aim: Vec2) -> Option<(f64, Pose)> {
+        self.best_move_r(pose, c, aim, self.configs[c].half_width + self.params.safety_margin)
+    }
+
+    /// [`Planner::best_move`] keeping clearance `r`.
+    fn best_move_r(&self, pose: &Pose, c: usize, aim: Vec2, r: f64) -> Option<(f64, Pose)> {
         let p = &self.params;
         let cfg = &self.configs[c];
         let step = (cfg.speed * p.dt).min(p.max_step);
-        let r = cfg.half_width + p.safety_margin;
         let route_rest = if aim == self.goal { 0.0 } else { aim.dist(self.goal) };
         let cutoff2 = p.repulsion_cutoff * p.repulsion_cutoff;
         let mut best: Option<(f64, Pose)> = None;
@@ -517,7 +533,12 @@ impl<'w> Planner<'w> {
     }
 
     /// [`Planner::final_step`] on sensed segments (see [`Planner::step_sensed`]).
-    pub fn final_step_sensed(&mut self, pose: &Pose, config: usize, sensed: Option<&[(u64, Vec2, Vec2)]>) -> Option<Pose> {
+    pub fn final_step_sensed(
+        &mut self,
+        pose: &Pose,
+        config: usize,
+        sensed: Option<&[(u64, Vec2, Vec2)]>,
+    ) -> Option<Pose> {
         let (speed, r) = (self.configs[config].speed, self.configs[config].half_width + self.params.safety_margin);
         let step = (speed * self.params.dt).min(self.params.max_step);
         let d = self.goal - pose.pos;
@@ -642,11 +663,24 @@ impl<'w> Planner<'w> {
         }
         // the chosen configuration must have a move; else narrower ones are tried
         let want_w = self.configs[want].half_width;
+        let (configs, by_width) = (&self.configs, &self.by_width);
         let order =
-            std::iter::once(want).chain(self.by_width.iter().copied().filter(|&c| self.configs[c].half_width < want_w));
-        for c in order {
+            || std::iter::once(want).chain(by_width.iter().copied().filter(move |&c| configs[c].half_width < want_w));
+        for c in order() {
             if let Some((_, next)) = self.best_move(pose, c, aim) {
                 return StepResult { config: c, next: Some(next), aim, visible: seen };
+            }
+        }
+        if let Some(m) = self.recovery {
+            let here = self.views.iter().map(|v| v.dist).fold(f64::INFINITY, f64::min);
+            for c in order() {
+                let hw = self.configs[c].half_width;
+                let r = (here - 0.01).max(hw + m);
+                if r < hw + self.params.safety_margin {
+                    if let Some((_, next)) = self.best_move_r(pose, c, aim, r) {
+                        return StepResult { config: c, next: Some(next), aim, visible: seen };
+                    }
+                }
             }
         }
         StepResult { config, next: None, aim, visible: seen }

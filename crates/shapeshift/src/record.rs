@@ -103,6 +103,48 @@ pub struct RunRecord {
     pub transformations: Vec<Transformation>,
     /// Every local-minimum escape.
     pub escapes: Vec<Escape>,
+    /// How the robot perceived the world, when not the default (`"sonar"`; absent: the
+    /// world's polygons inside the visibility field, "oracle").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub perception: Option<String>,
+    /// Per-step sensor readings and pose estimates (sonar runs with `--record-sensors`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensing: Option<Sensing>,
+}
+
+/// One sonar return, where the ranger really was.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SonarRay {
+    /// Firing time, seconds.
+    pub t: f64,
+    /// Which ranger (index into [`crate::sensors::SONAR_NAMES`]).
+    pub sensor: u8,
+    /// The ranger's true position, metres.
+    pub x: f64,
+    /// The ranger's true position, metres.
+    pub y: f64,
+    /// The ranger's true facing, radians.
+    pub heading: f64,
+    /// The range read, metres; `None`: no echo.
+    pub range: Option<f64>,
+}
+
+/// What the robot sensed and believed from one step to the next.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SensedStep {
+    /// The main control module's pose estimate at this step: x, y (metres), heading (radians).
+    pub estimate: [f64; 3],
+    /// The sonar returns from this step to the next.
+    pub sonar: Vec<SonarRay>,
+}
+
+/// Sensor readings and estimates of a run, parallel to its steps.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Sensing {
+    /// The noise preset (`ideal`, `realistic` or `custom`).
+    pub noise: String,
+    /// One entry per step (`steps[i]` goes with the record's `steps[i]`).
+    pub steps: Vec<SensedStep>,
 }
 
 impl RunRecord {
@@ -140,6 +182,8 @@ impl RunRecord {
             steps,
             transformations,
             escapes,
+            perception: None,
+            sensing: None,
         }
     }
 

@@ -1,0 +1,120 @@
+//! Sonar-mode runs over scenarios and seeds: outcome, auditor, path length, time.
+//!
+//! `cargo run --release -p shapeshift --example sonar_sweep -- [ideal|realistic] [SEEDS] [NAME...]`
+
+use shapeshift::robotsim::{run_sonar_with, SonarOptions};
+use shapeshift::sensors::SensorNoise;
+use shapeshift::sim::RunOptions;
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let noise = match args.first().map(String::as_str) {
+        Some("ideal") => SensorNoise::ideal(),
+        _ => SensorNoise::realistic(),
+    };
+    let seeds: u64 = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(3);
+    let names: Vec<String> = if args.len() > 2 {
+        args[2..].to_vec()
+    } else {
+        shapeshift::builtin::names().into_iter().map(String::from).collect()
+    };
+    for n in &names {
+        let sc = shapeshift::builtin::get(n).unwrap();
+        let mut lens = Vec::new();
+        let (mut ok, mut bad) = (0, 0);
+        let t0 = std::time::Instant::now();
+        let mut sim = 0.0;
+        for seed in 0..seeds {
+            let so = SonarOptions::with_noise(noise.clone());
+            let run = run_sonar_with(&sc, &RunOptions { seed, ..Default::default() }, &so);
+            let v = shapeshift::verify::verify(&sc, &run.record);
+            if std::env::var_os("STEPS").is_some() {
+                step_stats(&run.record);
+            }
+            if let Some(dir) = std::env::var_os("JSON_DIR") {
+                std::fs::write(format!("{}/{n}-{seed}.json", dir.to_string_lossy()), run.record.to_json()).unwrap();
+            }
+            if let Some(dir) = std::env::var_os("SVG_DIR") {
+                dump(&sc, &run, &format!("{}/{n}-{seed}.svg", dir.to_string_lossy()));
+            }
+            sim += run.sim_time;
+            let reached = run.record.outcome == shapeshift::record::Outcome::Reached;
+            if reached && v.is_empty() {
+                ok += 1;
+                lens.push(run.record.path_length);
+            } else {
+                bad += 1;
+            }
+            if !v.is_empty() || !reached || std::env::var_os("VERBOSE").is_some() {
+                println!(
+                    "  {n} seed {seed}: {} len {:.2} t {:.1} plans {} escapes {} est.err {:.3} viol {} {}",
+                    run.record.outcome.as_str(),
+                    run.record.path_length,
+                    run.record.travel_time,
+                    run.plans,
+                    run.record.escapes.len(),
+                    run.worst_estimate_error,
+                    v.len(),
+                    v.first().map(|x| x.to_string()).unwrap_or_default()
+                );
+            }
+        }
+        lens.sort_by(f64::total_cmp);
+        let med = if lens.is_empty() { f64::NAN } else { lens[lens.len() / 2] };
+        println!(
+            "{n:16} ok {ok:2} bad {bad:2} median len {med:.2} cpu {:.2}s sim {:.0}s",
+            t0.elapsed().as_secs_f64(),
+            sim
+        );
+    }
+}
+
+/// Writes `svg` of the run with the final memory (env SVG_DIR).
+pub fn dump(sc: &shapeshift::scenario::Scenario, run: &shapeshift::robotsim::SonarRun, path: &str) {
+    let mut pic = shapeshift::render::svg(sc, Some(&run.record), &sc.params, &Default::default());
+    let b = sc.world.bounds;
+    let k = (900.0 - 20.0) / (b.max.x - b.min.x);
+    let mut extra = String::new();
+    for p in &run.final_memory {
+        extra += &format!(
+            "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"1.2\" fill=\"#ff00ff\"/>\n",
+            10.0 + (p.x - b.min.x) * k,
+            10.0 + (b.max.y - p.y) * k
+        );
+    }
+    pic = pic.replace("</svg>\n", &(extra + "</svg>\n"));
+    std::fs::write(path, pic).unwrap();
+}
+
+/// Prints a summary of the steps' lengths and turns (env STEPS).
+pub fn step_stats(rec: &shapeshift::record::RunRecord) {
+    let s = &rec.steps;
+    let mut back = 0.0;
+    let mut fwd = 0.0;
+    let mut zero = 0;
+    let mut hist = [0usize; 6];
+    for i in 1..s.len() {
+        let d = s[i].pos().dist(s[i - 1].pos());
+        if d < 1e-3 {
+            zero += 1;
+        }
+        let k = ((d / 0.1) as usize).min(5);
+        hist[k] += 1;
+        if i >= 2 {
+            let a = s[i - 1].pos() - s[i - 2].pos();
+            let b = s[i].pos() - s[i - 1].pos();
+            if a.dot(b) < 0.0 {
+                back += d;
+            } else {
+                fwd += d;
+            }
+        }
+    }
+    let dt: Vec<f64> = (1..s.len()).map(|i| s[i].t - s[i - 1].t).collect();
+    let long = dt.iter().filter(|&&d| d > 0.6).count();
+    println!(
+        "    steps {} zero {zero} hist {hist:?} fwd {fwd:.1} back {back:.1} dt>0.6: {long} total t {:.1}",
+        s.len(),
+        rec.travel_time
+    );
+}

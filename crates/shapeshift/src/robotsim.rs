@@ -1,0 +1,1116 @@
+//! Sonar perception in the paper's control architecture: main control, motor control and
+//! sensor feedback modules exchanging CAN messages over a simulated bus.
+//!
+//! # Modules
+//!
+//! * **Main control module** ([`MainControl`], node 0): pose estimate, sonar memory,
+//!   planning, configuration choice, escapes. It sees the robot only through the frames it
+//!   receives and acts only through the frames it sends: it holds no reference to the
+//!   drive, the sensors or the world's obstacles (it knows the arena's bounds and the
+//!   robot's own geometry).
+//! * **Motor control module** (node 1): the tracked drive of [`crate::drive`] with its
+//!   acceleration limits and turning in place, the track odometer, and the configuration
+//!   mechanism ([`TransformTimes`]). Takes `WheelSpeedCommand`, `ConfigurationCommand`
+//!   and `EmergencyStop`; reports `WheelOdometry` and `ConfigurationStatus` every tick.
+//! * **Sensor feedback modules**: the ultrasonic controller (node 2: six rangers, one
+//!   `SonarReading` per return) and the navigation sensors (node 3: `CompassHeading`,
+//!   `GpsFix`, `Inclination`), on the schedules of [`crate::sensors`].
+//!
+//! Every node sends a `Heartbeat` once a second. The harness ([`run_sonar_with`]) moves
+//! the true robot, polls the sensors at the true pose, and passes frames between the
+//! nodes through [`SimBus`] (arbitration, transmission time, latency): each frame goes to
+//! the nodes whose acceptance filter takes its identifier (commands to the motor module,
+//! everything else to the main module). A hardware adapter implementing [`CanBus`] could
+//! replace the simulated bus; the message table is in [`crate::can`].
+//!
+//! # Time
+//!
+//! One tick is [`SonarOptions::tick`] (50 ms, the rangers' firing slot). At each tick `t`
+//! the motor module brings the drive to `t` (applying each command at its delivery time)
+//! and reports; the sensor modules report what fell due; the main module runs at
+//! `t + 2 ms` (every frame sent at `t` has arrived by then) and sends its commands.
+//!
+//! # The main control module's loop
+//!
+//! Pose: odometry, GPS and compass go into the [`PoseEstimator`] (never raw GPS). The
+//! sonar memory and the tracking of planned steps use a *local* frame: odometry distances
+//! along the estimated heading, which is smooth (no GPS jumps) and drifts only slowly; the
+//! planner gets the estimate and the memory shifted by `estimate - local`.
+//!
+//! Each return goes into the [`SonarMemory`] from the ranger's mount at the local pose.
+//! Every control period (`PlannerParams::dt`) the module plans one step with
+//! [`Planner::step_sensed`] on the memory's obstacles inside the visibility field (field,
+//! gaps, Table 1, routes: all on what the sonar saw), then:
+//!
+//! * a change of configuration: brake to a stop, plan again there, and if the change is
+//!   still wanted send `ConfigurationCommand` and wait, standing, until
+//!   `ConfigurationStatus` reports it done;
+//! * a step more than [`SonarOptions::look_turn_deg`] off the heading: brake, turn in
+//!   place toward it, wait [`SonarOptions::look_time`] so the front rangers look that way,
+//!   then plan again (the rangers leave the diagonals blind; a robot on tracks moves only
+//!   where it has just looked);
+//! * otherwise follow the step with [`track_to`] until the next period.
+//!
+//! When no move is possible the robot first looks around (a full turn in place, which
+//! lets the front rangers see through gaps that the cones could not resolve from afar);
+//! if that does not help, the local-minimum escape of [`crate::escape`] runs on the same
+//! memory (its obstacles within `memory_radius`).
+//!
+//! # Safety
+//!
+//! The memory is partial and the pose is an estimate, so sonar mode keeps a larger
+//! clearance: `safety_margin` is raised to [`SonarOptions::safety_margin`] (0.10 m: the
+//! estimate's drift between readings, range noise, tracking error and the arcs' bulge).
+//!
+//! # Record
+//!
+//! A step per plan (the *true* pose, from the drive), a step at the same pose when a
+//! change of configuration completes (its `t` later by the change's duration), and the
+//! final pose. With [`SonarOptions::record_sensors`] the record also carries, per step,
+//! the pose estimate and the sonar returns up to the next step.
+
+use crate::can::{decode, encode, BusParams, CanBus, CanFrame, Message, SimBus};
+use crate::drive::{track_to, Drive, DriveLimits, DriveParams, DriveState, Pose, TrackPhase, TransformTimes};
+use crate::escape::{DistanceField, EscapeProblem, Memory, TrapDetector};
+use crate::geometry::{wrap_angle, Aabb, Vec2};
+use crate::params::PlannerParams;
+use crate::perception::{MemoryParams, SonarMemory};
+use crate::planner::{self, Planner};
+use crate::record::{Escape, Outcome, RunRecord, SensedStep, Sensing, SonarRay, Step};
+use crate::robot::Configuration;
+use crate::scenario::Scenario;
+use crate::sensors::{
+    sonar_mounts, EstimatorParams, Mount, Odometer, PoseEstimator, Reading, SensorNoise, SensorParams, SensorSuite,
+    SONAR_COUNT,
+};
+use crate::sim::RunOptions;
+use crate::world::{Stamp, World};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// Node numbers (heartbeat identifiers `0x600 + node`).
+pub mod node {
+    /// The main control module.
+    pub const MAIN: u8 = 0;
+    /// The motor control module.
+    pub const MOTOR: u8 = 1;
+    /// The ultrasonic controller.
+    pub const SONAR: u8 = 2;
+    /// Compass, GPS and inclinometer.
+    pub const NAV: u8 = 3;
+}
+
+/// How the robot perceives the world.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Perception {
+    /// The world's polygons inside the visibility field ([`crate::sim::run`]).
+    Oracle,
+    /// The robot's own sonar memory ([`run_sonar`]).
+    Sonar,
+}
+
+/// Everything about a sonar run that is not a planner coefficient. Defaults in each
+/// field's doc.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SonarOptions {
+    /// The sensors (their noise is what `--noise` sets). Default [`SensorParams::default`]
+    /// (realistic noise).
+    pub sensors: SensorParams,
+    /// The pose estimator's gains. Default [`EstimatorParams::default`].
+    pub estimator: EstimatorParams,
+    /// The tracked drive. Default [`DriveParams::default`].
+    pub drive: DriveParams,
+    /// Durations of the changes of configuration. Default [`TransformTimes::default`].
+    pub transform_times: TransformTimes,
+    /// The simulated bus. Default [`BusParams::default`].
+    pub bus: BusParams,
+    /// The sonar memory. Default [`MemoryParams::default`].
+    pub memory: MemoryParams,
+    /// Simulation tick, seconds (the rangers' slot). Default 0.05.
+    pub tick: f64,
+    /// The planner's `safety_margin` is raised to at least this, metres. Default 0.10.
+    pub safety_margin: f64,
+    /// The planner's visibility field becomes a square this wide centred on the robot
+    /// (`None`: the paper's 8 m x 4 m field). The sonar memory is what the robot sees;
+    /// a field that turns with the robot would hide what it remembers behind it and make
+    /// it change its mind each time it turns. Default `Some(10.0)`.
+    pub field: Option<f64>,
+    /// Mount the rangers on a body of half-length `min(half_length, half_width)` (true)
+    /// or on the configuration's full length (false, as [`crate::sensors`] describes).
+    /// The collision model is a disc of radius `half_width`: it lets a long
+    /// configuration's nose (L: 0.8 m ahead of the centre, 0.18 m wide) overlap an
+    /// obstacle, and a ranger there would read from inside it; and the region between the
+    /// disc and a far nose is seen by no ranger. On the disc's front corners they see
+    /// where the disc goes. Default true.
+    pub mounts_on_disc: bool,
+    /// When the robot finds itself closer than the safety margin to what it senses, it
+    /// may still move without coming closer, down to this margin, metres
+    /// ([`Planner::set_recovery`]). Default 0.03.
+    pub recovery_margin: f64,
+    /// A planned step more than this off the heading is preceded by a turn in place and a
+    /// look, degrees. Default 20.
+    pub look_turn_deg: f64,
+    /// How long the robot looks after such a turn before planning again, seconds (one
+    /// firing cycle of the rangers and a little). Default 0.2.
+    pub look_time: f64,
+    /// Look around (a full turn in place) when no move is possible, at most once per this
+    /// many metres of travel. Default 1.0.
+    pub look_around_every: f64,
+    /// Upper bound on simulated time, seconds (`None`: 4 * max_steps * dt). Default `None`.
+    pub max_time: Option<f64>,
+    /// Record per-step sensor readings and estimates. Default false.
+    pub record_sensors: bool,
+    /// Keep every frame sent on the bus. Default false.
+    pub log_frames: bool,
+}
+
+impl Default for SonarOptions {
+    fn default() -> Self {
+        SonarOptions {
+            sensors: SensorParams::default(),
+            estimator: EstimatorParams::default(),
+            drive: DriveParams::default(),
+            transform_times: TransformTimes::default(),
+            bus: BusParams::default(),
+            memory: MemoryParams::default(),
+            tick: 0.05,
+            safety_margin: 0.10,
+            field: Some(10.0),
+            mounts_on_disc: true,
+            recovery_margin: 0.03,
+            look_turn_deg: 20.0,
+            look_time: 0.2,
+            look_around_every: 1.0,
+            max_time: None,
+            record_sensors: false,
+            log_frames: false,
+        }
+    }
+}
+
+impl SonarOptions {
+    /// The defaults with sensor noise `noise`.
+    pub fn with_noise(noise: SensorNoise) -> Self {
+        let mut o = SonarOptions::default();
+        o.sensors.noise = noise;
+        o
+    }
+
+    /// Problems with the values, one message each (empty when all is well).
+    pub fn problems(&self) -> Vec<String> {
+        let mut out = self.sensors.problems();
+        out.extend(self.estimator.problems());
+        out.extend(self.drive.problems());
+        out.extend(self.transform_times.problems());
+        out.extend(self.bus.problems());
+        out.extend(self.memory.problems());
+        for (k, v) in [("tick", self.tick), ("look_time", self.look_time)] {
+            if !(v.is_finite() && v > 0.0) {
+                out.push(format!("{k} must be a positive finite number, got {v}"));
+            }
+        }
+        for (k, v) in [
+            ("safety_margin", self.safety_margin),
+            ("recovery_margin", self.recovery_margin),
+            ("look_turn_deg", self.look_turn_deg),
+            ("look_around_every", self.look_around_every),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                out.push(format!("{k} must be a non-negative finite number, got {v}"));
+            }
+        }
+        out
+    }
+}
+
+/// A sonar run: its record and what went over the bus.
+#[derive(Clone, Debug)]
+pub struct SonarRun {
+    /// The run record (true poses).
+    pub record: RunRecord,
+    /// Every frame sent, with its sending time (empty unless [`SonarOptions::log_frames`]).
+    pub frames: Vec<(f64, CanFrame)>,
+    /// Frames sent in all.
+    pub frame_count: u64,
+    /// Fraction of the time the bus was transmitting.
+    pub bus_load: f64,
+    /// Plans made (calls of the planner).
+    pub plans: usize,
+    /// Simulated time, seconds.
+    pub sim_time: f64,
+    /// Largest distance between the pose estimate and the true pose at a plan, metres.
+    pub worst_estimate_error: f64,
+    /// The hits remembered at the end, in world coordinates.
+    pub final_memory: Vec<Vec2>,
+}
+
+/// Runs the paper's planner on `scenario` with sonar perception and sensor noise `noise`
+/// (every other option at its default): the record's steps are the true poses.
+pub fn run_sonar(scenario: &Scenario, opts: &RunOptions, noise: &SensorNoise) -> RunRecord {
+    run_sonar_with(scenario, opts, &SonarOptions::with_noise(noise.clone())).record
+}
+
+/// The name of a noise preset, or `custom`.
+pub fn noise_name(noise: &SensorNoise) -> &'static str {
+    if *noise == SensorNoise::ideal() {
+        "ideal"
+    } else if *noise == SensorNoise::realistic() {
+        "realistic"
+    } else {
+        "custom"
+    }
+}
+
+/// The body the rangers are mounted on (see [`SonarOptions::mounts_on_disc`]).
+pub fn sensing_body(config: &Configuration, so: &SonarOptions) -> Configuration {
+    let mut c = config.clone();
+    if so.mounts_on_disc {
+        c.half_length = c.half_length.min(c.half_width);
+    }
+    c
+}
+
+/// Routes a frame by identifier: `true` for the motor module, `false` for the main one.
+fn to_motor(id: u16) -> bool {
+    matches!(id, 0x010 | 0x020 | 0x030)
+}
+
+/// The bus with a frame log.
+struct Hub {
+    bus: SimBus,
+    log: Option<Vec<(f64, CanFrame)>>,
+    sent: u64,
+}
+
+impl Hub {
+    fn send(&mut self, now: f64, msg: &Message) {
+        let f = encode(msg);
+        self.bus.send(now, f).expect("the message table's frames are valid");
+        self.sent += 1;
+        if let Some(l) = self.log.as_mut() {
+            l.push((now, f));
+        }
+    }
+}
+
+/// What the main control module tells the harness (for the record only).
+#[derive(Clone, Debug, PartialEq)]
+pub enum MainEvent {
+    /// A plan was made in configuration `config` (index into the allowed list) with the
+    /// pose estimate `estimate`.
+    Planned {
+        /// Configuration in use.
+        config: usize,
+        /// The estimate.
+        estimate: Pose,
+    },
+    /// A change of configuration completed.
+    Transformed {
+        /// The configuration now in use.
+        config: usize,
+        /// The estimate.
+        estimate: Pose,
+    },
+    /// An escape was planned.
+    Escaped(Escape),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum State {
+    /// Waiting for the first readings.
+    Start { until: f64 },
+    /// Plan at this tick.
+    Plan,
+    /// Following a planned step (local frame).
+    Track { from: Vec2, to: Vec2, since: f64, look: bool, last: bool },
+    /// Standing still, the rangers looking, until then; then plan.
+    Look { until: f64 },
+    /// Braking to a stop; then plan.
+    Stop,
+    /// Turning in place a full turn.
+    LookAround { turned: f64, last_heading: f64 },
+    /// Waiting for a change of configuration.
+    Transform { target: usize },
+    /// Finished.
+    Done,
+}
+
+/// An escape being followed (as in [`crate::sim`]).
+struct Follow {
+    via: Vec<Vec2>,
+    next: usize,
+    steps: usize,
+    trap_distance: f64,
+    guide: Option<(DistanceField, usize)>,
+}
+
+/// The main control module (see the module docs). Feed it the frames delivered to it
+/// with [`MainControl::tick`]; send what it returns.
+pub struct MainControl<'w> {
+    world: &'w World,
+    goal: Vec2,
+    goal_tolerance: f64,
+    allowed: Vec<Configuration>,
+    /// Allowed index -> index in the robot's configuration list (the CAN table's numbering).
+    robot_index: Vec<u8>,
+    mounts: Vec<[Mount; SONAR_COUNT]>,
+    half_angle: f64,
+    params: PlannerParams,
+    drive_params: DriveParams,
+    look_turn: f64,
+    look_time: f64,
+    look_around_every: f64,
+    max_steps: usize,
+    planner: Planner<'w>,
+    est: PoseEstimator,
+    local: Pose,
+    odo_raw: Option<(i32, i32)>,
+    odo: (f64, f64),
+    odo_t: f64,
+    speeds: (f64, f64),
+    memory: SonarMemory,
+    config: usize,
+    status: Option<(u8, u8, bool)>,
+    state: State,
+    segs: Vec<(u64, Vec2, Vec2)>,
+    // escapes
+    detector: TrapDetector,
+    follow: Option<Follow>,
+    escapes: usize,
+    visits: Memory,
+    trail: Vec<Vec2>,
+    rng: ChaCha8Rng,
+    best: f64,
+    since_best: usize,
+    plans: usize,
+    travelled: f64,
+    last_look_around: f64,
+    heartbeat: u8,
+    next_heartbeat: f64,
+    events: Vec<MainEvent>,
+    outcome: Option<Outcome>,
+}
+
+impl<'w> MainControl<'w> {
+    /// The main control module of a robot starting at the scenario's start, knowing the
+    /// arena's bounds (`world.bounds`; the obstacles are never read), its own geometry and
+    /// the target.
+    pub fn new(scenario: &'w Scenario, opts: &RunOptions, so: &SonarOptions) -> Self {
+        let allowed: Vec<Configuration> = scenario.allowed().into_iter().cloned().collect();
+        let robot_index = allowed
+            .iter()
+            .map(|c| scenario.robot.configurations.iter().position(|r| r.name == c.name).unwrap() as u8)
+            .collect();
+        let mut params = scenario.params.clone();
+        if let Some(e) = opts.escape {
+            params.escape.enabled = e;
+        }
+        if let Some(m) = opts.ga {
+            params.escape.ga.mode = m;
+        }
+        params.safety_margin = params.safety_margin.max(so.safety_margin);
+        if let Some(f) = so.field {
+            params.field_length = f;
+            params.field_width = f;
+            params.field_rear = 0.5 * f;
+        }
+        let world = &scenario.world;
+        let mut planner = Planner::new(world, &params, &allowed, scenario.goal);
+        planner.set_recovery(Some(so.recovery_margin));
+        let start = Pose { pos: scenario.start, heading: scenario.start_heading };
+        let b = world.bounds.inflated(4.0);
+        MainControl {
+            world,
+            goal: scenario.goal,
+            goal_tolerance: scenario.goal_tolerance,
+            mounts: allowed.iter().map(|c| sonar_mounts(&sensing_body(c, so), &so.sensors.sonar)).collect(),
+            half_angle: so.sensors.sonar.half_angle(),
+            robot_index,
+            drive_params: so.drive.clone(),
+            look_turn: so.look_turn_deg.to_radians(),
+            look_time: so.look_time,
+            look_around_every: so.look_around_every,
+            max_steps: opts.max_steps.unwrap_or(params.max_steps),
+            planner,
+            est: PoseEstimator::new(start, 2.0 * allowed[0].half_width, so.estimator.clone()),
+            local: start,
+            odo_raw: None,
+            odo: (0.0, 0.0),
+            odo_t: 0.0,
+            speeds: (0.0, 0.0),
+            memory: SonarMemory::new(b, so.memory.clone()),
+            config: 0,
+            status: None,
+            state: State::Start { until: 3.0 * so.sensors.sonar.slot + 1e-9 },
+            segs: Vec::with_capacity(512),
+            detector: TrapDetector::default(),
+            follow: None,
+            escapes: 0,
+            visits: Memory::new(params.escape.visit_cell),
+            trail: Vec::new(),
+            rng: ChaCha8Rng::seed_from_u64(opts.seed),
+            best: scenario.start.dist(scenario.goal),
+            since_best: 0,
+            plans: 0,
+            travelled: 0.0,
+            last_look_around: f64::NEG_INFINITY,
+            heartbeat: 0,
+            next_heartbeat: 0.0,
+            events: Vec::new(),
+            outcome: None,
+            allowed,
+            params,
+        }
+    }
+
+    /// The pose estimate.
+    pub fn estimate(&self) -> Pose {
+        self.est.pose()
+    }
+
+    /// The configuration in use (index into the allowed list).
+    pub fn config(&self) -> usize {
+        self.config
+    }
+
+    /// How the run ended, once it has.
+    pub fn outcome(&self) -> Option<Outcome> {
+        self.outcome
+    }
+
+    /// Plans made so far.
+    pub fn plans(&self) -> usize {
+        self.plans
+    }
+
+    /// The sonar memory.
+    pub fn memory(&self) -> &SonarMemory {
+        &self.memory
+    }
+
+    /// The events since the last call.
+    pub fn take_events(&mut self) -> Vec<MainEvent> {
+        std::mem::take(&mut self.events)
+    }
+
+    /// The memory's obstacles within `radius` (a square) of the estimate, or in the
+    /// visibility field when `radius` is `None`, in world coordinates, into `segs`.
+    fn gather(&mut self, now: f64, radius: Option<f64>) {
+        let est = self.est.pose();
+        let offset = est.pos - self.local.pos;
+        let region = match radius {
+            Some(r) => Aabb { min: est.pos - Vec2::new(r, r), max: est.pos + Vec2::new(r, r) },
+            None => self.planner.field(&planner::Pose { pos: est.pos, heading: est.heading }).aabb().inflated(0.3),
+        };
+        self.segs.clear();
+        let t0 = std::time::Instant::now();
+        self.memory.segments(now, &region, offset, 0, &mut self.segs);
+        if std::env::var_os("SHAPESHIFT_SONAR_PROF").is_some() {
+            eprintln!(
+                "gather {:?} segs {} pts {} in {:?}",
+                radius,
+                self.segs.len(),
+                self.memory.last_gathered(),
+                t0.elapsed()
+            );
+        }
+    }
+
+    fn moving(&self) -> bool {
+        self.speeds.0.abs().max(self.speeds.1.abs()) > 0.005
+    }
+
+    /// One tick: takes in the frames delivered since the last tick (with their delivery
+    /// times), returns the messages to send now.
+    pub fn tick(&mut self, now: f64, frames: &[(f64, CanFrame)]) -> Vec<Message> {
+        for &(td, f) in frames {
+            let Ok(msg) = decode(&f) else { continue };
+            self.take(td, msg);
+        }
+        let mut out = Vec::new();
+        if now >= self.next_heartbeat {
+            out.push(Message::Heartbeat { node: node::MAIN, counter: self.heartbeat, state: 0 });
+            self.heartbeat = self.heartbeat.wrapping_add(1);
+            self.next_heartbeat += 1.0;
+        }
+        let (l, r) = self.control(now, &mut out);
+        out.push(Message::wheel_speed(l, r));
+        out
+    }
+
+    fn take(&mut self, t: f64, msg: Message) {
+        match msg {
+            Message::WheelOdometry { left_mm, right_mm } => {
+                let (l, r) = match self.odo_raw {
+                    Some((l0, r0)) => (
+                        self.odo.0 + left_mm.wrapping_sub(l0) as f64 * 1e-3,
+                        self.odo.1 + right_mm.wrapping_sub(r0) as f64 * 1e-3,
+                    ),
+                    None => (left_mm as f64 * 1e-3, right_mm as f64 * 1e-3),
+                };
+                if self.odo_raw.is_some() {
+                    let dt = t - self.odo_t;
+                    if dt > 1e-6 {
+                        self.speeds = ((l - self.odo.0) / dt, (r - self.odo.1) / dt);
+                    }
+                    let ds = 0.5 * ((l - self.odo.0) + (r - self.odo.1));
+                    let h0 = self.est.pose().heading;
+                    self.est.odometry(l, r);
+                    let h1 = self.est.pose().heading;
+                    let mid = h0 + 0.5 * wrap_angle(h1 - h0);
+                    self.local.pos += Vec2::from_angle(mid) * ds;
+                    self.local.heading = h1;
+                    self.travelled += ds.abs();
+                } else {
+                    self.est.odometry(l, r);
+                }
+                self.odo_raw = Some((left_mm, right_mm));
+                self.odo = (l, r);
+                self.odo_t = t;
+            }
+            Message::CompassHeading { centideg } => {
+                self.est.compass(wrap_angle((centideg % 36000) as f64 * 0.01f64.to_radians()));
+                self.local.heading = self.est.pose().heading;
+            }
+            Message::GpsFix { x_mm, y_mm } => self.est.gps(Vec2::new(x_mm as f64 * 1e-3, y_mm as f64 * 1e-3)),
+            Message::SonarReading { sensor, range_mm, valid } => {
+                if (sensor as usize) < SONAR_COUNT {
+                    let (apex, dir) = self.mounts[self.config][sensor as usize].in_world(self.local);
+                    let range = valid.then_some(range_mm as f64 * 1e-3);
+                    self.memory.insert(t, apex, dir, self.half_angle, range);
+                }
+            }
+            Message::ConfigurationStatus { current, target, busy } => self.status = Some((current, target, busy)),
+            _ => {}
+        }
+    }
+
+    /// The state machine: returns the track speed commands for now.
+    fn control(&mut self, now: f64, out: &mut Vec<Message>) -> (f64, f64) {
+        // a few passes so that a decision and its first command fall in the same tick
+        for _ in 0..4 {
+            match self.state {
+                State::Done => return (0.0, 0.0),
+                State::Start { until } => {
+                    if now < until {
+                        return (0.0, 0.0);
+                    }
+                    self.state = State::Plan;
+                }
+                State::Plan => self.plan(now, out),
+                State::Stop => {
+                    if self.moving() {
+                        return (0.0, 0.0);
+                    }
+                    self.state = State::Plan;
+                }
+                State::Look { until } => {
+                    if now < until || self.moving() {
+                        return (0.0, 0.0);
+                    }
+                    self.state = State::Plan;
+                }
+                State::Transform { target } => {
+                    let want = self.robot_index[target];
+                    match self.status {
+                        Some((cur, _, false)) if cur == want => {
+                            self.config = target;
+                            self.est.set_track_width(2.0 * self.allowed[target].half_width);
+                            self.events.push(MainEvent::Transformed { config: target, estimate: self.est.pose() });
+                            self.state = State::Plan;
+                        }
+                        _ => return (0.0, 0.0),
+                    }
+                }
+                State::LookAround { turned, last_heading } => {
+                    let h = self.local.heading;
+                    let turned = turned + wrap_angle(h - last_heading).abs();
+                    if turned >= std::f64::consts::TAU {
+                        self.state = State::Stop;
+                        continue;
+                    }
+                    self.state = State::LookAround { turned, last_heading: h };
+                    let lim = DriveLimits::new(&self.allowed[self.config], &self.drive_params);
+                    // slow enough that the front rangers' cones overlap from firing to firing
+                    let w = (0.5 * lim.max_speed).min(0.6 * lim.track_width);
+                    return (-w, w);
+                }
+                State::Track { from, to, since, look, last } => {
+                    let st = DriveState { pose: self.local, v_left: self.speeds.0, v_right: self.speeds.1 };
+                    let lim = DriveLimits::new(&self.allowed[self.config], &self.drive_params);
+                    let cmd = track_to(&st, &lim, &self.drive_params, from, to);
+                    let forward = 0.5 * (self.speeds.0 + self.speeds.1);
+                    match cmd.phase {
+                        TrackPhase::Arrived => {
+                            if last {
+                                if self.moving() {
+                                    return (0.0, 0.0);
+                                }
+                                self.outcome = Some(Outcome::Reached);
+                                self.state = State::Done;
+                                return (0.0, 0.0);
+                            }
+                            self.state = State::Plan;
+                        }
+                        TrackPhase::Turning => {
+                            if forward.abs() > 0.02 {
+                                // brake before turning in place (no swerving off the plan)
+                                return (0.0, 0.0);
+                            }
+                            return (cmd.left, cmd.right);
+                        }
+                        TrackPhase::Driving => {
+                            if look {
+                                self.state = State::Look { until: now + self.look_time };
+                                continue;
+                            }
+                            if now - since >= self.params.dt - 1e-9 && !last {
+                                self.state = State::Plan;
+                                continue;
+                            }
+                            return (cmd.left, cmd.right);
+                        }
+                    }
+                }
+            }
+        }
+        (0.0, 0.0)
+    }
+
+    fn plan(&mut self, now: f64, out: &mut Vec<Message>) {
+        let est = self.est.pose();
+        let ppose = planner::Pose { pos: est.pos, heading: est.heading };
+        let offset = est.pos - self.local.pos;
+        self.gather(now, None);
+        self.plans += 1;
+        self.events.push(MainEvent::Planned { config: self.config, estimate: est });
+        if self.plans > self.max_steps {
+            self.finish(Outcome::Timeout);
+            return;
+        }
+        if est.pos.dist(self.goal) <= self.goal_tolerance {
+            if let Some(last) = self.planner.final_step_sensed(&ppose, self.config, Some(&self.segs)) {
+                self.state =
+                    State::Track { from: self.local.pos, to: last.pos - offset, since: now, look: false, last: true };
+                return;
+            }
+        }
+        let esc = self.params.escape.clone();
+        let via = self.follow.as_ref().and_then(|f| match &f.guide {
+            None => Some(f.via[f.next]),
+            Some((field, _)) => field.descend(est.pos, esc.guide_ahead),
+        });
+        let r = self.planner.step_sensed(&ppose, self.config, via, Some(&self.segs));
+        if std::env::var_os("SHAPESHIFT_SONAR_DEBUG").is_some() {
+            eprintln!(
+                "t {now:.2} est ({:.2},{:.2},{:.2}) cfg {} -> {} next {:?} aim ({:.2},{:.2}) segs {} via {:?}",
+                est.pos.x,
+                est.pos.y,
+                est.heading,
+                self.config,
+                r.config,
+                r.next.map(|n| (n.pos.x, n.pos.y)),
+                r.aim.x,
+                r.aim.y,
+                self.segs.len(),
+                via
+            );
+        }
+        let mut trapped: Option<&'static str> = None;
+        if r.config != self.config {
+            if self.moving() {
+                self.state = State::Stop;
+            } else {
+                out.push(Message::ConfigurationCommand { target: self.robot_index[r.config] });
+                self.status = None;
+                self.state = State::Transform { target: r.config };
+            }
+            return;
+        }
+        match r.next {
+            None => {
+                if std::env::var_os("SHAPESHIFT_SONAR_DEBUG").is_some() {
+                    for s in &self.segs {
+                        let d = crate::geometry::distance_point_segment(est.pos, s.1, s.2);
+                        if d < 0.6 {
+                            eprintln!(
+                                "   near {:.3}: {:x} ({:.2},{:.2})-({:.2},{:.2})",
+                                d, s.0, s.1.x, s.1.y, s.2.x, s.2.y
+                            );
+                        }
+                    }
+                }
+                if self.travelled - self.last_look_around >= self.look_around_every {
+                    self.last_look_around = self.travelled;
+                    self.state = State::LookAround { turned: 0.0, last_heading: self.local.heading };
+                    return;
+                }
+                trapped = Some("no move");
+                self.state = State::Look { until: now + self.params.dt };
+            }
+            Some(next) => {
+                let to = next.pos - offset;
+                let d = to - self.local.pos;
+                let turn = if d.norm() > 1e-9 { wrap_angle(d.angle() - self.local.heading).abs() } else { 0.0 };
+                let look = turn > self.look_turn;
+                if look && self.moving() {
+                    self.state = State::Stop;
+                    return;
+                }
+                self.state = State::Track { from: self.local.pos, to, since: now, look, last: false };
+                if look {
+                    // only turning: the escape bookkeeping waits for the real step
+                    return;
+                }
+            }
+        }
+        self.after_step(now, est.pos, trapped);
+    }
+
+    fn finish(&mut self, outcome: Outcome) {
+        self.outcome = Some(outcome);
+        self.state = State::Done;
+    }
+
+    /// Trap detection and escapes after a step (as [`crate::sim`] does, on the memory).
+    fn after_step(&mut self, now: f64, pos: Vec2, mut trapped: Option<&'static str>) {
+        let esc = self.params.escape.clone();
+        if esc.enabled {
+            self.visits.visit(pos, 1);
+        }
+        self.trail.push(pos);
+        let d = pos.dist(self.goal);
+        if d < self.best - 0.05 {
+            self.best = d;
+            self.since_best = 0;
+        } else {
+            self.since_best += 1;
+        }
+        let narrowest = self.allowed.iter().map(|c| c.half_width).fold(f64::INFINITY, f64::min);
+        let clearance = narrowest + self.params.safety_margin;
+        let mut rebuild = false;
+        if let Some(f) = self.follow.as_mut() {
+            f.steps += 1;
+            let mut done = trapped.is_some();
+            match &mut f.guide {
+                None => {
+                    if pos.dist(f.via[f.next]) < 0.4 {
+                        f.next += 1;
+                        f.steps = 0;
+                    }
+                    if f.next >= f.via.len() {
+                        rebuild = true;
+                        f.steps = 0;
+                    } else if f.steps > esc.follow_steps {
+                        done = true;
+                    }
+                }
+                Some((_, age)) => {
+                    *age += 1;
+                    if d < f.trap_distance - esc.leave_margin || f.steps > 4 * esc.follow_steps {
+                        done = true;
+                    } else if *age >= esc.guide_rebuild {
+                        rebuild = true;
+                    }
+                }
+            }
+            if done {
+                self.follow = None;
+                self.detector.reset();
+                self.since_best = 0;
+                rebuild = false;
+            } else if matches!(&self.follow, Some(f) if f.guide.is_some())
+                && self.detector.update(pos, d, &esc).is_some()
+            {
+                trapped = Some("no progress while guided");
+            }
+        } else if esc.enabled && trapped.is_none() {
+            trapped = self.detector.update(pos, d, &esc);
+        }
+        if rebuild {
+            let field = self.distance_field(now, pos, clearance);
+            if let Some(f) = self.follow.as_mut() {
+                f.guide = Some((field, 0));
+            }
+        }
+        let can_escape = esc.enabled && self.escapes < esc.max_escapes;
+        if let Some(why) = trapped {
+            if !can_escape {
+                self.finish(Outcome::Stuck);
+                return;
+            }
+            self.gather(now, Some(esc.memory_radius));
+            let segments: Vec<(Vec2, Vec2)> = self.segs.iter().map(|s| (s.1, s.2)).collect();
+            self.visits.visit(pos, 10);
+            let field = DistanceField::build(self.world, &segments, self.goal, clearance, esc.field_cells);
+            let problem = EscapeProblem {
+                trail: &self.trail,
+                field: Some(&field),
+                from: pos,
+                goal: self.goal,
+                segments: &segments,
+                world: self.world,
+                clearance,
+                memory: &self.visits,
+                params: &esc,
+            };
+            let res = problem.solve(&mut self.rng);
+            let via = problem.via_points(&res.best);
+            self.events.push(MainEvent::Escaped(Escape {
+                step: 0,
+                reason: why.to_string(),
+                generations: res.generations,
+                evaluations: res.evaluations,
+                via_points: via.iter().map(|v| [v.x, v.y]).collect(),
+                best_fitness: res
+                    .best_per_generation
+                    .iter()
+                    .map(|f| if f.is_finite() { *f } else { f64::MIN })
+                    .collect(),
+            }));
+            self.escapes += 1;
+            self.follow = Some(Follow { via, next: 0, steps: 0, trap_distance: d, guide: None });
+            self.detector.reset();
+            self.since_best = 0;
+        } else if self.since_best >= self.params.stuck_window && !can_escape {
+            self.finish(Outcome::Stuck);
+        }
+    }
+
+    fn distance_field(&mut self, now: f64, _pos: Vec2, clearance: f64) -> DistanceField {
+        let esc = &self.params.escape;
+        let (radius, cells) = (esc.memory_radius, esc.field_cells);
+        self.gather(now, Some(radius));
+        let segments: Vec<(Vec2, Vec2)> = self.segs.iter().map(|s| (s.1, s.2)).collect();
+        DistanceField::build(self.world, &segments, self.goal, clearance, cells)
+    }
+}
+
+/// The motor control module: the drive, the odometer and the configuration mechanism.
+struct MotorModule {
+    drive: Drive,
+    clock: f64,
+    odometer: Odometer,
+    rng: ChaCha8Rng,
+    robot: Vec<Configuration>,
+    times: TransformTimes,
+    heartbeat: u8,
+}
+
+impl MotorModule {
+    fn advance(&mut self, t: f64) {
+        if t > self.clock {
+            self.drive.step(t - self.clock);
+            self.clock = t;
+        }
+    }
+
+    fn handle(&mut self, msg: Message) {
+        match msg {
+            Message::WheelSpeedCommand { left_mm_s, right_mm_s } => {
+                self.drive.command(left_mm_s as f64 * 1e-3, right_mm_s as f64 * 1e-3);
+            }
+            Message::ConfigurationCommand { target } => {
+                if let Some(c) = self.robot.get(target as usize) {
+                    let c = c.clone();
+                    self.drive.request_configuration(&c, &self.times);
+                }
+            }
+            Message::EmergencyStop { .. } => {
+                self.drive.command(0.0, 0.0);
+            }
+            _ => {}
+        }
+    }
+
+    fn report(&mut self) -> [Message; 2] {
+        let (l, r) = self.drive.odometry();
+        let (ml, mr) = self.odometer.measure(l, r, &mut self.rng);
+        let index = |name: &str| self.robot.iter().position(|c| c.name == name).unwrap_or(0) as u8;
+        let current = index(&self.drive.configuration().name);
+        let (target, busy) = match self.drive.transforming() {
+            Some((name, _)) => (index(name), true),
+            None => (current, false),
+        };
+        [Message::odometry(ml, mr), Message::ConfigurationStatus { current, target, busy }]
+    }
+}
+
+/// [`run_sonar`] with every option.
+pub fn run_sonar_with(scenario: &Scenario, opts: &RunOptions, so: &SonarOptions) -> SonarRun {
+    let allowed: Vec<Configuration> = scenario.allowed().into_iter().cloned().collect();
+    let seed = opts.seed;
+    let mut rng_sensors = ChaCha8Rng::seed_from_u64(seed);
+    rng_sensors.set_stream(1);
+    let mut rng_odo = ChaCha8Rng::seed_from_u64(seed);
+    rng_odo.set_stream(2);
+    let start = Pose { pos: scenario.start, heading: scenario.start_heading };
+    let odometer = Odometer::new(&so.sensors.noise, &mut rng_odo);
+    let mut motor = MotorModule {
+        drive: Drive::new(start, &allowed[0], &so.drive),
+        clock: 0.0,
+        odometer,
+        rng: rng_odo,
+        robot: scenario.robot.configurations.clone(),
+        times: so.transform_times.clone(),
+        heartbeat: 0,
+    };
+    let mut suite = SensorSuite::new(so.sensors.clone());
+    let mut stamp = Stamp::default();
+    let mut hub = Hub { bus: SimBus::new(so.bus.clone()), log: so.log_frames.then(Vec::new), sent: 0 };
+    let mut main = MainControl::new(scenario, opts, so);
+    let names: Vec<String> = allowed.iter().map(|c| c.name.clone()).collect();
+    let step_at = |t: f64, p: Pose, c: usize| Step {
+        t,
+        x: p.pos.x,
+        y: p.pos.y,
+        heading: p.heading,
+        configuration: names[c].clone(),
+    };
+    let mut steps = vec![step_at(0.0, start, 0)];
+    let mut sensed: Vec<SensedStep> =
+        vec![SensedStep { estimate: [start.pos.x, start.pos.y, start.heading], sonar: vec![] }];
+    let mut escapes: Vec<Escape> = Vec::new();
+    let mut events = Vec::new();
+    let mut main_inbox: Vec<(f64, CanFrame)> = Vec::new();
+    let mut motor_inbox: Vec<(f64, CanFrame)> = Vec::new();
+    let tick = so.tick;
+    let max_time = so.max_time.unwrap_or(4.0 * main.max_steps as f64 * scenario.params.dt);
+    let main_delay = 0.002_f64.min(0.25 * tick);
+    let mut worst_err: f64 = 0.0;
+    let mut k: u64 = 0;
+    let mut next_heartbeat = 0.0;
+    let sonar_params = so.sensors.sonar.clone();
+    let outcome = loop {
+        let t = k as f64 * tick;
+        // the motor module: commands at their delivery times, then the drive to t
+        while let Some((td, f)) = hub.bus.receive_timed(t) {
+            if to_motor(f.id) {
+                motor_inbox.push((td, f));
+            } else {
+                main_inbox.push((td, f));
+            }
+        }
+        for (td, f) in motor_inbox.drain(..) {
+            motor.advance(td);
+            if let Ok(m) = decode(&f) {
+                motor.handle(m);
+            }
+        }
+        motor.advance(t);
+        for m in motor.report() {
+            hub.send(t, &m);
+        }
+        // the sensor modules, at the true pose
+        let truth = motor.drive.state.pose;
+        let cfg_now = sensing_body(motor.drive.configuration(), so);
+        events.clear();
+        suite.poll(t, &scenario.world, &mut stamp, truth, &cfg_now, &mut rng_sensors, &mut events);
+        for e in &events {
+            let m = match e.reading {
+                Reading::Sonar { sensor, range } => {
+                    if so.record_sensors {
+                        let (apex, dir) = sonar_mounts(&cfg_now, &sonar_params)[sensor].in_world(truth);
+                        sensed.last_mut().unwrap().sonar.push(SonarRay {
+                            t: e.time,
+                            sensor: sensor as u8,
+                            x: apex.x,
+                            y: apex.y,
+                            heading: dir.angle(),
+                            range,
+                        });
+                    }
+                    Message::sonar(sensor as u8, range)
+                }
+                Reading::Compass { heading } => Message::compass(heading),
+                Reading::Gps { pos } => Message::gps(pos),
+                Reading::Inclinometer { pitch, roll } => Message::inclination(pitch, roll),
+            };
+            hub.send(t, &m);
+        }
+        if t >= next_heartbeat {
+            for n in [node::MOTOR, node::SONAR, node::NAV] {
+                hub.send(t, &Message::Heartbeat { node: n, counter: motor.heartbeat, state: 0 });
+            }
+            motor.heartbeat = motor.heartbeat.wrapping_add(1);
+            next_heartbeat += 1.0;
+        }
+        // the main control module
+        let tm = t + main_delay;
+        while let Some((td, f)) = hub.bus.receive_timed(tm) {
+            if to_motor(f.id) {
+                motor_inbox.push((td, f));
+            } else {
+                main_inbox.push((td, f));
+            }
+        }
+        motor.advance(tm);
+        let sends = main.tick(tm, &main_inbox);
+        main_inbox.clear();
+        for m in &sends {
+            hub.send(tm, m);
+        }
+        let truth = motor.drive.state.pose;
+        for ev in main.take_events() {
+            match ev {
+                MainEvent::Planned { config, estimate } | MainEvent::Transformed { config, estimate } => {
+                    worst_err = worst_err.max(estimate.pos.dist(truth.pos));
+                    steps.push(step_at(tm, truth, config));
+                    sensed.push(SensedStep {
+                        estimate: [estimate.pos.x, estimate.pos.y, estimate.heading],
+                        sonar: vec![],
+                    });
+                }
+                MainEvent::Escaped(mut e) => {
+                    e.step = steps.len() - 1;
+                    escapes.push(e);
+                }
+            }
+        }
+        if let Some(o) = main.outcome() {
+            break o;
+        }
+        if t > max_time {
+            break Outcome::Timeout;
+        }
+        k += 1;
+    };
+    // the final pose
+    let end_t = motor.clock;
+    let truth = motor.drive.state.pose;
+    let last = steps.last().unwrap();
+    if last.pos().dist(truth.pos) > 1e-12 || (last.heading - truth.heading).abs() > 1e-12 {
+        steps.push(step_at(end_t.max(last.t), truth, main.config()));
+        let e = main.estimate();
+        sensed.push(SensedStep { estimate: [e.pos.x, e.pos.y, e.heading], sonar: vec![] });
+    }
+    let mut record = RunRecord::from_steps(
+        &scenario.name,
+        &opts.planner,
+        scenario.configurations.clone(),
+        opts.seed,
+        outcome,
+        steps,
+        escapes,
+    );
+    record.perception = Some("sonar".into());
+    if so.record_sensors {
+        record.sensing = Some(Sensing { noise: noise_name(&so.sensors.noise).into(), steps: sensed });
+    }
+    let stats = hub.bus.stats();
+    let offset = main.estimate().pos - main.local.pos;
+    let final_memory = main.memory().hits(end_t).into_iter().map(|p| p + offset).collect();
+    SonarRun {
+        final_memory,
+        record,
+        frames: hub.log.unwrap_or_default(),
+        frame_count: hub.sent,
+        bus_load: if end_t > 0.0 { stats.busy_time / end_t } else { 0.0 },
+        plans: main.plans(),
+        sim_time: end_t,
+        worst_estimate_error: worst_err,
+    }
+}
