@@ -24,12 +24,25 @@ fn main() {
         let (mut ok, mut bad) = (0, 0);
         let t0 = std::time::Instant::now();
         let mut sim = 0.0;
-        for seed in 0..seeds {
-            let so = SonarOptions::with_noise(noise.clone());
+        let first: u64 = std::env::var("FIRST").ok().and_then(|s| s.parse().ok()).unwrap_or(0);
+        for seed in first..first + seeds {
+            let mut so = SonarOptions::with_noise(noise.clone());
+            if let Some(m) = std::env::var("MARGIN").ok().and_then(|s| s.parse().ok()) {
+                so.safety_margin = m;
+            }
+            if let Some(f) = std::env::var("FIELD").ok().and_then(|s| s.parse().ok()) {
+                so.field = Some(f);
+            }
+            if let Some(f) = std::env::var("FREE").ok().and_then(|s| s.parse().ok()) {
+                so.memory.free_range = f;
+            }
             let run = run_sonar_with(&sc, &RunOptions { seed, ..Default::default() }, &so);
             let v = shapeshift::verify::verify(&sc, &run.record);
             if std::env::var_os("STEPS").is_some() {
                 step_stats(&run.record);
+                let names = shapeshift::robotsim::ACTIVITY_NAMES;
+                let parts: Vec<String> = names.iter().zip(run.activity).map(|(n, t)| format!("{n} {t:.0}")).collect();
+                println!("    {}", parts.join(", "));
             }
             if let Some(dir) = std::env::var_os("JSON_DIR") {
                 std::fs::write(format!("{}/{n}-{seed}.json", dir.to_string_lossy()), run.record.to_json()).unwrap();
@@ -60,7 +73,13 @@ fn main() {
             }
         }
         lens.sort_by(f64::total_cmp);
-        let med = if lens.is_empty() { f64::NAN } else { lens[lens.len() / 2] };
+        let med = if lens.is_empty() {
+            f64::NAN
+        } else if lens.len() % 2 == 1 {
+            lens[lens.len() / 2]
+        } else {
+            0.5 * (lens[lens.len() / 2 - 1] + lens[lens.len() / 2])
+        };
         println!(
             "{n:16} ok {ok:2} bad {bad:2} median len {med:.2} cpu {:.2}s sim {:.0}s",
             t0.elapsed().as_secs_f64(),

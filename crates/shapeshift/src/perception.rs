@@ -32,9 +32,9 @@
 //! after [`MemoryParams::hit_lifetime`] seconds.
 //!
 //! For the planner, [`SonarMemory::segments`] turns the hits in a region into obstacles:
-//! hits closer than [`MemoryParams::link`] to each other form one obstacle; each obstacle
-//! is walked into chains (nearest neighbour within the link distance), which are
-//! simplified (Douglas-Peucker, [`MemoryParams::simplify`]) into segments. A lone hit is
+//! hits in neighbouring cells form one obstacle; each obstacle
+//! is walked into chains (nearest unused neighbour), which are
+//! simplified (every hit within [`MemoryParams::simplify`] of a segment) into segments. A lone hit is
 //! a segment of length zero.
 
 use crate::geometry::{Aabb, Vec2};
@@ -46,8 +46,15 @@ use serde::{Deserialize, Serialize};
 pub struct MemoryParams {
     /// Side of a grid cell, metres. Default 0.1.
     pub cell: f64,
-    /// Seconds a confirmed hit is remembered after it was last seen. Default 120.
+    /// Seconds a hit seen again from elsewhere at least twice is remembered after it was
+    /// last seen, for the planner. Default 30.
     pub hit_lifetime: f64,
+    /// Seconds such a hit is recalled for the escape ([`SonarMemory::segments`] with
+    /// `recall`): a trap's walls seen long ago still matter. Default 600.
+    pub recall_lifetime: f64,
+    /// Seconds a hit seen again from elsewhere only once is remembered (arcs of two
+    /// returns cross by chance; real surfaces are seen again and again). Default 3.
+    pub once_lifetime: f64,
     /// Seconds an unconfirmed hit is remembered after it was last seen. Default 0.6.
     pub tentative_lifetime: f64,
     /// A hit is confirmed when a return from a ranger at least this far from the one that
@@ -72,12 +79,12 @@ pub struct MemoryParams {
     /// The arc spans this much more than the cone on each side, degrees. Default 1.0.
     pub arc_widen_deg: f64,
     /// A sample within this distance of a remembered hit refreshes it instead of adding
-    /// one, metres. Default 0.03.
+    /// one, metres, plus `merge_distance_rel` times the range (range noise grows with the
+    /// range), at most one cell. Default 0.03.
     pub merge_distance: f64,
-    /// Hits closer than this belong to one obstacle, metres. Default 0.2 (narrower than
-    /// any configuration).
-    pub link: f64,
-    /// Douglas-Peucker tolerance of the obstacles' chains, metres. Default 0.02.
+    /// Relative part of the merge distance. Default 0.03 (3 sigma of the realistic 1 %).
+    pub merge_distance_rel: f64,
+    /// Simplification tolerance of the obstacles' chains, metres. Default 0.02.
     pub simplify: f64,
 }
 
@@ -85,8 +92,10 @@ impl Default for MemoryParams {
     fn default() -> Self {
         MemoryParams {
             cell: 0.1,
-            hit_lifetime: 120.0,
+            hit_lifetime: 30.0,
+            recall_lifetime: 600.0,
             tentative_lifetime: 0.6,
+            once_lifetime: 3.0,
             confirm_baseline: 0.03,
             free_lifetime: 10.0,
             free_range: 3.0,
@@ -97,7 +106,7 @@ impl Default for MemoryParams {
             arc_spacing: 0.04,
             arc_widen_deg: 1.0,
             merge_distance: 0.03,
-            link: 0.2,
+            merge_distance_rel: 0.03,
             simplify: 0.02,
         }
     }
@@ -110,8 +119,8 @@ impl MemoryParams {
         for (k, v) in [
             ("cell", self.cell),
             ("hit_lifetime", self.hit_lifetime),
+            ("recall_lifetime", self.recall_lifetime),
             ("arc_spacing", self.arc_spacing),
-            ("link", self.link),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 out.push(format!("memory.{k} must be a positive finite number, got {v}"));
@@ -120,6 +129,7 @@ impl MemoryParams {
         for (k, v) in [
             ("free_lifetime", self.free_lifetime),
             ("tentative_lifetime", self.tentative_lifetime),
+            ("once_lifetime", self.once_lifetime),
             ("confirm_baseline", self.confirm_baseline),
             ("free_range", self.free_range),
             ("free_tolerance", self.free_tolerance),
@@ -128,6 +138,7 @@ impl MemoryParams {
             ("free_lateral_margin", self.free_lateral_margin),
             ("arc_widen_deg", self.arc_widen_deg),
             ("merge_distance", self.merge_distance),
+            ("merge_distance_rel", self.merge_distance_rel),
             ("simplify", self.simplify),
         ] {
             if !(v.is_finite() && v >= 0.0) {
@@ -154,15 +165,26 @@ struct Hit {
     seen: u8,
 }
 
+/// The times since which hits seen again twice or more, once, and never are alive.
+#[derive(Clone, Copy)]
+struct Since(f32, f32, f32);
+
 impl Hit {
     #[inline]
-    fn alive(&self, confirmed_since: f32, tentative_since: f32) -> bool {
-        self.t >= if self.seen > 0 { confirmed_since } else { tentative_since }
+    fn alive(&self, s: Since) -> bool {
+        self.t
+            >= match self.seen {
+                0 => s.2,
+                1 => s.1,
+                _ => s.0,
+            }
     }
 }
 
 /// Hits kept per cell.
 const SLOTS: usize = 1;
+/// Cells a side of the blocks whose hits are counted (to skip empty ones).
+const BLOCK: usize = 8;
 
 const EMPTY: Hit = Hit { x: 0.0, y: 0.0, t: f32::NEG_INFINITY, ax: 0.0, ay: 0.0, seen: 0 };
 
@@ -193,6 +215,9 @@ pub struct SonarMemory {
     nx: usize,
     ny: usize,
     cells: Vec<Cell>,
+    /// Hits stored per block of `BLOCK` x `BLOCK` cells (expired ones included).
+    blocks: Vec<u16>,
+    bx: usize,
     stats: MemoryStats,
     // scratch for `segments`
     pts: Vec<Vec2>,
@@ -246,6 +271,8 @@ impl SonarMemory {
             nx,
             ny,
             cells: vec![Cell { free: f32::NEG_INFINITY, hits: [EMPTY; SLOTS] }; nx * ny],
+            blocks: vec![0; nx.div_ceil(BLOCK) * ny.div_ceil(BLOCK)],
+            bx: nx.div_ceil(BLOCK),
             params,
             stats: MemoryStats::default(),
             pts: Vec::new(),
@@ -322,34 +349,83 @@ impl SonarMemory {
         }
         let w = Wedge::new(apex, u, half, radius);
         let bb = crate::sensors::sector_aabb(apex, u, half, radius);
-        let Some((x0, y0, x1, y1)) = self.cell_range(&bb) else { return };
+        let Some((_, y0, _, y1)) = self.cell_range(&bb) else { return };
         let c = p.cell;
         let m = p.free_lateral_margin;
         let full = m + c * std::f64::consts::FRAC_1_SQRT_2;
         let tf = t as f32;
+        // the sector as a convex polygon holding it (apex and the arc's tangent polygon)
+        let mut poly = [apex; 6];
+        let k = 4;
+        let rr = radius / (half / k as f64).cos();
+        for (q, slot) in poly.iter_mut().skip(1).enumerate() {
+            let a = u.angle() - half + 2.0 * half * q as f64 / k as f64;
+            *slot = apex + Vec2::from_angle(a) * if q == 0 || q == k { radius } else { rr };
+        }
         for j in y0..=y1 {
             let cy = self.origin.y + (j as f64 + 0.5) * c;
-            for i in x0..=x1 {
+            // the row's span over the polygon, widened by a cell
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for e in 0..poly.len() {
+                let (a, b) = (poly[e], poly[(e + 1) % poly.len()]);
+                let (ylo, yhi) = (a.y.min(b.y) - c, a.y.max(b.y) + c);
+                if cy < ylo || cy > yhi {
+                    continue;
+                }
+                let x = if (b.y - a.y).abs() < 1e-12 {
+                    lo = lo.min(a.x.min(b.x));
+                    hi = hi.max(a.x.max(b.x));
+                    continue;
+                } else {
+                    a.x + (b.x - a.x) * ((cy - a.y) / (b.y - a.y)).clamp(0.0, 1.0)
+                };
+                lo = lo.min(x);
+                hi = hi.max(x);
+            }
+            if lo > hi {
+                continue;
+            }
+            let (i0, i1) = {
+                let f = |x: f64| ((x - self.origin.x) / c).floor();
+                let (a, b) = (f(lo - c), f(hi + c));
+                if b < 0.0 || a >= self.nx as f64 {
+                    continue;
+                }
+                ((a.max(0.0) as usize).min(self.nx - 1), (b.max(0.0) as usize).min(self.nx - 1))
+            };
+            for i in i0..=i1 {
                 let cx = self.origin.x + (i as f64 + 0.5) * c;
-                let cell = &mut self.cells[j * self.nx + i];
+                let idx = j * self.nx + i;
+                let cell = &mut self.cells[idx];
+                let mut removed = 0u16;
                 if w.inside(Vec2::new(cx, cy), full) {
                     cell.free = tf;
                     for h in cell.hits.iter_mut() {
                         if h.t > f32::NEG_INFINITY {
                             *h = EMPTY;
-                            self.stats.carved += 1;
+                            removed += 1;
                         }
                     }
                 } else {
                     for h in cell.hits.iter_mut() {
                         if h.t > f32::NEG_INFINITY && w.inside(Vec2::new(h.x as f64, h.y as f64), m) {
                             *h = EMPTY;
-                            self.stats.carved += 1;
+                            removed += 1;
                         }
                     }
                 }
+                if removed > 0 {
+                    self.stats.carved += removed as u64;
+                    let b = self.block_of(i, j);
+                    self.blocks[b] = self.blocks[b].saturating_sub(removed);
+                }
             }
         }
+    }
+
+    #[inline]
+    fn block_of(&self, i: usize, j: usize) -> usize {
+        (j / BLOCK) * self.bx + i / BLOCK
     }
 
     fn add_arc(&mut self, t: f64, apex: Vec2, u: Vec2, half_angle: f64, r: f64) {
@@ -359,42 +435,57 @@ impl SonarMemory {
         let base = u.angle();
         let tf = t as f32;
         let free_since = (t - p.free_lifetime) as f32;
-        let (cs, ts) = self.since(t);
-        let merge2 = (p.merge_distance * p.merge_distance) as f32;
+        let sn = self.since(t);
+        let merge = (p.merge_distance + p.merge_distance_rel * r).min(p.cell) as f32;
+        let merge2 = merge * merge;
         let base2 = (p.confirm_baseline * p.confirm_baseline) as f32;
         let (ax, ay) = (apex.x as f32, apex.y as f32);
+        let (nx, ny) = (self.nx, self.ny);
+        let step = 2.0 * half / (n - 1) as f64;
+        let (rs, rc) = step.sin_cos();
+        let mut dir = Vec2::from_angle(base - half);
         for k in 0..n {
-            let a = base - half + 2.0 * half * k as f64 / (n - 1) as f64;
-            let q = apex + Vec2::from_angle(a) * r;
+            if k > 0 {
+                dir = Vec2::new(dir.x * rc - dir.y * rs, dir.x * rs + dir.y * rc);
+            }
+            let q = apex + dir * r;
             let Some((i, j)) = self.cell_ij(q) else { continue };
-            let cell = &mut self.cells[j * self.nx + i];
-            if cell.free > free_since {
+            if self.cells[j * nx + i].free > free_since {
                 self.stats.suppressed += 1;
                 continue;
             }
             self.stats.samples += 1;
             let (qx, qy) = (q.x as f32, q.y as f32);
-            let mut done = false;
-            for h in cell.hits.iter_mut() {
-                if h.t > f32::NEG_INFINITY && (h.x - qx).powi(2) + (h.y - qy).powi(2) <= merge2 {
-                    // seen again: from elsewhere, it is confirmed
-                    if (h.ax - ax).powi(2) + (h.ay - ay).powi(2) >= base2 {
-                        h.seen = h.seen.saturating_add(1);
-                        h.ax = ax;
-                        h.ay = ay;
+            // a remembered hit close by (this cell or a neighbour) is seen again
+            let mut found: Option<(usize, usize, f32)> = None;
+            for jj in j.saturating_sub(1)..=(j + 1).min(ny - 1) {
+                for ii in i.saturating_sub(1)..=(i + 1).min(nx - 1) {
+                    for (s, h) in self.cells[jj * nx + ii].hits.iter().enumerate() {
+                        if h.t > f32::NEG_INFINITY && h.alive(sn) {
+                            let d2 = (h.x - qx).powi(2) + (h.y - qy).powi(2);
+                            if d2 <= merge2 && found.is_none_or(|f| d2 < f.2) {
+                                found = Some((jj * nx + ii, s, d2));
+                            }
+                        }
                     }
-                    h.t = h.t.max(tf);
-                    done = true;
-                    break;
                 }
             }
-            if done {
+            if let Some((c, s, _)) = found {
+                let h = &mut self.cells[c].hits[s];
+                // from elsewhere, it is confirmed
+                if (h.ax - ax).powi(2) + (h.ay - ay).powi(2) >= base2 {
+                    h.seen = h.seen.saturating_add(1);
+                    h.ax = ax;
+                    h.ay = ay;
+                }
+                h.t = h.t.max(tf);
                 continue;
             }
             // a free slot, or the oldest tentative or expired one; a live confirmed hit stays
+            let cell = &mut self.cells[j * nx + i];
             let mut slot = None;
             for (s, h) in cell.hits.iter().enumerate() {
-                if !h.alive(cs, ts) {
+                if !h.alive(sn) {
                     slot = Some(s);
                     break;
                 }
@@ -403,26 +494,52 @@ impl SonarMemory {
                 }
             }
             if let Some(s) = slot {
+                let was_empty = cell.hits[s].t == f32::NEG_INFINITY;
                 cell.hits[s] = Hit { x: qx, y: qy, t: tf, ax, ay, seen: 0 };
+                if was_empty {
+                    let b = self.block_of(i, j);
+                    self.blocks[b] = self.blocks[b].saturating_add(1);
+                }
             }
         }
     }
 
-    /// The times since which confirmed and tentative hits are alive at `now`.
+    /// The times since which hits are alive at `now`.
     #[inline]
-    fn since(&self, now: f64) -> (f32, f32) {
-        ((now - self.params.hit_lifetime) as f32, (now - self.params.tentative_lifetime) as f32)
+    fn since(&self, now: f64) -> Since {
+        let p = &self.params;
+        Since((now - p.hit_lifetime) as f32, (now - p.once_lifetime) as f32, (now - p.tentative_lifetime) as f32)
     }
 
     /// The hits remembered at time `now` (not expired), in local coordinates.
     pub fn hits(&self, now: f64) -> Vec<Vec2> {
-        let (cs, ts) = self.since(now);
+        let sn = self.since(now);
         self.cells
             .iter()
             .flat_map(|c| c.hits.iter())
-            .filter(|h| h.t > f32::NEG_INFINITY && h.alive(cs, ts))
+            .filter(|h| h.t > f32::NEG_INFINITY && h.alive(sn))
             .map(|h| Vec2::new(h.x as f64, h.y as f64))
             .collect()
+    }
+
+    /// The hits alive at `now` within `r` of `c` (local coordinates): position, how often
+    /// seen again from elsewhere, seconds since last seen.
+    pub fn hits_near(&self, now: f64, c: Vec2, r: f64) -> Vec<(Vec2, u8, f64)> {
+        let sn = self.since(now);
+        let b = Aabb { min: c - Vec2::new(r, r), max: c + Vec2::new(r, r) };
+        let Some((x0, y0, x1, y1)) = self.cell_range(&b) else { return vec![] };
+        let mut out = Vec::new();
+        for j in y0..=y1 {
+            for i in x0..=x1 {
+                for h in &self.cells[j * self.nx + i].hits {
+                    let p = Vec2::new(h.x as f64, h.y as f64);
+                    if h.t > f32::NEG_INFINITY && h.alive(sn) && p.dist(c) <= r {
+                        out.push((p, h.seen, now - h.t as f64));
+                    }
+                }
+            }
+        }
+        out
     }
 
     /// Whether the cell of `p` (local coordinates) is marked free at time `now`.
@@ -434,32 +551,43 @@ impl SonarMemory {
     /// The remembered obstacles whose hits lie in `region` (world coordinates) at time
     /// `now`, as segments in world coordinates (local ones plus `offset`), appended to
     /// `out` grouped by obstacle with keys as [`crate::planner::Planner::step_sensed`] wants
-    /// them: obstacle number (from `first_id`) times 2^32 plus the segment's number.
-    /// Returns the number of obstacles.
+    /// them: obstacle number times 2^32 plus the segment's number.
+    /// Hits in neighbouring cells (eight-neighbourhood) belong to one obstacle. With
+    /// `recall`, hits seen again twice or more are kept for `recall_lifetime` instead of
+    /// `hit_lifetime`. Returns the number of obstacles.
     pub fn segments(
         &mut self,
         now: f64,
         region: &Aabb,
         offset: Vec2,
-        first_id: u64,
+        recall: bool,
         out: &mut Vec<(u64, Vec2, Vec2)>,
     ) -> u64 {
         let local = Aabb { min: region.min - offset, max: region.max - offset };
         let Some((x0, y0, x1, y1)) = self.cell_range(&local) else { return 0 };
-        let (cs, ts) = self.since(now);
+        let mut sn = self.since(now);
+        if recall {
+            sn.0 = (now - self.params.recall_lifetime) as f32;
+        }
         let (w, h) = (x1 - x0 + 1, y1 - y0 + 1);
-        // gather the hits, bucketed by cell (counting sort into local_items)
+        // the hits, and a local grid of which hit is in each cell
         self.pts.clear();
         self.pt_cell.clear();
+        self.local_start.clear();
+        self.local_start.resize(w * h, u32::MAX);
         for j in y0..=y1 {
             for i in x0..=x1 {
-                for hh in &self.cells[j * self.nx + i].hits {
-                    if hh.t > f32::NEG_INFINITY && hh.alive(cs, ts) {
-                        let p = Vec2::new(hh.x as f64, hh.y as f64);
-                        if local.contains(p) {
-                            self.pts.push(p + offset);
-                            self.pt_cell.push(((j - y0) * w + (i - x0)) as u32);
-                        }
+                if self.blocks[self.block_of(i, j)] == 0 {
+                    continue;
+                }
+                let hh = &self.cells[j * self.nx + i].hits[0];
+                if hh.t > f32::NEG_INFINITY && hh.alive(sn) {
+                    let p = Vec2::new(hh.x as f64, hh.y as f64);
+                    if local.contains(p) {
+                        let c = (j - y0) * w + (i - x0);
+                        self.local_start[c] = self.pts.len() as u32;
+                        self.pts.push(p + offset);
+                        self.pt_cell.push(c as u32);
                     }
                 }
             }
@@ -468,18 +596,8 @@ impl SonarMemory {
         if n == 0 {
             return 0;
         }
-        // points are gathered in cell order: the start of each cell's run
-        self.local_start.clear();
-        self.local_start.resize(w * h + 1, 0);
-        for &c in &self.pt_cell {
-            self.local_start[c as usize + 1] += 1;
-        }
-        for k in 0..w * h {
-            self.local_start[k + 1] += self.local_start[k];
-        }
-        let reach = (self.params.link / self.params.cell).ceil() as i64;
-        let link2 = self.params.link * self.params.link;
-        // union-find over links
+        let (wi, hi) = (w as i64, h as i64);
+        // union-find over neighbouring cells
         self.parent.clear();
         self.parent.extend(0..n as u32);
         fn find(parent: &mut [u32], mut a: u32) -> u32 {
@@ -492,78 +610,70 @@ impl SonarMemory {
         }
         for a in 0..n {
             let c = self.pt_cell[a] as i64;
-            let (ci, cj) = (c % w as i64, c / w as i64);
-            for dj in -reach..=reach {
-                let jj = cj + dj;
-                if jj < 0 || jj >= h as i64 {
+            let (ci, cj) = (c % wi, c / wi);
+            // the four neighbours already visited in row order are enough
+            for (di, dj) in [(1i64, 0i64), (-1, 1), (0, 1), (1, 1)] {
+                let (ii, jj) = (ci + di, cj + dj);
+                if ii < 0 || ii >= wi || jj >= hi {
                     continue;
                 }
-                for di in -reach..=reach {
-                    let ii = ci + di;
-                    if ii < 0 || ii >= w as i64 {
-                        continue;
-                    }
-                    let k = (jj * w as i64 + ii) as usize;
-                    for b in self.local_start[k]..self.local_start[k + 1] {
-                        let b = b as usize;
-                        if b <= a || (self.pts[a] - self.pts[b]).norm2() > link2 {
-                            continue;
-                        }
-                        let (ra, rb) = (find(&mut self.parent, a as u32), find(&mut self.parent, b as u32));
-                        if ra != rb {
-                            self.parent[ra.max(rb) as usize] = ra.min(rb);
-                        }
-                    }
+                let b = self.local_start[(jj * wi + ii) as usize];
+                if b == u32::MAX {
+                    continue;
+                }
+                let (ra, rb) = (find(&mut self.parent, a as u32), find(&mut self.parent, b));
+                if ra != rb {
+                    self.parent[ra.max(rb) as usize] = ra.min(rb);
                 }
             }
         }
-        // obstacles in order of their first point; points of each in `order`
         for a in 0..n {
             let r = find(&mut self.parent, a as u32);
             self.parent[a] = r;
         }
+        // obstacles in order of their first hit; each walked into chains from its
+        // extremities (farthest from its centroid first)
         self.order.clear();
         self.order.extend(0..n as u32);
         let parent = &self.parent;
-        self.order.sort_by_key(|&a| (parent[a as usize], a));
+        self.order.sort_unstable_by_key(|&a| (parent[a as usize], a));
         self.used.clear();
         self.used.resize(n, false);
-        let mut id = first_id;
+        let mut id = 0;
         let mut s = 0;
         let mut chain_pts: Vec<Vec2> = Vec::new();
         let mut simplified: Vec<Vec2> = Vec::new();
         while s < n {
             let root = self.parent[self.order[s] as usize];
             let mut e = s;
-            while e < n && self.parent[self.order[e] as usize] == root {
-                e += 1;
-            }
-            let mut k: u64 = 0;
-            // chains start at the obstacle's extremities: farthest from its centroid first
             let mut cen = Vec2::default();
-            for q in s..e {
-                cen += self.pts[self.order[q] as usize];
+            while e < n && self.parent[self.order[e] as usize] == root {
+                cen += self.pts[self.order[e] as usize];
+                e += 1;
             }
             cen = cen * (1.0 / (e - s) as f64);
             let pts = &self.pts;
-            self.order[s..e].sort_by(|&a, &b| {
+            self.order[s..e].sort_unstable_by(|&a, &b| {
                 (pts[b as usize] - cen).norm2().total_cmp(&(pts[a as usize] - cen).norm2()).then(a.cmp(&b))
             });
+            let mut k: u64 = 0;
             let mut next_start = s;
             loop {
                 while next_start < e && self.used[self.order[next_start] as usize] {
                     next_start += 1;
                 }
-                let start = (next_start < e).then(|| self.order[next_start] as usize);
-                let Some(start) = start else { break };
+                if next_start >= e {
+                    break;
+                }
+                let start = self.order[next_start] as usize;
                 self.used[start] = true;
                 self.chain.clear();
                 self.chain.push_back(start as u32);
-                // grow at the back, then at the front, by nearest unused neighbour in reach
+                // grow at the back, then at the front, by the nearest unused neighbour
                 for back in [true, false] {
                     loop {
                         let end = if back { *self.chain.back().unwrap() } else { *self.chain.front().unwrap() };
-                        let Some(nb) = self.nearest_unused(end as usize, w, h, reach, link2) else { break };
+                        let Some(nb) = self.nearest_unused(end as usize, wi, hi) else { break };
                         self.used[nb] = true;
                         if back {
                             self.chain.push_back(nb as u32);
@@ -588,33 +698,31 @@ impl SonarMemory {
             id += 1;
             s = e;
         }
-        id - first_id
+        id
     }
 
-    fn nearest_unused(&self, a: usize, w: usize, h: usize, reach: i64, link2: f64) -> Option<usize> {
+    /// The nearest unused hit in the eight cells around hit `a`'s.
+    fn nearest_unused(&self, a: usize, w: i64, h: i64) -> Option<usize> {
         let c = self.pt_cell[a] as i64;
-        let (ci, cj) = (c % w as i64, c / w as i64);
+        let (ci, cj) = (c % w, c / w);
         let mut best: Option<(f64, usize)> = None;
-        for dj in -reach..=reach {
+        for dj in -1..=1 {
             let jj = cj + dj;
-            if jj < 0 || jj >= h as i64 {
+            if jj < 0 || jj >= h {
                 continue;
             }
-            for di in -reach..=reach {
+            for di in -1..=1 {
                 let ii = ci + di;
-                if ii < 0 || ii >= w as i64 {
+                if ii < 0 || ii >= w || (di == 0 && dj == 0) {
                     continue;
                 }
-                let k = (jj * w as i64 + ii) as usize;
-                for b in self.local_start[k]..self.local_start[k + 1] {
-                    let b = b as usize;
-                    if self.used[b] {
-                        continue;
-                    }
-                    let d = (self.pts[a] - self.pts[b]).norm2();
-                    if d <= link2 && best.is_none_or(|(bd, bb)| (d, b) < (bd, bb)) {
-                        best = Some((d, b));
-                    }
+                let b = self.local_start[(jj * w + ii) as usize];
+                if b == u32::MAX || self.used[b as usize] {
+                    continue;
+                }
+                let d = (self.pts[a] - self.pts[b as usize]).norm2();
+                if best.is_none_or(|(bd, bb)| (d, b as usize) < (bd, bb)) {
+                    best = Some((d, b as usize));
                 }
             }
         }
@@ -622,8 +730,10 @@ impl SonarMemory {
     }
 }
 
-/// Douglas-Peucker: the vertices of `pts` kept so that every point is within `eps` of the
-/// simplified polyline, into `out` (first and last always kept).
+/// Simplifies the polyline `pts` into `out`: greedily, each kept vertex is followed by
+/// the farthest vertex such that every vertex between lies within `eps` of the segment
+/// joining them (first and last always kept). Linear in practice: the runs are short where
+/// the chain is ragged, and long only where it is straight.
 fn simplify(pts: &[Vec2], eps: f64, out: &mut Vec<Vec2>) {
     out.clear();
     let n = pts.len();
@@ -631,28 +741,19 @@ fn simplify(pts: &[Vec2], eps: f64, out: &mut Vec<Vec2>) {
         out.extend_from_slice(pts);
         return;
     }
-    let mut keep = vec![false; n];
-    keep[0] = true;
-    keep[n - 1] = true;
-    let mut stack = vec![(0usize, n - 1)];
-    while let Some((a, b)) = stack.pop() {
-        if b <= a + 1 {
-            continue;
+    let mut a = 0;
+    out.push(pts[0]);
+    while a < n - 1 {
+        let mut b = a + 1;
+        // extend while every vertex strictly between a and b+1 is within eps
+        while b + 1 < n
+            && pts[a + 1..=b].iter().all(|&p| crate::geometry::distance_point_segment(p, pts[a], pts[b + 1]) <= eps)
+        {
+            b += 1;
         }
-        let mut worst = (0.0, a);
-        for (k, &p) in pts.iter().enumerate().take(b).skip(a + 1) {
-            let d = crate::geometry::distance_point_segment(p, pts[a], pts[b]);
-            if d > worst.0 {
-                worst = (d, k);
-            }
-        }
-        if worst.0 > eps {
-            keep[worst.1] = true;
-            stack.push((a, worst.1));
-            stack.push((worst.1, b));
-        }
+        out.push(pts[b]);
+        a = b;
     }
-    out.extend(pts.iter().zip(&keep).filter(|(_, &k)| k).map(|(p, _)| *p));
 }
 
 #[cfg(test)]
@@ -692,26 +793,28 @@ mod tests {
     #[test]
     fn a_longer_return_through_the_arc_carves_it_and_keeps_it_out() {
         let mut m = mem();
-        // an arc 2 m ahead, then a ranger nearer by looking through its middle reads 4 m
+        // an arc 2 m ahead, then a ranger nearer by looking through its middle reads 3.5 m
         m.insert(0.0, v(0.0, 0.0), v(1.0, 0.0), H, Some(2.0));
-        let before = m.hits(0.0).len();
+        let first = |m: &SonarMemory, t: f64| m.hits(t).into_iter().filter(|p| p.x < 2.5).collect::<Vec<_>>();
+        assert!(first(&m, 0.0).iter().any(|p| p.y.abs() < 0.1));
         m.insert(0.1, v(0.5, 0.0), v(1.0, 0.0), H, Some(3.5));
-        let after = m.hits(0.1);
-        let first = after.iter().filter(|p| p.x < 2.5).count();
-        assert!(first * 2 < before, "{before} -> {first}");
-        // what is left of the first arc lies outside the second cone's free part
-        for p in after.iter().filter(|p| p.x < 2.5) {
-            let d = *p - v(0.5, 0.0);
-            assert!(d.y.abs() >= d.x * (H - 2f64.to_radians()).tan() - 0.04, "{p:?} should be carved");
-        }
+        let left = first(&m, 0.1);
+        assert!(!left.iter().any(|p| p.y.abs() < 0.25), "the middle is carved: {left:?}");
+        assert!(left.iter().any(|p| p.y.abs() > 0.4), "the ends, outside the second cone, stay");
+        assert!(m.stats().carved > 0);
         // a later arc sample in the carved middle is dropped (free wins)
         let s0 = m.stats().suppressed;
         m.insert(2.0, v(0.0, 0.0), v(1.0, 0.0), H, Some(2.0));
         assert!(m.stats().suppressed > s0);
-        assert!(!m.hits(2.0).iter().any(|p| p.x < 2.5 && p.y.abs() < 0.1), "the middle stays free");
+        assert!(!first(&m, 2.0).iter().any(|p| p.y.abs() < 0.1), "the middle stays free");
         // free marks expire
         m.insert(20.0, v(0.0, 0.0), v(1.0, 0.0), H, Some(2.0));
-        assert!(m.hits(20.0).iter().any(|p| p.x < 2.5 && p.y.abs() < 0.1));
+        assert!(first(&m, 20.0).iter().any(|p| p.y.abs() < 0.1));
+        // no echo proves nothing
+        let mut m = mem();
+        m.insert(0.0, v(0.0, 0.0), v(1.0, 0.0), H, Some(2.0));
+        m.insert(0.1, v(0.5, 0.0), v(1.0, 0.0), H, None);
+        assert!(first(&m, 0.1).iter().any(|p| p.y.abs() < 0.1));
     }
 
     #[test]
@@ -743,24 +846,32 @@ mod tests {
 
     #[test]
     fn hits_seen_again_from_elsewhere_are_confirmed_and_others_expire_soon() {
-        let mut m = mem();
-        // a post at (2, 0) seen from two places: its arcs meet there
+        let p = MemoryParams::default();
         let post = v(2.0, 0.0);
-        for apex in [v(0.0, 0.0), v(0.2, 0.1)] {
-            let d = post - apex;
-            m.insert(0.0, apex, d, H, Some(d.norm()));
-        }
-        assert!(m.hits(0.5).len() > 10, "all samples alive for a while");
-        let kept = m.hits(1.0);
-        assert!(!kept.is_empty() && kept.len() < 5, "{kept:?}");
-        assert!(kept.iter().all(|p| p.dist(post) < 0.05), "only the post is confirmed: {kept:?}");
-        assert_eq!(m.hits(100.0).len(), kept.len());
-        assert!(m.hits(121.0).is_empty());
-        // the same ranger again does not confirm
+        let near_post = |m: &SonarMemory, t: f64| m.hits(t).into_iter().filter(|q| q.dist(post) < 0.1).count();
+        let far = |m: &SonarMemory, t: f64| m.hits(t).into_iter().filter(|q| q.dist(post) > 0.3).count();
+        // seen from one place only: tentative, gone after tentative_lifetime
         let mut m = mem();
-        m.insert(0.0, v(0.0, 0.0), v(1.0, 0.0), H, Some(2.0));
-        m.insert(0.1, v(0.0, 0.0), v(1.0, 0.0), H, Some(2.0));
-        assert!(m.hits(1.0).is_empty());
+        for k in 0..5 {
+            m.insert(0.1 * k as f64, v(0.0, 0.0), post, H, Some(2.0));
+        }
+        assert!(near_post(&m, 0.4) > 0);
+        assert_eq!(m.hits(0.4 + p.tentative_lifetime + 0.01).len(), 0);
+        // seen from three places: the arcs meet at the post, which is kept long; the rest of
+        // the arcs (spill) is forgotten soon
+        let mut m = mem();
+        for (k, apex) in [v(0.0, 0.0), v(0.3, 0.25), v(0.3, -0.25)].into_iter().enumerate() {
+            let d = post - apex;
+            m.insert(0.1 * k as f64, apex, d, H, Some(d.norm()));
+        }
+        let spill = far(&m, 0.3);
+        assert!(spill > 4, "spill at first");
+        let t = 0.2 + p.once_lifetime + 0.01;
+        assert!(near_post(&m, t) > 0, "the post is confirmed");
+        // most of it (arcs from three places also cross by chance away from the post)
+        assert!(far(&m, t) * 2 < spill, "spill forgotten: {} of {spill}", far(&m, t));
+        assert!(near_post(&m, 0.2 + p.hit_lifetime - 1.0) > 0);
+        assert_eq!(m.hits(0.2 + p.recall_lifetime + 1.0).len(), 0);
     }
 
     #[test]
@@ -776,36 +887,48 @@ mod tests {
         }
         let region = Aabb { min: v(-3.0, -3.0), max: v(9.0, 5.0) };
         let mut out = Vec::new();
-        let n = m.segments(t, &region, v(0.0, 0.0), 0, &mut out);
-        assert_eq!(n, 2, "two obstacles");
-        // grouped by key
+        let n = m.segments(t, &region, v(0.0, 0.0), false, &mut out);
+        assert!(n >= 2, "{n} obstacles");
+        // grouped by key, and no obstacle has hits of both walls
         let ids: Vec<u64> = out.iter().map(|s| s.0 >> 32).collect();
         assert!(ids.windows(2).all(|w| w[0] <= w[1]));
-        // simplified: few segments for two straight-ish walls
-        assert!(out.len() < 40, "{} segments", out.len());
-        // every hit within the simplify tolerance of a segment of its obstacle
+        for id in 0..n {
+            let ys: Vec<f64> = out.iter().filter(|s| s.0 >> 32 == id).flat_map(|s| [s.1.y, s.2.y]).collect();
+            assert!(ys.iter().all(|&y| y > 0.5) || ys.iter().all(|&y| y < 0.5), "obstacle {id} spans both walls");
+        }
+        // simplified: fewer segments than hits
+        assert!(out.len() < m.hits(t).len(), "{} segments for {} hits", out.len(), m.hits(t).len());
+        // every hit within the simplify tolerance of a segment
         for p in m.hits(t) {
             let d = out.iter().map(|s| distance_point_segment(p, s.1, s.2)).fold(f64::INFINITY, f64::min);
             assert!(d <= m.params().simplify + 1e-9, "{p:?} {d}");
         }
         // the offset shifts everything
         let mut shifted = Vec::new();
-        m.segments(t, &Aabb { min: v(7.0, 7.0), max: v(19.0, 15.0) }, v(10.0, 10.0), 5, &mut shifted);
+        m.segments(t, &Aabb { min: v(7.0, 7.0), max: v(19.0, 15.0) }, v(10.0, 10.0), false, &mut shifted);
         assert_eq!(shifted.len(), out.len());
         for (a, b) in out.iter().zip(&shifted) {
-            assert_eq!(b.0 >> 32, (a.0 >> 32) + 5);
+            assert_eq!(b.0, a.0);
             assert!((b.1 - a.1 - v(10.0, 10.0)).norm() < 1e-9);
         }
     }
 
     #[test]
-    fn douglas_peucker() {
+    fn simplification_keeps_every_vertex_within_tolerance() {
         let pts: Vec<Vec2> = (0..=10).map(|k| v(k as f64, if k == 5 { 0.5 } else { 0.0 })).collect();
         let mut out = Vec::new();
         simplify(&pts, 0.1, &mut out);
         assert_eq!(out, vec![v(0.0, 0.0), v(4.0, 0.0), v(5.0, 0.5), v(6.0, 0.0), v(10.0, 0.0)]);
         simplify(&pts, 1.0, &mut out);
         assert_eq!(out, vec![v(0.0, 0.0), v(10.0, 0.0)]);
+        // a ragged chain: every vertex within eps of the result
+        let ragged: Vec<Vec2> = (0..200).map(|k| v(k as f64 * 0.1, 0.03 * ((k * 7919) % 13) as f64 / 13.0)).collect();
+        simplify(&ragged, 0.02, &mut out);
+        assert!(out.len() < ragged.len());
+        for p in &ragged {
+            let d = out.windows(2).map(|w| distance_point_segment(*p, w[0], w[1])).fold(f64::INFINITY, f64::min);
+            assert!(d <= 0.02 + 1e-12);
+        }
         simplify(&pts[..1], 1.0, &mut out);
         assert_eq!(out.len(), 1);
     }

@@ -104,6 +104,8 @@ pub struct Planner<'w> {
     unit: Vec<Vec2>,
     /// See [`Planner::set_recovery`].
     recovery: Option<f64>,
+    /// See [`Planner::set_turn_weight`].
+    turn_weight: f64,
 }
 
 impl<'w> Planner<'w> {
@@ -132,14 +134,23 @@ impl<'w> Planner<'w> {
             side: 0.0,
             unit,
             recovery: None,
+            turn_weight: 0.0,
         }
     }
 
+    /// Adds `weight` times the change of heading (radians) a move needs to its penalty: a
+    /// robot on tracks stops and turns in place to change direction, so it should not
+    /// zigzag. 0 (the default) is the paper's penalty.
+    pub fn set_turn_weight(&mut self, weight: f64) {
+        self.turn_weight = weight;
+    }
+
     /// When the robot already stands closer to what it sees than `half_width +
-    /// safety_margin` (sensed obstacles appear late, tracking is not exact) every step
-    /// would be refused. With `Some(m)`, a step that finds no move then retries with the
-    /// clearance lowered to what the robot has now (less 1 cm), but never below
-    /// `half_width + m`: it may move, but not closer. `None` (the default) never retries.
+    /// safety_margin` (sensed obstacles appear late, tracking is not exact), or among the
+    /// virtual edges of gaps it has closed, every step would be refused. With `Some(m)`, a
+    /// step that finds no move retries without the virtual edges and with the clearance
+    /// lowered to what the robot has now (less 1 cm), but never below `half_width + m`: it
+    /// may move, but not closer. `None` (the default) never retries.
     pub fn set_recovery(&mut self, min_margin: Option<f64>) {
         self.recovery = min_margin;
     }
@@ -504,9 +515,12 @@ impl<'w> Planner<'w> {
             if !self.world.bounds.contains(q) || !self.step_clear(pose.pos, q, r) {
                 return;
             }
-            let f = self.penalty(q, aim, route_rest, cutoff2);
+            let mut f = self.penalty(q, aim, route_rest, cutoff2);
+            let d = q - pose.pos;
+            if self.turn_weight > 0.0 {
+                f += self.turn_weight * crate::geometry::wrap_angle(d.y.atan2(d.x) - pose.heading).abs();
+            }
             if best.is_none_or(|(bf, _)| f < bf) {
-                let d = q - pose.pos;
                 *best = Some((f, Pose { pos: q, heading: d.y.atan2(d.x) }));
             }
         };
@@ -672,14 +686,16 @@ impl<'w> Planner<'w> {
             }
         }
         if let Some(m) = self.recovery {
-            let here = self.views.iter().map(|v| v.dist).fold(f64::INFINITY, f64::min);
+            // closed gaps' virtual edges are for routing: a robot that finds itself among
+            // them may leave; real edges keep it at its present clearance
+            let views = &self.views;
+            self.close.retain(|&i| !views[i as usize].virtual_);
+            let here = self.visible_clearance();
             for c in order() {
                 let hw = self.configs[c].half_width;
-                let r = (here - 0.01).max(hw + m);
-                if r < hw + self.params.safety_margin {
-                    if let Some((_, next)) = self.best_move_r(pose, c, aim, r) {
-                        return StepResult { config: c, next: Some(next), aim, visible: seen };
-                    }
+                let r = (here - 0.01).min(hw + self.params.safety_margin).max(hw + m);
+                if let Some((_, next)) = self.best_move_r(pose, c, aim, r) {
+                    return StepResult { config: c, next: Some(next), aim, visible: seen };
                 }
             }
         }

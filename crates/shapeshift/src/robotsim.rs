@@ -133,6 +133,12 @@ pub struct SonarOptions {
     pub tick: f64,
     /// The planner's `safety_margin` is raised to at least this, metres. Default 0.10.
     pub safety_margin: f64,
+    /// The planner's `widen_margin` is raised to at least this, metres: measured gaps
+    /// flicker, and each change of configuration costs seconds. Default 0.25.
+    pub widen_margin: f64,
+    /// After a change of configuration the robot widens again only once it has travelled
+    /// this far, metres. Default 0.5.
+    pub widen_after: f64,
     /// The planner's visibility field becomes a square this wide centred on the robot
     /// (`None`: the paper's 8 m x 4 m field). The sonar memory is what the robot sees;
     /// a field that turns with the robot would hide what it remembers behind it and make
@@ -150,6 +156,9 @@ pub struct SonarOptions {
     /// may still move without coming closer, down to this margin, metres
     /// ([`Planner::set_recovery`]). Default 0.03.
     pub recovery_margin: f64,
+    /// Penalty per radian of heading change of a move ([`Planner::set_turn_weight`]),
+    /// small beside one step's gain in attraction (`w2 * step`, 0.6 to 0.9). Default 0.15.
+    pub turn_weight: f64,
     /// A planned step more than this off the heading is preceded by a turn in place and a
     /// look, degrees. Default 20.
     pub look_turn_deg: f64,
@@ -177,10 +186,13 @@ impl Default for SonarOptions {
             bus: BusParams::default(),
             memory: MemoryParams::default(),
             tick: 0.05,
-            safety_margin: 0.10,
+            safety_margin: 0.08,
+            widen_margin: 0.25,
+            widen_after: 0.5,
             field: Some(10.0),
             mounts_on_disc: true,
             recovery_margin: 0.03,
+            turn_weight: 0.15,
             look_turn_deg: 20.0,
             look_time: 0.2,
             look_around_every: 1.0,
@@ -215,6 +227,9 @@ impl SonarOptions {
         for (k, v) in [
             ("safety_margin", self.safety_margin),
             ("recovery_margin", self.recovery_margin),
+            ("widen_margin", self.widen_margin),
+            ("widen_after", self.widen_after),
+            ("turn_weight", self.turn_weight),
             ("look_turn_deg", self.look_turn_deg),
             ("look_around_every", self.look_around_every),
         ] {
@@ -245,6 +260,8 @@ pub struct SonarRun {
     pub worst_estimate_error: f64,
     /// The hits remembered at the end, in world coordinates.
     pub final_memory: Vec<Vec2>,
+    /// Seconds spent per activity of the main module ([`ACTIVITY_NAMES`]).
+    pub activity: [f64; ACTIVITIES],
 }
 
 /// Runs the paper's planner on `scenario` with sonar perception and sensor noise `noise`
@@ -387,12 +404,26 @@ pub struct MainControl<'w> {
     since_best: usize,
     plans: usize,
     travelled: f64,
-    last_look_around: f64,
+    /// Travel at the last change of configuration.
+    last_transform: f64,
+    widen_after: f64,
+    /// A look around was made for the present trap (until the robot gets nearer the target).
+    looked_for_trap: bool,
+    /// Travel and time of the last look around.
+    last_look_around: (f64, f64),
     heartbeat: u8,
     next_heartbeat: f64,
     events: Vec<MainEvent>,
     outcome: Option<Outcome>,
+    /// Ticks spent per activity (see [`MainControl::activity`]).
+    ticks: [u64; ACTIVITIES],
 }
+
+/// Number of activities counted by [`MainControl::activity`].
+pub const ACTIVITIES: usize = 7;
+/// Their names.
+pub const ACTIVITY_NAMES: [&str; ACTIVITIES] =
+    ["driving", "turning", "looking", "braking", "looking around", "transforming", "other"];
 
 impl<'w> MainControl<'w> {
     /// The main control module of a robot starting at the scenario's start, knowing the
@@ -412,6 +443,7 @@ impl<'w> MainControl<'w> {
             params.escape.ga.mode = m;
         }
         params.safety_margin = params.safety_margin.max(so.safety_margin);
+        params.widen_margin = params.widen_margin.max(so.widen_margin);
         if let Some(f) = so.field {
             params.field_length = f;
             params.field_width = f;
@@ -420,6 +452,7 @@ impl<'w> MainControl<'w> {
         let world = &scenario.world;
         let mut planner = Planner::new(world, &params, &allowed, scenario.goal);
         planner.set_recovery(Some(so.recovery_margin));
+        planner.set_turn_weight(so.turn_weight);
         let start = Pose { pos: scenario.start, heading: scenario.start_heading };
         let b = world.bounds.inflated(4.0);
         MainControl {
@@ -456,11 +489,15 @@ impl<'w> MainControl<'w> {
             since_best: 0,
             plans: 0,
             travelled: 0.0,
-            last_look_around: f64::NEG_INFINITY,
+            last_look_around: (f64::NEG_INFINITY, f64::NEG_INFINITY),
+            looked_for_trap: false,
+            last_transform: f64::NEG_INFINITY,
+            widen_after: so.widen_after,
             heartbeat: 0,
             next_heartbeat: 0.0,
             events: Vec::new(),
             outcome: None,
+            ticks: [0; ACTIVITIES],
             allowed,
             params,
         }
@@ -507,7 +544,7 @@ impl<'w> MainControl<'w> {
         };
         self.segs.clear();
         let t0 = std::time::Instant::now();
-        self.memory.segments(now, &region, offset, 0, &mut self.segs);
+        self.memory.segments(now, &region, offset, radius.is_some(), &mut self.segs);
         if std::env::var_os("SHAPESHIFT_SONAR_PROF").is_some() {
             eprintln!(
                 "gather {:?} segs {} pts {} in {:?}",
@@ -537,8 +574,24 @@ impl<'w> MainControl<'w> {
             self.next_heartbeat += 1.0;
         }
         let (l, r) = self.control(now, &mut out);
+        let a = match self.state {
+            State::Track { .. } if (l - r).abs() > 1e-6 && (l + r).abs() < 1e-6 => 1,
+            State::Track { .. } => 0,
+            State::Look { .. } => 2,
+            State::Stop => 3,
+            State::LookAround { .. } => 4,
+            State::Transform { .. } => 5,
+            _ => 6,
+        };
+        self.ticks[a] += 1;
         out.push(Message::wheel_speed(l, r));
         out
+    }
+
+    /// Ticks spent so far driving, turning in place, looking after a turn, braking,
+    /// looking around, transforming and otherwise ([`ACTIVITY_NAMES`]).
+    pub fn activity(&self) -> [u64; ACTIVITIES] {
+        self.ticks
     }
 
     fn take(&mut self, t: f64, msg: Message) {
@@ -617,12 +670,20 @@ impl<'w> MainControl<'w> {
                     let want = self.robot_index[target];
                     match self.status {
                         Some((cur, _, false)) if cur == want => {
+                            if std::env::var_os("SHAPESHIFT_SONAR_DEBUG").is_some() {
+                                eprintln!("t {now:.2} transformed to {target}");
+                            }
                             self.config = target;
                             self.est.set_track_width(2.0 * self.allowed[target].half_width);
                             self.events.push(MainEvent::Transformed { config: target, estimate: self.est.pose() });
                             self.state = State::Plan;
                         }
-                        _ => return (0.0, 0.0),
+                        _ => {
+                            if std::env::var_os("SHAPESHIFT_SONAR_DEBUG").is_some() {
+                                eprintln!("t {now:.2} waiting for {want}: status {:?}", self.status);
+                            }
+                            return (0.0, 0.0);
+                        }
                     }
                 }
                 State::LookAround { turned, last_heading } => {
@@ -703,7 +764,28 @@ impl<'w> MainControl<'w> {
             None => Some(f.via[f.next]),
             Some((field, _)) => field.descend(est.pos, esc.guide_ahead),
         });
-        let r = self.planner.step_sensed(&ppose, self.config, via, Some(&self.segs));
+        let mut r = self.planner.step_sensed(&ppose, self.config, via, Some(&self.segs));
+        if r.next.is_some_and(|n| n.pos.dist(est.pos) < 0.03) && r.config == self.config {
+            // aiming at where it stands (the middle of a gap it has reached): head on
+            // beyond it, toward the via-point or the target
+            let beyond = via.filter(|v| v.dist(est.pos) > 0.3).unwrap_or(self.goal);
+            r = self.planner.step_sensed(&ppose, self.config, Some(beyond), Some(&self.segs));
+        }
+        if let Some(path) = std::env::var_os("SHAPESHIFT_SONAR_TRACE") {
+            use std::io::Write as _;
+            let segs: Vec<[f64; 5]> =
+                self.segs.iter().map(|s| [(s.0 >> 32) as f64, s.1.x, s.1.y, s.2.x, s.2.y]).collect();
+            let line = serde_json::json!({
+                "t": now, "est": [est.pos.x, est.pos.y, est.heading], "config": self.config,
+                "want": r.config, "next": r.next.map(|n| [n.pos.x, n.pos.y]), "aim": [r.aim.x, r.aim.y],
+                "via": via.map(|v| [v.x, v.y]), "segs": segs,
+                "near": self.memory.hits_near(now, self.local.pos, 1.5).iter()
+                    .map(|(p, n, age)| [p.x + offset.x, p.y + offset.y, *n as f64, *age]).collect::<Vec<_>>(),
+            });
+            if let Ok(mut f) = std::fs::OpenOptions::new().create(true).append(true).open(path) {
+                let _ = writeln!(f, "{line}");
+            }
+        }
         if std::env::var_os("SHAPESHIFT_SONAR_DEBUG").is_some() {
             eprintln!(
                 "t {now:.2} est ({:.2},{:.2},{:.2}) cfg {} -> {} next {:?} aim ({:.2},{:.2}) segs {} via {:?}",
@@ -720,11 +802,25 @@ impl<'w> MainControl<'w> {
             );
         }
         let mut trapped: Option<&'static str> = None;
+        if r.config != self.config
+            && self.allowed[r.config].half_width > self.allowed[self.config].half_width
+            && self.travelled - self.last_transform < self.widen_after
+        {
+            // widen back only some way on from the last change (what the rangers measure
+            // differs from one configuration to the next, the choice could flip back and
+            // forth on the spot); the move was cleared for the wider one, so it is clear
+            // for this one too
+            r.config = self.config;
+        }
         if r.config != self.config {
             if self.moving() {
                 self.state = State::Stop;
             } else {
                 out.push(Message::ConfigurationCommand { target: self.robot_index[r.config] });
+                self.last_transform = self.travelled;
+                if std::env::var_os("SHAPESHIFT_SONAR_DEBUG").is_some() {
+                    eprintln!("t {now:.2} command {} -> {} status {:?}", self.config, r.config, self.status);
+                }
                 self.status = None;
                 self.state = State::Transform { target: r.config };
             }
@@ -732,22 +828,6 @@ impl<'w> MainControl<'w> {
         }
         match r.next {
             None => {
-                if std::env::var_os("SHAPESHIFT_SONAR_DEBUG").is_some() {
-                    for s in &self.segs {
-                        let d = crate::geometry::distance_point_segment(est.pos, s.1, s.2);
-                        if d < 0.6 {
-                            eprintln!(
-                                "   near {:.3}: {:x} ({:.2},{:.2})-({:.2},{:.2})",
-                                d, s.0, s.1.x, s.1.y, s.2.x, s.2.y
-                            );
-                        }
-                    }
-                }
-                if self.travelled - self.last_look_around >= self.look_around_every {
-                    self.last_look_around = self.travelled;
-                    self.state = State::LookAround { turned: 0.0, last_heading: self.local.heading };
-                    return;
-                }
                 trapped = Some("no move");
                 self.state = State::Look { until: now + self.params.dt };
             }
@@ -770,6 +850,21 @@ impl<'w> MainControl<'w> {
         self.after_step(now, est.pos, trapped);
     }
 
+    /// Keeps the trail a path without loops, its points at least 0.5 m apart: the GA
+    /// retraces it as a way back out, and a robot that dithered in a trap has walked the
+    /// same ground many times.
+    fn extend_trail(&mut self, pos: Vec2) {
+        const SPACING: f64 = 0.5;
+        if self.trail.last().is_some_and(|l| l.dist(pos) < SPACING) {
+            return;
+        }
+        let n = self.trail.len();
+        if let Some(k) = self.trail[..n.saturating_sub(2)].iter().position(|p| p.dist(pos) < SPACING) {
+            self.trail.truncate(k + 1);
+        }
+        self.trail.push(pos);
+    }
+
     fn finish(&mut self, outcome: Outcome) {
         self.outcome = Some(outcome);
         self.state = State::Done;
@@ -781,7 +876,7 @@ impl<'w> MainControl<'w> {
         if esc.enabled {
             self.visits.visit(pos, 1);
         }
-        self.trail.push(pos);
+        self.extend_trail(pos);
         let d = pos.dist(self.goal);
         if d < self.best - 0.05 {
             self.best = d;
@@ -789,8 +884,13 @@ impl<'w> MainControl<'w> {
         } else {
             self.since_best += 1;
         }
+        // the escape's cost-to-go keeps the widest configuration's clearance: the memory's
+        // walls have holes where no ranger looked, and these must not look like ways out;
+        // its via-points keep the narrowest one's (the robot stands that close to walls)
+        let widest = self.allowed.iter().map(|c| c.half_width).fold(0.0, f64::max);
         let narrowest = self.allowed.iter().map(|c| c.half_width).fold(f64::INFINITY, f64::min);
-        let clearance = narrowest + self.params.safety_margin;
+        let clearance = widest + self.params.safety_margin;
+        let via_clearance = narrowest + self.params.safety_margin;
         let mut rebuild = false;
         if let Some(f) = self.follow.as_mut() {
             f.steps += 1;
@@ -837,6 +937,21 @@ impl<'w> MainControl<'w> {
             }
         }
         let can_escape = esc.enabled && self.escapes < esc.max_escapes;
+        if self.since_best == 0 {
+            self.looked_for_trap = false;
+        }
+        if trapped.is_some()
+            && !self.looked_for_trap
+            && (self.travelled - self.last_look_around.0 >= self.look_around_every
+                || now - self.last_look_around.1 >= 20.0)
+        {
+            // first look around: a phantom in a blind spot may be all that holds it
+            self.last_look_around = (self.travelled, now);
+            self.looked_for_trap = true;
+            self.detector.reset();
+            self.state = State::LookAround { turned: 0.0, last_heading: self.local.heading };
+            return;
+        }
         if let Some(why) = trapped {
             if !can_escape {
                 self.finish(Outcome::Stuck);
@@ -853,7 +968,7 @@ impl<'w> MainControl<'w> {
                 goal: self.goal,
                 segments: &segments,
                 world: self.world,
-                clearance,
+                clearance: via_clearance,
                 memory: &self.visits,
                 params: &esc,
             };
@@ -1103,8 +1218,10 @@ pub fn run_sonar_with(scenario: &Scenario, opts: &RunOptions, so: &SonarOptions)
     let stats = hub.bus.stats();
     let offset = main.estimate().pos - main.local.pos;
     let final_memory = main.memory().hits(end_t).into_iter().map(|p| p + offset).collect();
+    let activity = main.activity().map(|k| k as f64 * tick);
     SonarRun {
         final_memory,
+        activity,
         record,
         frames: hub.log.unwrap_or_default(),
         frame_count: hub.sent,
