@@ -14,6 +14,8 @@ const BUILTIN: &[(&str, &str, Option<&[&str]>)] = &[
     ("trap-dead-end", include_str!("../scenarios/trap-dead-end.toml"), None),
     ("trap-close-pair", include_str!("../scenarios/trap-close-pair.toml"), None),
     ("trap-maze", include_str!("../scenarios/trap-maze.toml"), None),
+    ("gap-ladder", include_str!("../scenarios/gap-ladder.toml"), None),
+    ("clutter", include_str!("../scenarios/clutter.toml"), None),
     ("two-gaps", include_str!("../scenarios/two-gaps.toml"), None),
     ("slalom", include_str!("../scenarios/slalom.toml"), None),
 ];

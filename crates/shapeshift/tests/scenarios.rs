@@ -169,3 +169,25 @@ fn random_worlds_never_collide() {
     assert!(total >= 30);
     assert!(reached * 10 >= total * 6, "reached only {reached} of {total}");
 }
+
+/// At each of five gaps of known width the robot is in the widest configuration that Table 1
+/// fits to that width, and back in T between them.
+#[test]
+fn gap_ladder_uses_the_widest_configuration_that_fits_each_gap() {
+    use shapeshift::field::fits_gap;
+    let sc = builtin::get("gap-ladder").unwrap();
+    let rec = plan(&sc);
+    assert_eq!(rec.outcome, Outcome::Reached);
+    let widths = [(10.3, 1.6), (20.3, 0.9), (30.3, 0.65), (40.3, 1.2), (50.3, 0.85)];
+    for (x, w) in widths {
+        let want =
+            sc.allowed().into_iter().find(|c| fits_gap(w, c.half_width, &sc.params)).map(|c| c.name.clone()).unwrap();
+        let at =
+            rec.steps.iter().filter(|s| (s.x - x).abs() < 0.3).map(|s| s.configuration.clone()).collect::<Vec<_>>();
+        assert!(!at.is_empty());
+        assert!(at.iter().all(|c| *c == want), "gap {w} m at x {x}: wanted {want}, got {at:?}");
+        // and back to T half-way to the next wall
+        let mid = rec.steps.iter().find(|s| s.x > x + 4.5).unwrap();
+        assert_eq!(mid.configuration, "T", "back to T after the gap at x {x}");
+    }
+}
