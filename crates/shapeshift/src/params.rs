@@ -45,7 +45,7 @@ pub struct PlannerParams {
     pub field_rear: f64,
     /// Extra clearance the planner keeps beyond the half-width, metres. Default 0.02.
     pub safety_margin: f64,
-    /// How many of the nearest visible obstacles are paired up to find gaps. Default 6.
+    /// How many of the nearest visible obstacles are paired up to find gaps. Default 4.
     pub gap_obstacles: usize,
     /// Gaps are sought only between obstacles within this distance of the robot, metres. Default 3.0.
     pub gap_radius: f64,
@@ -65,6 +65,9 @@ pub struct PlannerParams {
     /// How many of the shortest candidate routes are tested for a clear way each step
     /// (bounds the work in clutter). Default 24.
     pub route_candidates: usize,
+    /// A full route search runs every this many steps; in between the robot keeps its
+    /// sub-goal while that is clear (1 = every step). Default 4.
+    pub route_period: usize,
     /// Extra cost, metres, of a route round the other side of what blocks the way than the
     /// side the robot has committed to (so it does not dither between the two). Default 4.0.
     pub side_commitment: f64,
@@ -96,7 +99,7 @@ impl Default for PlannerParams {
             field_width: 4.0,
             field_rear: 1.0,
             safety_margin: 0.02,
-            gap_obstacles: 6,
+            gap_obstacles: 4,
             gap_radius: 3.0,
             lookahead: 1.5,
             widen_margin: 0.1,
@@ -105,6 +108,7 @@ impl Default for PlannerParams {
             route_hysteresis: 0.5,
             side_commitment: 4.0,
             route_candidates: 24,
+            route_period: 4,
             stuck_window: 150,
             max_steps: 5000,
             escape: Default::default(),
@@ -164,6 +168,9 @@ impl PlannerParams {
         }
         if self.max_steps == 0 || self.max_steps > 10_000_000 {
             out.push(format!("planner.max_steps must be 1 to 10000000, got {}", self.max_steps));
+        }
+        if self.route_period == 0 {
+            out.push("planner.route_period must be at least 1".into());
         }
         if self.route_candidates == 0 {
             out.push("planner.route_candidates must be at least 1".into());

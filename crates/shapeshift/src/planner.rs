@@ -98,6 +98,8 @@ pub struct Planner<'w> {
     repel: Vec<u32>,
 
     aim: Option<Vec2>,
+    /// Steps since the last full route search.
+    route_age: usize,
     /// The side (sign of the cross product of target and aim directions) the robot has
     /// committed to while going around what blocks its way.
     side: f64,
@@ -127,6 +129,7 @@ impl<'w> Planner<'w> {
             repel: Vec::with_capacity(64),
 
             aim: None,
+            route_age: 0,
             side: 0.0,
             unit,
         }
@@ -160,33 +163,45 @@ impl<'w> Planner<'w> {
         let rect = field_rect(pose, &self.params);
         let region = rect.aabb();
         let p = pose.pos;
+        let near_limit = self.near_limit();
         let (edges, views) = (&mut self.edges, &mut self.views);
         let add_view = |edges: &mut Vec<Edge>, views: &mut Vec<View>, start: usize| {
             if edges.len() > start {
-                let mut d2 = f64::INFINITY;
                 let mut bb = Aabb { min: edges[start].a, max: edges[start].a };
                 for e in &edges[start..] {
-                    d2 = d2.min(distance2_point_segment(p, e.a, e.b));
                     bb.min.x = bb.min.x.min(e.a.x).min(e.b.x);
                     bb.min.y = bb.min.y.min(e.a.y).min(e.b.y);
                     bb.max.x = bb.max.x.max(e.a.x).max(e.b.x);
                     bb.max.y = bb.max.y.max(e.a.y).max(e.b.y);
                 }
-                views.push(View {
-                    start: start as u32,
-                    end: edges.len() as u32,
-                    dist: d2.sqrt(),
-                    aabb: bb,
-                    virtual_: false,
-                });
+                // the exact distance only where it can matter; beyond, the box's distance
+                // (a lower bound larger than every radius the step uses)
+                let lower = point_aabb_distance(p, &bb);
+                let dist = if lower < near_limit {
+                    let mut d2 = f64::INFINITY;
+                    for e in &edges[start..] {
+                        d2 = d2.min(distance2_point_segment(p, e.a, e.b));
+                    }
+                    d2.sqrt()
+                } else {
+                    lower
+                };
+                views.push(View { start: start as u32, end: edges.len() as u32, dist, aabb: bb, virtual_: false });
             }
         };
         let world = self.world;
         world.for_each_obstacle_in(&region, &mut self.stamp, |id| {
             let start = edges.len();
-            for (k, (a, b)) in world.obstacles[id].edges().enumerate() {
-                if let Some((ca, cb)) = rect.clip_segment(a, b) {
-                    edges.push(Edge { a: ca, b: cb, key: ((id as u64) << 32) | k as u64 });
+            let o = &world.obstacles[id];
+            if o.aabb.corners().iter().all(|&c| rect.contains(c)) {
+                for (k, (a, b)) in o.edges().enumerate() {
+                    edges.push(Edge { a, b, key: ((id as u64) << 32) | k as u64 });
+                }
+            } else {
+                for (k, (a, b)) in o.edges().enumerate() {
+                    if let Some((ca, cb)) = rect.clip_segment(a, b) {
+                        edges.push(Edge { a: ca, b: cb, key: ((id as u64) << 32) | k as u64 });
+                    }
                 }
             }
             add_view(edges, views, start);
@@ -238,6 +253,13 @@ impl<'w> Planner<'w> {
         }
     }
 
+    /// Views farther than this need no exact distance: every radius a step uses is smaller.
+    fn near_limit(&self) -> f64 {
+        let p = &self.params;
+        let widest = self.configs[self.by_width[0]].half_width;
+        p.gap_radius.max(p.repulsion_cutoff + p.max_step).max(p.max_step + widest + p.safety_margin) + 1e-9
+    }
+
     /// Distance from the robot to the nearest visible real edge.
     fn visible_clearance(&self) -> f64 {
         self.views.iter().filter(|v| !v.virtual_).map(|v| v.dist).fold(f64::INFINITY, f64::min)
@@ -253,8 +275,13 @@ impl<'w> Planner<'w> {
                 self.near.push((v.dist, i as u32));
             }
         }
-        self.near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        self.near.truncate(p.gap_obstacles);
+        let k = p.gap_obstacles;
+        let order = |a: &(f64, u32), b: &(f64, u32)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+        if self.near.len() > k {
+            self.near.select_nth_unstable_by(k - 1, order);
+            self.near.truncate(k);
+        }
+        self.near.sort_unstable_by(order);
         let widest = self.configs[self.by_width[0]].half_width;
         // gaps wider than this are wide open for every configuration: they change nothing
         let relevant = 2.0 * (widest + p.delta_d2) + 1e-9;
@@ -268,31 +295,47 @@ impl<'w> Planner<'w> {
                 }
                 let (ei_s, ej_s) =
                     (&self.edges[vi.start as usize..vi.end as usize], &self.edges[vj.start as usize..vj.end as usize]);
-                let mut min2 = f64::INFINITY;
-                for ei in ei_s {
-                    for ej in ej_s {
-                        min2 = min2.min(distance2_segment_segment(ei.a, ei.b, ej.a, ej.b));
-                    }
-                }
-                if min2 > relevant * relevant {
-                    continue;
-                }
                 // the closest pair; among (near) ties, the one nearest the robot (parallel
                 // edges have many closest pairs)
-                let mut best = (min2, f64::INFINITY, Vec2::default(), Vec2::default());
-                for ei in ei_s {
-                    for ej in ej_s {
-                        if distance2_segment_segment(ei.a, ei.b, ej.a, ej.b) > min2 + 1e-9 {
+                let mut min2 = relevant * relevant;
+                let mut ties: [(u32, u32); 4] = [(0, 0); 4];
+                let mut nties = 0usize;
+                for (x, ei) in ei_s.iter().enumerate() {
+                    for (y, ej) in ej_s.iter().enumerate() {
+                        // boxes further apart than the best so far cannot beat it
+                        let bx = (ej.a.x.min(ej.b.x) - ei.a.x.max(ei.b.x)).max(ei.a.x.min(ei.b.x) - ej.a.x.max(ej.b.x));
+                        let by = (ej.a.y.min(ej.b.y) - ei.a.y.max(ei.b.y)).max(ei.a.y.min(ei.b.y) - ej.a.y.max(ej.b.y));
+                        let lb = bx.max(0.0).powi(2) + by.max(0.0).powi(2);
+                        if lb > min2 + 1e-9 {
                             continue;
                         }
-                        for (cp, cq) in closest_pairs(ei, ej) {
-                            if cp.dist(cq).powi(2) > min2 + 1e-9 {
-                                continue;
-                            }
-                            let md = ((cp + cq) * 0.5).dist(robot);
-                            if md < best.1 {
-                                best = (min2, md, cp, cq);
-                            }
+                        let d2 = distance2_segment_segment(ei.a, ei.b, ej.a, ej.b);
+                        if d2 < min2 - 1e-9 {
+                            min2 = d2;
+                            nties = 0;
+                        }
+                        if d2 <= min2 + 1e-9 && nties < ties.len() {
+                            ties[nties] = (x as u32, y as u32);
+                            nties += 1;
+                        }
+                    }
+                }
+                if nties == 0 {
+                    continue;
+                }
+                let mut best = (min2, f64::INFINITY, Vec2::default(), Vec2::default());
+                for &(x, y) in &ties[..nties] {
+                    let (ei, ej) = (&ei_s[x as usize], &ej_s[y as usize]);
+                    if distance2_segment_segment(ei.a, ei.b, ej.a, ej.b) > min2 + 1e-9 {
+                        continue;
+                    }
+                    for (cp, cq) in closest_pairs(ei, ej) {
+                        if cp.dist(cq).powi(2) > min2 + 1e-9 {
+                            continue;
+                        }
+                        let md = ((cp + cq) * 0.5).dist(robot);
+                        if md < best.1 {
+                            best = (min2, md, cp, cq);
                         }
                     }
                 }
@@ -341,6 +384,22 @@ impl<'w> Planner<'w> {
             return self.goal;
         }
         let to_goal = self.goal - pos;
+        // between full route searches, keep a sub-goal that is still ahead and clear
+        if self.route_age < p.route_period {
+            match self.aim {
+                Some(w) if w.dist(pos) > 0.3 && self.segment_clear(pos, w, r) => {
+                    self.route_age += 1;
+                    return w;
+                }
+                // the last search found no clear route: the field alone, until the next one
+                None => {
+                    self.route_age += 1;
+                    return self.goal;
+                }
+                _ => {}
+            }
+        }
+        self.route_age = 1;
         // silhouette corners of what the robot sees, offset away from their obstacle
         self.tangents.clear();
         let off = r + 0.15;
@@ -669,6 +728,13 @@ fn closest_pairs(e: &Edge, f: &Edge) -> [(Vec2, Vec2); 5] {
         (cp(f.b, e.a, e.b), f.b),
         closest_points_segment_segment(e.a, e.b, f.a, f.b),
     ]
+}
+
+/// Distance from a point to a box (zero inside).
+fn point_aabb_distance(p: Vec2, b: &Aabb) -> f64 {
+    let dx = (b.min.x - p.x).max(p.x - b.max.x).max(0.0);
+    let dy = (b.min.y - p.y).max(p.y - b.max.y).max(0.0);
+    (dx * dx + dy * dy).sqrt()
 }
 
 /// Distance between two boxes (zero when they overlap).

@@ -19,8 +19,12 @@ impl Obstacle {
     }
     /// The edges as (start, end) pairs.
     pub fn edges(&self) -> impl Iterator<Item = (Vec2, Vec2)> + '_ {
-        let n = self.points.len();
-        (0..n).map(move |i| (self.points[i], self.points[(i + 1) % n]))
+        let pts = &self.points;
+        let closing = match (pts.last(), pts.first()) {
+            (Some(&l), Some(&f)) => Some((l, f)),
+            _ => None,
+        };
+        pts.windows(2).map(|w| (w[0], w[1])).chain(closing)
     }
     /// Distance from `p` to the polygon's boundary.
     pub fn boundary_distance(&self, p: Vec2) -> f64 {
