@@ -448,7 +448,7 @@ fn mutate(child: &mut [f64], bounds: &[(f64, f64)], pm: f64, scale: f64, rng: &m
 
 /// Benchmark functions (minimisation forms) and a helper comparing GA modes on them.
 pub mod test_functions {
-    use super::{optimize, GaMode, GaParams};
+    use super::{optimize_seeded, GaMode, GaParams};
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
     use serde::{Deserialize, Serialize};
@@ -524,6 +524,22 @@ pub mod test_functions {
         seed: u64,
         fitness: F,
     ) -> Vec<CompareRow> {
+        compare_on_seeded(problem, bounds, &[], target, params, modes, runs, seed, fitness)
+    }
+
+    /// [`compare_on`] with part of every initial population given (as `optimize_seeded`).
+    #[allow(clippy::too_many_arguments)]
+    pub fn compare_on_seeded<F: Fn(&[f64]) -> f64>(
+        problem: &str,
+        bounds: &[(f64, f64)],
+        initial: &[Vec<f64>],
+        target: f64,
+        params: &GaParams,
+        modes: &[GaMode],
+        runs: usize,
+        seed: u64,
+        fitness: F,
+    ) -> Vec<CompareRow> {
         modes
             .iter()
             .map(|&mode| {
@@ -532,7 +548,7 @@ pub mod test_functions {
                 for r in 0..runs {
                     let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_add(r as u64));
                     let t0 = std::time::Instant::now();
-                    let res = optimize(bounds, &p, &mut rng, &fitness);
+                    let res = optimize_seeded(bounds, &p, initial, &mut rng, &fitness);
                     times.push(t0.elapsed().as_secs_f64() * 1e6);
                     if res.reached_target {
                         gens.push(res.generations as f64);

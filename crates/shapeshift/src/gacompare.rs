@@ -1,7 +1,7 @@
 //! Adaptive vs printed vs simple GA on the trap scenarios' escape problems and on two
 //! standard test functions, with the same budget and seeds (`shapeshift ga-compare`).
 
-use crate::aga::test_functions::{rastrigin, schaffer_f6, CompareRow};
+use crate::aga::test_functions::{compare_on_seeded, rastrigin, schaffer_f6, CompareRow};
 use crate::aga::{self, GaMode, GaParams};
 use crate::sim::{run_collecting, RunOptions};
 use rand::SeedableRng;
@@ -13,21 +13,7 @@ pub const TRAP_SCENARIOS: [&str; 5] = ["trap-cup", "trap-bay-wall", "trap-dead-e
 /// The modes compared, in table order.
 pub const MODES: [GaMode; 3] = [GaMode::Adaptive, GaMode::Printed, GaMode::Simple];
 
-fn median(v: &mut [f64]) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
-/// Runs every mode `runs` times (seeds `seed`, `seed + 1`, ...) on `fitness`; a run
-/// succeeds when its best fitness reaches `target` within the budget of `params`.
+/// Every mode on one problem, stall stopping off so the budget is the same for all.
 #[allow(clippy::too_many_arguments)]
 fn compare<F: Fn(&[f64]) -> f64>(
     problem: &str,
@@ -39,32 +25,8 @@ fn compare<F: Fn(&[f64]) -> f64>(
     seed: u64,
     fitness: F,
 ) -> Vec<CompareRow> {
-    MODES
-        .iter()
-        .map(|&mode| {
-            let p = GaParams { mode, target_fitness: Some(target), stall_generations: 0, ..params.clone() };
-            let (mut gens, mut evals, mut times) = (Vec::new(), Vec::new(), Vec::new());
-            for r in 0..runs {
-                let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_add(r as u64));
-                let t0 = std::time::Instant::now();
-                let res = aga::optimize_seeded(bounds, &p, seeds, &mut rng, &fitness);
-                times.push(t0.elapsed().as_secs_f64() * 1e6);
-                if res.reached_target {
-                    gens.push(res.generations as f64);
-                    evals.push(res.evaluations as f64);
-                }
-            }
-            CompareRow {
-                problem: problem.to_string(),
-                mode,
-                runs,
-                successes: gens.len(),
-                median_generations: median(&mut gens),
-                median_evaluations: median(&mut evals),
-                median_time_us: median(&mut times),
-            }
-        })
-        .collect()
+    let p = GaParams { stall_generations: 0, ..params.clone() };
+    compare_on_seeded(problem, bounds, seeds, target, &p, &MODES, runs, seed, fitness)
 }
 
 /// The whole comparison: one row per (problem, mode).
