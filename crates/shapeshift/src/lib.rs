@@ -17,6 +17,7 @@ pub mod geometry;
 pub mod params;
 pub mod planner;
 pub mod record;
+pub mod reference;
 pub mod render;
 pub mod robot;
 pub mod scenario;
