@@ -1,17 +1,19 @@
-//! Reference planner timings: `shortest_path` (Length objective) on the shared worlds and
-//! on a seeded world of 30 random boxes.
+//! Reference planner timings: `shortest_path` on the shared worlds and on a seeded world of
+//! 30 random boxes (Length objective, and Time for comparison).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use shapeshift::reference::{shortest_path, ReferenceOptions};
+use shapeshift::reference::{shortest_path, Objective, ReferenceOptions};
 use shapeshift::scenario::Scenario;
 use std::fmt::Write as _;
 use std::hint::black_box;
 use std::path::PathBuf;
 
 fn world(name: &str) -> Scenario {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/worlds").join(name);
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/worlds")
+        .join(name);
     Scenario::from_file(&path).expect("shared world")
 }
 
@@ -58,6 +60,15 @@ fn bench(c: &mut Criterion) {
         let one = sc.clone().with_configurations(&["T".to_string()]).unwrap();
         c.bench_function(&format!("shortest_path {name} (T only)"), |b| {
             b.iter(|| shortest_path(black_box(&one), &opts))
+        });
+    }
+    let time = ReferenceOptions {
+        objective: Objective::Time,
+        ..ReferenceOptions::default()
+    };
+    for (name, sc) in &cases {
+        c.bench_function(&format!("shortest_path {name} (Time)"), |b| {
+            b.iter(|| shortest_path(black_box(sc), &time))
         });
     }
 }

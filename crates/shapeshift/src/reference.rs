@@ -237,6 +237,39 @@ impl Env {
         true
     }
 
+    /// Like [`Env::clear`], testing only the obstacles `ids`.
+    fn clear_among(&self, p: Vec2, thr: f64, ids: &[u32]) -> bool {
+        if !(self.bounds.inner_distance(p) >= thr) {
+            return false;
+        }
+        let t2 = thr * thr;
+        for &i in ids {
+            let o = &self.obs[i as usize];
+            if !o.aabb.inflated(thr).contains(p) {
+                continue;
+            }
+            if point_in_polygon(p, &self.pts[o.start..o.end]) {
+                return false;
+            }
+            for e in &self.edges[o.start..o.end] {
+                if distance2_point_segment(p, e[0], e[1]) < t2 {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// The obstacles whose box comes within `reach` of `p`.
+    fn near(&self, p: Vec2, reach: f64, out: &mut Vec<u32>) {
+        out.clear();
+        for (i, o) in self.obs.iter().enumerate() {
+            if o.aabb.inflated(reach).contains(p) {
+                out.push(i as u32);
+            }
+        }
+    }
+
     /// Whether the segment `a`-`b` stays at least `thr` from every obstacle edge (the
     /// caller guarantees both ends are inside the shrunk bounds and outside obstacles).
     fn visible(&self, a: Vec2, b: Vec2, thr: f64) -> bool {
@@ -334,6 +367,9 @@ struct Graph {
     /// Per arc its `k + 1` piece break angles (see `Arc::bfirst`).
     breaks: Vec<f64>,
     cand: Vec<(u32, u32)>,
+    /// Extra slack (metres) of the support test at a corner whose partner is a free node
+    /// (a free point may lie up to `ε` inside the polygonised boundary).
+    tol_free: f64,
     adj_off: Vec<u32>,
     adj: Vec<u32>,
 }
@@ -355,9 +391,10 @@ impl Graph {
 
     /// Whether the line from corner node `u` in direction `w` supports the obstacle at `u`.
     #[inline]
-    fn supports(&self, u: usize, w: Vec2) -> bool {
-        // cross products are offsets in metres times |w|: allow round-off and a hair
-        let tol = 1e-9 * (w.x.abs() + w.y.abs()) + 1e-9;
+    fn supports(&self, u: usize, w: Vec2, slack: f64) -> bool {
+        // the cross products are the partner's offsets from the boundary lines, metres:
+        // allow round-off, a hair, and `slack`
+        let tol = 1e-9 * (w.x.abs() + w.y.abs()) + 1e-9 + slack;
         let s1 = w.cross(self.dp[u]);
         let s2 = w.cross(self.dn[u]);
         !((s1 > tol && s2 < -tol) || (s1 < -tol && s2 > tol))
@@ -370,10 +407,12 @@ impl Graph {
         }
         let (pu, pv) = (self.pos[u as usize], self.pos[v as usize]);
         let w = pv - pu;
-        if self.corner[u as usize] && !self.supports(u as usize, w) {
+        let (cu, cv) = (self.corner[u as usize], self.corner[v as usize]);
+        let slack = if cu && cv { 0.0 } else { self.tol_free };
+        if cu && !self.supports(u as usize, w, slack) {
             return;
         }
-        if self.corner[v as usize] && !self.supports(v as usize, -w) {
+        if cv && !self.supports(v as usize, -w, slack) {
             return;
         }
         self.cand.push((u, v));
@@ -430,8 +469,11 @@ fn rotate(u: Vec2, c: f64, s: f64) -> Vec2 {
 fn arc_pair_candidates(g: &mut Graph, a: &Arc, b: &Arc, r: f64) {
     let d = b.c - a.c;
     let dist = d.norm();
-    if dist < 3.0 * r {
-        // close circles: try every piece pair
+    // A polygon's support distance exceeds the circle's by at most dR = r (1/cos(θ/2) - 1)
+    // (+ ε), which turns a common tangent by at most about dR / dist (outer) or
+    // 2 dR / (dist sin β) (inner, cos β = 2r / dist): well inside half a piece from
+    // dist = 2.2 r on. Closer circles: try every piece pair.
+    if dist < 2.2 * r {
         for i in 0..a.k {
             for j in 0..b.k {
                 let (u, v) = (g.piece_node[a.first + i], g.piece_node[b.first + j]);
@@ -450,6 +492,9 @@ fn arc_pair_candidates(g: &mut Graph, a: &Arc, b: &Arc, r: f64) {
         (rotate(u, cb, -sb), -rotate(u, cb, -sb)),
     ];
     for (na, nb) in tangents {
+        if na.dot(a.mid) < a.cos_lim || nb.dot(b.mid) < b.cos_lim {
+            continue;
+        }
         let Some((a0, a1)) = pieces_for(a, &g.breaks, na) else {
             continue;
         };
@@ -469,7 +514,8 @@ fn arc_pair_candidates(g: &mut Graph, a: &Arc, b: &Arc, r: f64) {
 fn point_arc_candidates(g: &mut Graph, f: u32, p: Vec2, a: &Arc, r: f64) {
     let d = p - a.c;
     let dist = d.norm();
-    if dist < 3.0 * r {
+    // as above: the tangent from a point turns by at most about dR / (dist sin γ)
+    if dist < 1.5 * r {
         for i in 0..a.k {
             let v = g.piece_node[a.first + i];
             g.try_pair(f, v);
@@ -495,26 +541,44 @@ fn point_arc_candidates(g: &mut Graph, f: u32, p: Vec2, a: &Arc, r: f64) {
 const THETA_MIN: f64 = 0.05 * std::f64::consts::PI / 180.0;
 
 /// Makes the pieces of one arc.
-struct ArcGen {
+struct ArcGen<'a> {
     c: Vec2,
     a0: f64,
     r: f64,
     eps: f64,
     layer: usize,
+    /// Free points (start, goal, ...) near the arc: (normal angle from `a0`, distance).
+    pins: &'a [(f64, f64)],
+    /// The obstacles that can come near the arc's pieces.
+    near: &'a [u32],
 }
 
-impl ArcGen {
+impl ArcGen<'_> {
     /// The piece from normal `lo` to `hi` (radians from the first normal): its
     /// circumscribed vertex when that is clear; else, when some of the true arc there is
     /// clear (a pinch: the vertex sticks out beyond the arc by `r (1/cos(θ/2) - 1)`), the
     /// two halves, down to [`THETA_MIN`]; else a dropped piece. Pushes the piece's node
     /// (or `NONE`) and its end break.
+    ///
+    /// A free point inside the piece's sliver (between the circle and the vertex) first
+    /// splits the piece at its own normal: it is then on or outside the polygon (or less
+    /// than `ε` inside), so its tangents to the polygon are clear.
     fn pieces(&self, g: &mut Graph, env: &Env, lo: f64, hi: f64) {
         let h = 0.5 * (hi - lo);
         let re = self.r + self.eps;
+        let split = 1e-9 * (hi - lo);
+        if let Some(&(a, _)) = self
+            .pins
+            .iter()
+            .find(|&&(a, d)| a > lo + split && a < hi - split && d < re / h.cos())
+        {
+            self.pieces(g, env, lo, a);
+            self.pieces(g, env, a, hi);
+            return;
+        }
         let pos = self.c + Vec2::from_angle(self.a0 + lo + h) * (re / h.cos());
         let thr = self.r + 0.5 * self.eps;
-        if env.clear(pos, thr) {
+        if env.clear_among(pos, thr, self.near) {
             let (nl, nh) = (
                 Vec2::from_angle(self.a0 + lo),
                 Vec2::from_angle(self.a0 + hi),
@@ -527,9 +591,9 @@ impl ArcGen {
             );
             g.piece_node.push(id);
         } else if 2.0 * h > THETA_MIN
-            && [lo, lo + h, hi]
-                .iter()
-                .any(|&b| env.clear(self.c + Vec2::from_angle(self.a0 + b) * re, thr))
+            && [lo, lo + h, hi].iter().any(|&b| {
+                env.clear_among(self.c + Vec2::from_angle(self.a0 + b) * re, thr, self.near)
+            })
         {
             self.pieces(g, env, lo, lo + h);
             self.pieces(g, env, lo + h, hi);
@@ -549,8 +613,11 @@ fn build_corners(
     r: f64,
     theta_max: f64,
     eps: f64,
+    free: &[Vec2],
 ) -> Vec<Arc> {
     let mut arcs = Vec::new();
+    let mut pins: Vec<(f64, f64)> = Vec::new();
+    let mut near: Vec<u32> = Vec::new();
     for o in &env.obs {
         let p = &env.pts[o.start..o.end];
         let m = p.len();
@@ -569,12 +636,26 @@ fn build_corners(
             }
             let k0 = (phi / theta_max).ceil().max(1.0) as usize;
             let theta = phi / k0 as f64;
+            pins.clear();
+            let reach = (r + eps) / (0.5 * theta).cos();
+            for &f in free {
+                let d = f - v;
+                if d.norm2() < reach * reach {
+                    let a = n_in.cross(d).atan2(n_in.dot(d));
+                    if a > 0.0 && a < phi {
+                        pins.push((a, d.norm()));
+                    }
+                }
+            }
+            env.near(v, reach + r + eps, &mut near);
             let arc0 = ArcGen {
                 c: v,
                 a0: n_in.angle(),
                 r,
                 eps,
                 layer,
+                pins: &pins,
+                near: &near,
             };
             let first = g.piece_node.len();
             let bfirst = g.breaks.len();
@@ -642,6 +723,15 @@ fn edge_samples(env: &Env, r: f64, eps: f64, spacing: f64, out: &mut Vec<Vec2>) 
     }
 }
 
+/// A free point waiting to become a node.
+#[derive(Clone, Copy)]
+struct Pending {
+    p: Vec2,
+    group: u32,
+    cap: f64,
+    goal: bool,
+}
+
 /// Everything the search needs.
 struct Problem {
     env: Env,
@@ -688,9 +778,19 @@ fn build(scenario: &Scenario, opts: &ReferenceOptions) -> Option<Problem> {
                 && (radius(j) < radius(i) || speed(j) > speed(i) || j < i)
         })
     };
-    let kept: Vec<usize> = (0..allowed.len())
-        .filter(|&i| i == 0 || !dominated(i))
-        .collect();
+    // Length: the narrowest layer alone (see the module documentation; the start, clear
+    // for the initial configuration, is clear for it). Time: every undominated layer, the
+    // initial one first.
+    let kept: Vec<usize> = if time {
+        (0..allowed.len())
+            .filter(|&i| i == 0 || !dominated(i))
+            .collect()
+    } else {
+        let narrowest = (0..allowed.len())
+            .min_by(|&a, &b| radius(a).total_cmp(&radius(b)).then(a.cmp(&b)))
+            .unwrap();
+        vec![narrowest]
+    };
 
     let start_clear = world.clearance(scenario.start);
     let goal_clear = world.clearance(scenario.goal);
@@ -698,80 +798,94 @@ fn build(scenario: &Scenario, opts: &ReferenceOptions) -> Option<Problem> {
         return None;
     }
 
-    let mut g = Graph::default();
-    let mut layers = Vec::new();
-    for (li, &ci) in kept.iter().enumerate() {
-        let r = radius(ci);
-        let arcs = build_corners(&mut g, &env, li, r, theta_max, eps);
-        layers.push(Layer {
+    let mut g = Graph {
+        tol_free: 2.0 * eps,
+        ..Graph::default()
+    };
+    let mut layers: Vec<Layer> = kept
+        .iter()
+        .map(|&ci| Layer {
             config: ci,
-            r,
+            r: radius(ci),
             weight: 1.0 / speed(ci),
-            thr: r + 0.25 * eps,
-            arcs,
+            thr: radius(ci) + 0.25 * eps,
+            arcs: Vec::new(),
             free: Vec::new(),
-        });
-    }
-    let n_corner = g.pos.len();
+        })
+        .collect();
 
-    // free nodes: start (a group over every layer it is clear for), goal, transfer points
-    let mut groups: Vec<Vec<u32>> = Vec::new();
-    let mut start_group = Vec::new();
+    // free points per layer, made nodes once every layer's corners exist: the start (one
+    // group over every layer it is clear for), the goal, the transformation candidates
+    let mut pending: Vec<Vec<Pending>> = vec![Vec::new(); layers.len()];
+    let mut n_groups = 1u32;
+    for (li, layer) in layers.iter().enumerate() {
+        if start_clear >= layer.r {
+            pending[li].push(Pending {
+                p: scenario.start,
+                group: 0,
+                cap: start_clear,
+                goal: false,
+            });
+        }
+        if goal_clear >= layer.r {
+            pending[li].push(Pending {
+                p: scenario.goal,
+                group: NONE,
+                cap: goal_clear,
+                goal: true,
+            });
+        }
+    }
+    if !matches!(pending[0].first(), Some(f) if f.group == 0) {
+        return None;
+    }
+    // widest first: a layer's transformation candidates are free points of the narrower ones
+    let mut order: Vec<usize> = (0..layers.len()).collect();
+    order.sort_by(|&a, &b| layers[b].r.total_cmp(&layers[a].r).then(a.cmp(&b)));
+    let mut samples = Vec::new();
+    for &w in &order {
+        let r = layers[w].r;
+        let pins: Vec<Vec2> = pending[w].iter().map(|f| f.p).collect();
+        let first_node = g.pos.len();
+        layers[w].arcs = build_corners(&mut g, &env, w, r, theta_max, eps, &pins);
+        if !time {
+            continue;
+        }
+        let narrower: Vec<usize> = (0..layers.len()).filter(|&n| layers[n].r < r).collect();
+        if narrower.is_empty() {
+            continue;
+        }
+        samples.clear();
+        samples.extend_from_slice(&g.pos[first_node..]);
+        if opts.transfer_spacing > 0.0 && opts.transfer_spacing.is_finite() {
+            edge_samples(&env, r, eps, opts.transfer_spacing.max(0.01), &mut samples);
+        }
+        for &p in &samples {
+            for &li in std::iter::once(&w).chain(narrower.iter()) {
+                pending[li].push(Pending {
+                    p,
+                    group: n_groups,
+                    cap: f64::INFINITY,
+                    goal: false,
+                });
+            }
+            n_groups += 1;
+        }
+    }
+    let mut groups: Vec<Vec<u32>> = vec![Vec::new(); n_groups as usize];
     let mut start_node = NONE;
-    for li in 0..layers.len() {
-        if start_clear >= layers[li].r {
-            let id = g.add_node(scenario.start, li, None, start_clear);
+    for (li, list) in pending.iter().enumerate() {
+        for f in list {
+            let id = g.add_node(f.p, li, None, f.cap);
+            g.goal[id as usize] = f.goal;
             layers[li].free.push(id);
-            start_group.push(id);
-            if li == 0 {
-                start_node = id;
-            }
-        }
-        if goal_clear >= layers[li].r {
-            let id = g.add_node(scenario.goal, li, None, goal_clear);
-            g.goal[id as usize] = true;
-            layers[li].free.push(id);
-        }
-    }
-    groups.push(start_group);
-    if time {
-        let mut samples = Vec::new();
-        for w in 0..layers.len() {
-            let narrower: Vec<usize> = (0..layers.len())
-                .filter(|&n| layers[n].r < layers[w].r)
-                .collect();
-            if narrower.is_empty() {
-                continue;
-            }
-            samples.clear();
-            samples.extend(
-                (0..n_corner)
-                    .filter(|&i| g.layer[i] as usize == w)
-                    .map(|i| g.pos[i]),
-            );
-            if opts.transfer_spacing > 0.0 && opts.transfer_spacing.is_finite() {
-                edge_samples(
-                    &env,
-                    layers[w].r,
-                    eps,
-                    opts.transfer_spacing.max(0.01),
-                    &mut samples,
-                );
-            }
-            for &p in &samples {
-                let mut grp = Vec::with_capacity(narrower.len() + 1);
-                for &li in std::iter::once(&w).chain(narrower.iter()) {
-                    let id = g.add_node(p, li, None, f64::INFINITY);
-                    layers[li].free.push(id);
-                    grp.push(id);
+            if f.group != NONE {
+                g.group[id as usize] = f.group;
+                groups[f.group as usize].push(id);
+                if f.group == 0 && li == 0 {
+                    start_node = id;
                 }
-                groups.push(grp);
             }
-        }
-    }
-    for (gi, grp) in groups.iter().enumerate() {
-        for &id in grp {
-            g.group[id as usize] = gi as u32;
         }
     }
     g.group_off.push(0);
@@ -883,6 +997,37 @@ fn search(pb: &Problem, goal: Vec2) -> Option<Vec<u32>> {
     None
 }
 
+/// Length objective: the path (found for the narrowest configuration) is travelled in the
+/// initial configuration as far as it fits, then in the widest configuration that fits all
+/// the rest. The change is at a vertex that ends a segment clear for the initial one (or at
+/// the start), so clear for both.
+fn relabel(
+    env: &Env,
+    allowed: &[&crate::robot::Configuration],
+    points: &[Vec2],
+    configs: &mut [usize],
+) {
+    let fits = |i: usize, r: f64| {
+        let (a, b) = (points[i], points[i + 1]);
+        env.bounds.inner_distance(a) >= r
+            && env.bounds.inner_distance(b) >= r
+            && env.visible(a, b, r)
+    };
+    let r0 = allowed[0].half_width;
+    let prefix = (0..configs.len()).take_while(|&i| fits(i, r0)).count();
+    let mut rest = configs.get(prefix).copied().unwrap_or(0);
+    for (c, conf) in allowed.iter().enumerate() {
+        let better = conf.half_width > allowed[rest].half_width
+            || (conf.half_width == allowed[rest].half_width && c < rest);
+        if better && (prefix..configs.len()).all(|i| fits(i, conf.half_width)) {
+            rest = c;
+        }
+    }
+    for (i, c) in configs.iter_mut().enumerate() {
+        *c = if i < prefix { 0 } else { rest };
+    }
+}
+
 /// The optimal path of `scenario` over its allowed configurations (see the module
 /// documentation), or `None` when no allowed configuration sequence reaches the goal.
 pub fn shortest_path(scenario: &Scenario, opts: &ReferenceOptions) -> Option<ReferencePath> {
@@ -915,6 +1060,9 @@ pub fn shortest_path(scenario: &Scenario, opts: &ReferenceOptions) -> Option<Ref
         }
     }
     *points.last_mut().unwrap() = scenario.goal;
+    if opts.objective == Objective::Length {
+        relabel(&pb.env, &allowed, &points, &mut configs);
+    }
     let mut length = 0.0;
     let mut time = 0.0;
     for (i, &c) in configs.iter().enumerate() {
@@ -1036,7 +1184,7 @@ mod tests {
     use super::*;
 
     fn arc_of(g: &mut Graph, env: &Env, r: f64) -> Vec<Arc> {
-        build_corners(g, env, 0, r, 10f64.to_radians(), 1e-6)
+        build_corners(g, env, 0, r, 10f64.to_radians(), 1e-6, &[])
     }
 
     #[test]

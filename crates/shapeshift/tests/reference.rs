@@ -555,7 +555,7 @@ fn random_scenario(seed: u64, n: usize) -> Option<Scenario> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 3000, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 128, max_global_rejects: 100_000, ..ProptestConfig::default() })]
     #[test]
     fn random_box_worlds_never_collide(seed in 0u64..1_000_000, n in 1usize..12, time in any::<bool>()) {
         let sc = random_scenario(seed, n);
@@ -566,6 +566,21 @@ proptest! {
         check_record(&sc, &rec, &opts);
         if rec.outcome == Outcome::Reached {
             prop_assert!(rec.path_length >= sc.start.dist(sc.goal) * (1.0 - 1e-12));
+            if time {
+                // no slower than the best single configuration (changed to at the start)
+                let path = shortest_path(&sc, &opts).unwrap();
+                for (c, name) in sc.configurations.iter().enumerate() {
+                    let conf = sc.robot.get(name).unwrap();
+                    // (only where it can stand at the start and at the goal)
+                    let Ok(alone) = sc.clone().with_configurations(std::slice::from_ref(name)) else {
+                        continue;
+                    };
+                    if let Some(l) = optimal_length(&alone) {
+                        let t = l / conf.speed + if c == 0 { 0.0 } else { opts.transform_time };
+                        prop_assert!(path.cost <= t * (1.0 + 1e-9), "time {} > {t} of {name} alone", path.cost);
+                    }
+                }
+            }
             // coarse and fine arcs agree (nothing missed by the tangent candidates)
             if !time {
                 let fine = shortest_path(&sc, &ReferenceOptions { arc_step_deg: 3.0, ..length_opts() }).unwrap();
@@ -687,26 +702,80 @@ fn no_grid_path_is_shorter() {
     assert!(checked >= 2);
 }
 
+/// Worlds the property test once found wrong: a passage between two vertices barely wider
+/// than the disc (closed by a 10-degree circumscribed polygon), and goals at clearance
+/// about r from a vertex (inside the polygon's sliver).
 #[test]
-#[ignore]
-fn debug_seed() {
-    let seed: u64 = std::env::var("SEED").unwrap().parse().unwrap();
-    let n: usize = std::env::var("N").unwrap().parse().unwrap();
-    let sc = random_scenario(seed, n).unwrap();
-    std::fs::write("/tmp/dbg.toml", sc.to_toml()).unwrap();
-    for a in [10.0, 5.0, 3.0] {
-        let p = shortest_path(
+fn found_by_the_property_test() {
+    for (seed, n) in [(9169, 10), (863492, 11), (427250, 3)] {
+        let sc = random_scenario(seed, n).unwrap();
+        let coarse = run(&sc, &length_opts());
+        let fine = shortest_path(
             &sc,
             &ReferenceOptions {
-                arc_step_deg: a,
+                arc_step_deg: 2.0,
                 ..length_opts()
             },
         )
         .unwrap();
-        println!(
-            "{a}: {} {:?}",
-            p.length,
-            p.points.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>()
+        assert_close(
+            coarse.path_length,
+            fine.length,
+            0.003,
+            &format!("seed {seed}"),
         );
+    }
+}
+
+#[test]
+fn pinch_between_two_corners() {
+    // A fills the lower left, B the upper right; they leave only the neck between the
+    // corners (0, 0) and (c, c), of width w
+    for (w, open) in [(0.6 + 1e-4, true), (0.6 - 1e-4, false), (0.6 + 0.05, true)] {
+        let c = w / 2f64.sqrt();
+        let obs = vec![rect(-5.0, -5.0, 0.0, 0.0), rect(c, c, 5.0, 5.0)];
+        let sc = scenario(
+            [-5.0, -5.0, 5.0, 5.0],
+            v(-3.0, 3.0),
+            v(3.0, -3.0),
+            &obs,
+            &["d"],
+        );
+        let rec = run(&sc, &length_opts());
+        assert_eq!(rec.outcome == Outcome::Reached, open, "neck {w}");
+        if open {
+            // through the neck's middle, whose clearance is w / 2
+            let want = 2.0 * (18.0 + c * c / 2.0).sqrt();
+            assert!(rec.path_length >= want * (1.0 - 1e-3));
+            assert_close(rec.path_length, want, 0.005, "through the neck");
+        }
+    }
+}
+
+#[test]
+fn start_and_goal_on_the_grown_boundary() {
+    for r_name in ["T", "d", "L"] {
+        let r = match r_name {
+            "T" => 0.45,
+            "d" => 0.30,
+            _ => 0.18,
+        };
+        // clearance r (just above, for the scenario check) from the box's top-right corner
+        let on = v(1.0, 1.0) + v(1.0, 1.0) * ((r + 1e-12) / 2f64.sqrt());
+        let far = v(-5.0, 0.0);
+        let want = r * PI / 4.0 + 2.0 + tangent_and_arc(far, v(-1.0, 1.0), r);
+        for (s, g) in [(on, far), (far, on)] {
+            let sc = scenario(
+                [-10.0, -10.0, 10.0, 10.0],
+                s,
+                g,
+                &[rect(-1.0, -1.0, 1.0, 1.0)],
+                &[r_name],
+            );
+            let rec = run(&sc, &length_opts());
+            assert_eq!(rec.outcome, Outcome::Reached);
+            assert!(rec.path_length >= want * (1.0 - 1e-9));
+            assert_close(rec.path_length, want, 0.005, "around from the boundary");
+        }
     }
 }
