@@ -8,60 +8,77 @@
 //!
 //! **Free space per configuration.** Growing an obstacle by a radius `r` gives straight
 //! offset edges joined by circular arcs at the convex vertices. Each arc is replaced by the
-//! polygon *circumscribed* about it: the arc is cut into `k` equal pieces of at most
-//! [`ReferenceOptions::arc_step_deg`] degrees, and piece `j` contributes the vertex at
-//! distance `(r + ε) / cos(θ/2)` from the obstacle vertex, in the direction of the piece's
-//! middle normal (`θ` the piece angle, `ε = 1e-6 m + 1e-9 × the world's size`). That
-//! polygon contains the true grown obstacle (grown by `r + ε`, in fact), so every edge
-//! supported by it keeps a clearance of at least `r + ε`. Going around an arc along the polygon is longer
-//! than along the arc by the factor `tan(θ/2) / (θ/2)`: 1.0025 at 10°, and only on the
-//! arc parts of a path. These vertices (the corner nodes) are kept when their true
-//! clearance from every obstacle and wall is at least `r + ε/2` (a vertex swallowed by a
-//! neighbouring obstacle or a wall is dropped); the reflex vertices of an obstacle and the
-//! corners of the walls are never on a shortest path and give no nodes.
+//! polygon *circumscribed* about it: the arc is cut into equal pieces of at most
+//! [`ReferenceOptions::arc_step_deg`] degrees, and a piece of angle `θ` contributes the
+//! vertex at distance `(r + ε) / cos(θ/2)` from the obstacle vertex, along the piece's
+//! middle normal (`ε = 1e-6 m + 1e-9 × the world's size`). The polygon contains the
+//! obstacle grown by `r + ε`, so every segment supported by it keeps a clearance of at
+//! least `r + ε`; going around an arc along it is longer than along the arc by the factor
+//! `tan(θ/2) / (θ/2)` (1.0025 at 10°), on the arc parts of a path only. These vertices (the
+//! corner nodes) are kept when their true clearance from every obstacle and wall is at
+//! least `r + ε/2`. The reflex vertices of an obstacle, the corners of the walls and the
+//! points where grown obstacles meet are never on a shortest path and give no nodes.
 //!
-//! **Edges.** A shortest path bends only at corner nodes and leaves each one along a line
+//! Two refinements keep the polygon from closing what is open:
+//!
+//! - *Pinches.* A circumscribed vertex sticks out beyond its arc by `r (1/cos(θ/2) - 1)`,
+//!   so a passage between a vertex and another obstacle narrower than that much plus `2r`
+//!   would be lost. A piece whose vertex is blocked while some of its true arc is clear is
+//!   halved, recursively, down to pieces of 0.05° (then the vertex sticks out by at most
+//!   `1e-7 r`). Passages narrower than `2 (r + ε)` count as closed.
+//! - *Free points in the sliver.* The start, the goal and any other free point that lies
+//!   between an arc and its polygon (clearance about `r` from a vertex) gets a piece break
+//!   at its own normal; it is then on or outside the polygon (at most `ε` inside), and its
+//!   support test is relaxed by `2ε`.
+//!
+//! **Edges.** A shortest path bends only at corner nodes, and leaves each one along a line
 //! that supports the obstacle there (both boundary neighbours on one side). Instead of
-//! trying all node pairs, the candidate edges are found from the four common tangents of
-//! the two radius-`r` circles of every pair of convex obstacle vertices (two from a free
-//! point such as the start): the node whose piece holds the tangent's normal, or its
-//! neighbour, is tested with the exact supporting-line test at both ends. Consecutive
-//! nodes of one arc are joined too. A candidate becomes an edge only when the segment is
-//! at least `r` (plus a fraction of `ε`) from every obstacle edge: an exact
-//! segment-to-segment distance against the original polygons, after a box and
-//! separating-axis prefilter per obstacle. The walls need no test: both ends lie inside
-//! the shrunk bounds, which are convex. This visibility test is made lazily, during the
-//! search, and only for an edge that would improve its end's cost.
+//! trying all node pairs, the candidate edges come from the four common tangents of the
+//! radius-`r` circles of every pair of convex obstacle vertices (the two tangents from a
+//! free point such as the start): the pieces whose normals come within half a piece of the
+//! tangent's normal are tested with the exact supporting-line test at both ends. (A
+//! polygon's tangent is turned from the circle's by much less than that; circles closer
+//! than `2.2 r`, or a point closer than `1.5 r`, try every piece.) Consecutive nodes of one
+//! arc are joined too. A candidate becomes an edge only when the segment keeps at least
+//! `r + ε/4` (or, from a free point, that point's own clearance if less) from every
+//! obstacle edge: an exact segment-to-segment distance against the original polygons,
+//! after a box and separating-axis prefilter per obstacle. The walls need no test: both
+//! ends lie inside the shrunk bounds, which are convex. This visibility test is made
+//! lazily during the search, only for an edge that would improve its end's cost.
 //!
 //! **Layers and transformations.** The search runs over (node, configuration) with A*
-//! (Euclidean heuristic, a binary heap). Within a layer an edge costs its length
-//! ([`Objective::Length`]) or its length over the configuration's speed
-//! ([`Objective::Time`]); a transformation, made standing at a point clear for both
-//! configurations, costs [`ReferenceOptions::transform_time`] (Time) or a tie-breaking
-//! `1e-9 m` (Length, so that no needless transformation is made). The robot starts in the
-//! first allowed configuration.
+//! (Euclidean heuristic, a binary heap, no allocation in the loop but the heap). Within a
+//! layer an edge costs its length over the configuration's speed ([`Objective::Time`]);
+//! a transformation, made standing at a point clear for both configurations, costs
+//! [`ReferenceOptions::transform_time`]. The robot starts in the first allowed
+//! configuration.
 //!
-//! - A configuration *dominated* by another (no narrower and no faster; for Length, no
-//!   narrower) is left out, except the initial one: every pose and edge free for it is free
-//!   for the one that dominates it, and the points where the path would switch to or from
-//!   it are clear for both, so replacing it never costs more.
-//! - **Length is exact** with transformations at the start only: a narrower disc is free
-//!   wherever a wider one is, so the whole of any mixed path is free for the narrowest
-//!   configuration it uses, with the same length; and the start is clear for every
-//!   configuration narrower than the initial one. The search therefore has (at most) the
-//!   initial layer and the narrowest, joined at the start, and its result is the shortest
-//!   path of the narrowest allowed configuration, up to the arc approximation above.
-//! - **Time** can gain by travelling fast and wide as far as possible, then narrow through
-//!   a passage. With different speeds the best place for a change is never inside the free
-//!   space of the wider configuration `W` (moving it along the direction of travel would
-//!   gain), so it lies on the boundary of that free space, or at the start. The candidate
-//!   change points are therefore the start, every corner node of `W` (dense on arcs: one
-//!   per piece) and points every [`ReferenceOptions::transfer_spacing`] metres along the
-//!   straight offset edges of `W`; each is clear for `W` and for every narrower layer. The
-//!   result is optimal over those candidates; against the continuous optimum, a change point
-//!   moved by `δ` along the boundary costs at most `δ (1/v_W + 1/v_N)`, and much less (second
-//!   order) where the boundary is smooth, so with the defaults the loss is a few hundredths
-//!   of a second per change. Change points on the shrunk walls are not candidates.
+//! - **Length is exact with one layer.** A narrower disc is free wherever a wider one is,
+//!   so the whole of any mixed path is free for the narrowest configuration it uses, with
+//!   the same length; and the start, clear for the initial configuration, is clear for any
+//!   narrower one. So the shortest path over all configuration sequences is the shortest
+//!   path of the narrowest allowed configuration, reached by a transformation at the start.
+//!   [`Objective::Length`] searches that layer only, then labels the path: the initial
+//!   configuration as far as the path fits it, then the widest allowed configuration that
+//!   fits all the rest (the change is at a vertex ending a segment clear for the initial
+//!   configuration, or at the start, so clear for both). The length is the same.
+//! - **Time: dominated configurations** (no narrower and no faster than another) are left
+//!   out, except the initial one: any segment or transformation point free for one is free
+//!   for the configuration dominating it, which is at least as fast.
+//! - **Time: where to change.** Going wide and fast as far as possible, then narrow
+//!   through a passage, can pay. With different speeds the best place for a change is
+//!   never inside the free space of the wider configuration `W` (moving it along the
+//!   direction of travel would gain), so it lies on the boundary of that free space, or at
+//!   the start. The candidate change points are the start, every corner node of `W`
+//!   (dense on arcs: one per piece) and points every
+//!   [`ReferenceOptions::transfer_spacing`] metres along the straight offset edges of `W`;
+//!   each is clear for `W` and for every narrower layer, and is a free node in all of
+//!   them. The result is optimal over those candidates. Against the continuous optimum a
+//!   change point moved by `δ` along the boundary costs at most `δ (1/v_W + 1/v_N)`, and
+//!   much less (second order) where the boundary is smooth; in the tests the loss is well
+//!   under 0.5%. Change points on the shrunk walls and at the points where two grown
+//!   obstacles meet are not candidates (their neighbours on the arcs are). Time builds
+//!   many more nodes than Length and is about 30 to 60 times slower.
 //!
 //! # Output
 //!
@@ -104,7 +121,8 @@ pub struct ReferenceOptions {
     /// Largest angle of one piece of a polygonised arc, degrees (clamped to 0.5..=60).
     /// Default 10 (arc parts of a path at most 0.26% long).
     pub arc_step_deg: f64,
-    /// Time one transformation takes, seconds (Time objective and record times). Default 2.0.
+    /// Time one transformation takes, seconds. Used by the Time objective (in the cost and
+    /// in the record's times); under Length a transformation takes no time. Default 2.0.
     pub transform_time: f64,
     /// Longest step of the record, metres (clamped to at most 0.5). Default 0.45.
     pub max_step: f64,
@@ -190,7 +208,7 @@ impl Env {
             while p.len() > 1 && p.first() == p.last() {
                 p.pop();
             }
-            if p.len() < 3 {
+            if p.is_empty() {
                 continue;
             }
             if signed_area2(&p) < 0.0 {
@@ -217,7 +235,8 @@ impl Env {
 
     /// Whether `p` is at least `thr` from every wall and obstacle.
     fn clear(&self, p: Vec2, thr: f64) -> bool {
-        if !(self.bounds.inner_distance(p) >= thr) {
+        let wall = self.bounds.inner_distance(p);
+        if wall.is_nan() || wall < thr {
             return false;
         }
         let t2 = thr * thr;
@@ -239,7 +258,8 @@ impl Env {
 
     /// Like [`Env::clear`], testing only the obstacles `ids`.
     fn clear_among(&self, p: Vec2, thr: f64, ids: &[u32]) -> bool {
-        if !(self.bounds.inner_distance(p) >= thr) {
+        let wall = self.bounds.inner_distance(p);
+        if wall.is_nan() || wall < thr {
             return false;
         }
         let t2 = thr * thr;
@@ -631,7 +651,7 @@ fn build_corners(
             let n_in = Vec2::new(ei.y, -ei.x) * (1.0 / li);
             let n_out = Vec2::new(eo.y, -eo.x) * (1.0 / lo);
             let phi = n_in.cross(n_out).atan2(n_in.dot(n_out));
-            if !(phi > 0.0) {
+            if phi.is_nan() || phi <= 0.0 {
                 continue;
             }
             let k0 = (phi / theta_max).ceil().max(1.0) as usize;
@@ -1235,10 +1255,10 @@ mod tests {
             Some((Vec2::new(0.0, -1.0), Vec2::new(-1.0, 0.0))),
             f64::INFINITY,
         ) as usize;
-        assert!(g.supports(u, Vec2::new(1.0, -1.0)));
-        assert!(g.supports(u, Vec2::new(-1.0, 1.0)));
-        assert!(!g.supports(u, Vec2::new(1.0, 1.0)));
-        assert!(!g.supports(u, Vec2::new(-1.0, -1.0)));
-        assert!(g.supports(u, Vec2::new(0.0, 1.0)));
+        assert!(g.supports(u, Vec2::new(1.0, -1.0), 0.0));
+        assert!(g.supports(u, Vec2::new(-1.0, 1.0), 0.0));
+        assert!(!g.supports(u, Vec2::new(1.0, 1.0), 0.0));
+        assert!(!g.supports(u, Vec2::new(-1.0, -1.0), 0.0));
+        assert!(g.supports(u, Vec2::new(0.0, 1.0), 0.0));
     }
 }

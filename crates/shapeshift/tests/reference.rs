@@ -374,7 +374,7 @@ fn only_the_narrowest_can_cross() {
         "{} below the optimum {want}",
         rec.travel_time
     );
-    assert_close(rec.travel_time, want, 0.005, "quickest time");
+    assert_close(rec.travel_time, want, 0.002, "quickest time");
     // and that beats doing it all in L
     assert!(rec.travel_time < 2.0 + 18.0 / 0.4);
 }
@@ -423,11 +423,23 @@ fn shared_worlds_match_the_readme_table() {
         for (name, want) in ["L", "d", "T"].into_iter().zip(lens) {
             let one = with(&sc, &[name]);
             let rec = run(&one, &length_opts());
+            eprintln!(
+                "{file} {name}: {:.4} (README {want:.3}, {:+.3}%)",
+                rec.path_length,
+                (rec.path_length / want - 1.0) * 100.0
+            );
             assert_close(rec.path_length, want, 0.005, &format!("{file} {name}"));
             assert_close(optimal_length(&one).unwrap(), want, 0.005, "optimal_length");
         }
         let all = with(&sc, &["T", "d", "L"]);
         let rec = run(&all, &length_opts());
+        eprintln!(
+            "{file} T,d,L: {:.4} (README {:.3}, {:+.3}%), configurations used {:?}",
+            rec.path_length,
+            lens[0],
+            (rec.path_length / lens[0] - 1.0) * 100.0,
+            rec.configurations_used()
+        );
         assert_close(rec.path_length, lens[0], 0.005, &format!("{file} T,d,L"));
         run(&all, &time_opts());
         // as the file says (T, d, L by default)
