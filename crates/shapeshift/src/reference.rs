@@ -77,8 +77,9 @@
 //!   change point moved by `δ` along the boundary costs at most `δ (1/v_W + 1/v_N)`, and
 //!   much less (second order) where the boundary is smooth; in the tests the loss is well
 //!   under 0.5%. Change points on the shrunk walls and at the points where two grown
-//!   obstacles meet are not candidates (their neighbours on the arcs are). Time builds
-//!   many more nodes than Length and is about 30 to 60 times slower.
+//!   obstacles meet are not candidates (their neighbours on the arcs are). Time has many
+//!   more (free) nodes than Length and is about a hundred times slower: a few
+//!   milliseconds on the shared worlds, some 45 ms on 30 boxes.
 //!
 //! # Output
 //!
