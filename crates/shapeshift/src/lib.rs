@@ -7,8 +7,10 @@
 #![deny(missing_docs)]
 
 pub mod aga;
+pub mod bench;
 pub mod builtin;
 pub mod can;
+pub mod classic;
 pub mod drive;
 pub mod escape;
 pub mod field;
@@ -16,6 +18,7 @@ pub mod gacompare;
 pub mod geometry;
 pub mod params;
 pub mod planner;
+pub mod randworld;
 pub mod record;
 pub mod reference;
 pub mod render;
