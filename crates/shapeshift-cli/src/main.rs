@@ -25,6 +25,8 @@ enum Command {
     Verify(cmd::verify::Args),
     /// Compare the adaptive, printed and simple GA on escape problems and test functions.
     GaCompare(cmd::ga_compare::Args),
+    /// Benchmark the planners on the paper, trap and random suites.
+    Bench(cmd::bench::Args),
 }
 
 /// Exit code 2: bad input or usage.
@@ -55,5 +57,6 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Check(a) => cmd::check::run(a),
         Command::Verify(a) => cmd::verify::run(a),
         Command::GaCompare(a) => cmd::ga_compare::run(a),
+        Command::Bench(a) => cmd::bench::run(a),
     }
 }

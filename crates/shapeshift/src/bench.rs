@@ -743,7 +743,7 @@ pub fn ompl_log(rows: &[&Row], meta: &LogMeta, instance: &Instance) -> String {
             let real = |x: f64| if x.is_finite() { format!("{x}") } else { String::new() };
             let code = OUTCOME_ENUM.iter().position(|o| *o == r.outcome).unwrap_or(0);
             let vals = [
-                real(r.time_us as f64 * 1e-6),
+                format!("{:.6}", r.time_us as f64 * 1e-6),
                 (reached as u8).to_string(),
                 ((r.violations == 0) as u8).to_string(),
                 if reached { real(r.path_length) } else { String::new() },

@@ -11,7 +11,7 @@
 //!   the next wider one (with the default robot and coefficients: T over 1.104 m, d
 //!   0.808-0.890 m, L 0.573-0.590 m; 0.01 m kept from each bound). The class of each gap is
 //!   drawn among the allowed configurations, so every barrier has a gap the narrowest fits.
-//! - **clutter**: random convex polygons (3 to 7 vertices, 0.3-1.2 m in radius) placed
+//! - **clutter**: random convex polygons (3 to 7 vertices, 0.5-1.6 m in radius) placed
 //!   until they cover `density` of the world's area, none within 1 m of a barrier (so the
 //!   gaps stay as drawn), within 1 m plus the widest half-width of the start or goal, or
 //!   touching another one's box.
@@ -116,7 +116,7 @@ fn f(x: f64) -> String {
 /// A random convex polygon about `c`.
 fn convex(rng: &mut impl Rng, c: Vec2) -> Vec<Vec2> {
     let n = rng.gen_range(3..=7usize);
-    let r = rng.gen_range(0.3..1.2);
+    let r = rng.gen_range(0.5..1.6);
     let mut angles: Vec<f64> = (0..n).map(|_| rng.gen_range(0.0..std::f64::consts::TAU)).collect();
     angles.sort_by(f64::total_cmp);
     // spread them: at least a quarter of the even spacing apart

@@ -30,6 +30,36 @@ pub struct Args {
     /// The bare field: no local-minimum escape.
     #[arg(long)]
     no_escape: bool,
+    /// Which planner: paper (the paper's method), fixed (the same without configuration
+    /// switching: the first configuration only), classic (Khatib's potential field),
+    /// reference (optimal, with full knowledge of the world).
+    #[arg(long, value_enum, default_value_t = PlannerArg::Paper)]
+    planner: PlannerArg,
+    /// What the reference planner minimises: path length or travel time.
+    #[arg(long, value_enum)]
+    objective: Option<ObjectiveArg>,
+}
+
+/// `--planner` values.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PlannerArg {
+    /// The paper's method.
+    Paper,
+    /// The paper's method in the first configuration only.
+    Fixed,
+    /// Khatib's classic potential field.
+    Classic,
+    /// The length- or time-optimal reference planner.
+    Reference,
+}
+
+/// `--objective` values.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ObjectiveArg {
+    /// Shortest path.
+    Length,
+    /// Quickest path (speeds and transformation time).
+    Time,
 }
 
 /// `--ga` values.
@@ -59,18 +89,35 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     if a.max_steps == Some(0) {
         anyhow::bail!("--max-steps must be at least 1");
     }
-    let opts = shapeshift::sim::RunOptions {
+    use shapeshift::bench::PlannerKind;
+    let kind = match a.planner {
+        PlannerArg::Paper => PlannerKind::Paper,
+        PlannerArg::Fixed => PlannerKind::Fixed,
+        PlannerArg::Classic => PlannerKind::Classic,
+        PlannerArg::Reference => PlannerKind::Reference,
+    };
+    if a.objective.is_some() && kind != PlannerKind::Reference {
+        anyhow::bail!("--objective applies to --planner reference only");
+    }
+    if (a.ga.is_some() || a.no_escape) && !matches!(kind, PlannerKind::Paper | PlannerKind::Fixed) {
+        anyhow::bail!("--ga and --no-escape apply to --planner paper and fixed only");
+    }
+    let opts = shapeshift::bench::PlanOptions {
         seed: a.seed,
         max_steps: a.max_steps,
         escape: a.no_escape.then_some(false),
         ga: a.ga.map(Into::into),
-        ..Default::default()
+        objective: match a.objective {
+            Some(ObjectiveArg::Time) => shapeshift::reference::Objective::Time,
+            _ => shapeshift::reference::Objective::Length,
+        },
     };
     let t0 = std::time::Instant::now();
-    let rec = shapeshift::sim::run(&sc, &opts);
+    let rec = shapeshift::bench::run_planner(kind, &sc, &opts);
     let dt = t0.elapsed();
     let tr: Vec<String> = rec.transformations.iter().map(|t| format!("{}->{}@{}", t.from, t.to, t.step)).collect();
     println!("scenario       {}", sc.name);
+    println!("planner        {}", rec.planner);
     println!("configurations {}", sc.configurations.join(","));
     println!("outcome        {}", rec.outcome.as_str());
     println!("path length    {:.3} m", rec.path_length);

@@ -1,0 +1,210 @@
+//! `shapeshift bench`: every (world, configuration set, planner, seed) of the chosen suites,
+//! in parallel; writes results.csv, summary.md and OMPL benchmark logs.
+
+use anyhow::Context;
+use rayon::prelude::*;
+use shapeshift::bench::{self, Instance, PlannerKind, Row, Suite};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Default number of seeds.
+pub const DEFAULT_SEEDS: u64 = 10;
+
+/// Arguments of `bench`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Which suite: paper, traps, random or all.
+    #[arg(long, default_value = "all")]
+    suite: String,
+    /// Seeds 0..N per world (the random suite draws one world per seed).
+    #[arg(long, default_value_t = DEFAULT_SEEDS)]
+    seeds: u64,
+    /// The planners, comma-separated, in the order of the tables.
+    #[arg(long, default_value = "paper,fixed,classic,reference")]
+    planners: String,
+    /// A configuration set (e.g. T,d,L) to use on every world instead of the suite's own;
+    /// repeat the flag for several sets.
+    #[arg(long = "configs", value_name = "SET")]
+    configs: Vec<String>,
+    /// Output directory.
+    #[arg(long, default_value = "bench-out")]
+    out: PathBuf,
+    /// Worker threads (default: the number of cores). The results do not depend on it.
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// No progress bar (there is none anyway when stderr is not a terminal).
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn hostname() -> String {
+    for f in ["/proc/sys/kernel/hostname", "/etc/hostname"] {
+        if let Ok(s) = std::fs::read_to_string(f) {
+            if !s.trim().is_empty() {
+                return s.trim().to_string();
+            }
+        }
+    }
+    std::env::var("HOSTNAME").unwrap_or_else(|_| "unknown".into())
+}
+
+fn cpuinfo() -> String {
+    let Ok(text) = std::fs::read_to_string("/proc/cpuinfo") else { return String::new() };
+    let model = text.lines().find(|l| l.starts_with("model name")).and_then(|l| l.split(':').nth(1)).map(str::trim);
+    let n = text.lines().filter(|l| l.starts_with("processor")).count();
+    let mem = std::fs::read_to_string("/proc/meminfo").ok().and_then(|m| {
+        m.lines().find(|l| l.starts_with("MemTotal")).map(|l| l.split_whitespace().nth(1).unwrap_or("").to_string())
+    });
+    let mut s = format!("{} x {n}", model.unwrap_or("unknown CPU"));
+    if let Some(kb) = mem.and_then(|k| k.parse::<f64>().ok()) {
+        s += &format!(", {:.1} GiB memory", kb / 1024.0 / 1024.0);
+    }
+    s
+}
+
+/// A file name from an experiment name.
+fn file_name(s: &str) -> String {
+    s.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '.' { c } else { '-' }).collect()
+}
+
+/// Runs `bench`: exit 0, or 1 when a run failed the auditor.
+pub fn run(a: Args) -> anyhow::Result<ExitCode> {
+    let suites: Vec<Suite> = match a.suite.as_str() {
+        "all" => Suite::ALL.to_vec(),
+        s => vec![Suite::parse(s).with_context(|| format!("--suite {s}: expected paper, traps, random or all"))?],
+    };
+    if a.seeds == 0 || a.seeds > 100_000 {
+        anyhow::bail!("--seeds must be 1 to 100000");
+    }
+    let mut planners = Vec::new();
+    for p in a.planners.split(',') {
+        let k = PlannerKind::parse(p)
+            .with_context(|| format!("--planners: unknown planner '{p}' (paper, fixed, classic, reference)"))?;
+        if !planners.contains(&k) {
+            planners.push(k);
+        }
+    }
+    let sets: Vec<Vec<String>> =
+        a.configs.iter().map(|s| s.split(',').map(|c| c.trim().to_string()).collect()).collect();
+    let jobs_n = a.jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
+    if jobs_n == 0 || jobs_n > 1024 {
+        anyhow::bail!("--jobs must be 1 to 1024");
+    }
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs_n).build().context("cannot start the worker threads")?;
+    let seeds: Vec<u64> = (0..a.seeds).collect();
+    let specs: Vec<_> = suites
+        .iter()
+        .flat_map(|&s| bench::instances(s, &seeds, (!sets.is_empty()).then_some(&sets[..])))
+        .collect();
+
+    let t0 = std::time::Instant::now();
+    let started = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0);
+    let show = !a.quiet && std::io::stderr().is_terminal();
+    let bar = |len: usize, what: &str| {
+        if !show {
+            return indicatif::ProgressBar::hidden();
+        }
+        let pb = indicatif::ProgressBar::new(len as u64);
+        pb.set_style(
+            indicatif::ProgressStyle::with_template("{prefix:>8} [{bar:40}] {pos}/{len} {elapsed} (eta {eta})")
+                .expect("a valid template")
+                .progress_chars("=> "),
+        );
+        pb.set_prefix(what.to_string());
+        pb
+    };
+    let pb = bar(specs.len(), "worlds");
+    let built: Vec<Result<Instance, String>> = pool.install(|| {
+        specs
+            .par_iter()
+            .map(|s| {
+                let r = bench::build(s);
+                pb.inc(1);
+                r
+            })
+            .collect()
+    });
+    pb.finish_and_clear();
+    let mut instances = Vec::new();
+    for b in built {
+        instances.push(b.map_err(|e| anyhow::anyhow!(e))?);
+    }
+    let jobs = bench::jobs(&instances, &planners);
+    let pb = bar(jobs.len(), "runs");
+    let rows: Vec<Row> = pool.install(|| {
+        jobs.par_iter()
+            .map(|j| {
+                let r = bench::run_job(&instances, j);
+                pb.inc(1);
+                r
+            })
+            .collect()
+    });
+    pb.finish_and_clear();
+    let total = t0.elapsed().as_secs_f64();
+
+    // outputs
+    std::fs::create_dir_all(&a.out).with_context(|| format!("{}: cannot create", a.out.display()))?;
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let command = format!("shapeshift {}", args.join(" "));
+    super::write_atomic(&a.out.join("results.csv"), bench::results_csv(&rows).as_bytes())?;
+    let summary = bench::summary_md(&rows, &command);
+    super::write_atomic(&a.out.join("summary.md"), summary.as_bytes())?;
+    let ompl_dir = a.out.join("ompl");
+    std::fs::create_dir_all(&ompl_dir).with_context(|| format!("{}: cannot create", ompl_dir.display()))?;
+    let meta = bench::LogMeta {
+        version: format!("shapeshift version {}", env!("CARGO_PKG_VERSION")),
+        hostname: hostname(),
+        date: bench::ompl_date(started),
+        cpuinfo: cpuinfo(),
+        total_seconds: (total * 1000.0).round() / 1000.0,
+        command: command.clone(),
+    };
+    let mut logs = 0;
+    let mut seen: Vec<(String, String)> = Vec::new();
+    for inst in &instances {
+        let key = (inst.spec.experiment.clone(), inst.configs.clone());
+        if seen.contains(&key) {
+            continue;
+        }
+        let group: Vec<&Row> = rows.iter().filter(|r| r.experiment == key.0 && r.configs == key.1).collect();
+        let name = bench::experiment_name(&key.0, &key.1);
+        super::write_atomic(&ompl_dir.join(format!("{}.log", file_name(&name))), bench::ompl_log(&group, &meta, inst).as_bytes())?;
+        seen.push(key);
+        logs += 1;
+    }
+    let random: Vec<&Instance> =
+        instances.iter().filter(|i| matches!(i.spec.source, bench::Source::Random(..))).collect();
+    if !random.is_empty() {
+        let dir = a.out.join("worlds");
+        std::fs::create_dir_all(&dir).with_context(|| format!("{}: cannot create", dir.display()))?;
+        for i in random {
+            let name = format!("{}.{}.toml", i.spec.world, file_name(&i.configs));
+            super::write_atomic(&dir.join(name), i.scenario.to_toml().as_bytes())?;
+        }
+    }
+    // the per-suite table on stdout
+    let head: String = summary
+        .lines()
+        .skip_while(|l| !l.starts_with("## Per suite"))
+        .take_while(|l| !l.starts_with("## Per world"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    println!("{}", head.trim_end());
+    let unclean = rows.iter().filter(|r| r.violations > 0).count();
+    println!(
+        "\n{} runs on {} worlds in {:.1} s with {} threads; wrote {}/results.csv, summary.md, ompl/ ({} logs)",
+        rows.len(),
+        instances.len(),
+        total,
+        jobs_n,
+        a.out.display(),
+        logs
+    );
+    if unclean > 0 {
+        println!("{unclean} run(s) failed the auditor: see the violations column of results.csv");
+        return Ok(ExitCode::from(1));
+    }
+    Ok(ExitCode::SUCCESS)
+}
