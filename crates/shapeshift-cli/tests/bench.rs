@@ -1,0 +1,201 @@
+//! `plan --planner ...` and `bench`: they run the real binary.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_shapeshift"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("shapeshift-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().unwrap()
+}
+
+fn text(o: &Output) -> String {
+    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
+}
+
+fn json(path: &PathBuf) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// Plans with `args` into `out`, audits the record with `verify`, returns plan's output.
+fn plan_verified(scenario: &str, out: &PathBuf, args: &[&str]) -> Output {
+    let mut a = vec!["plan", scenario, "--out", out.to_str().unwrap()];
+    a.extend_from_slice(args);
+    let o = run(&a);
+    let v = run(&["verify", scenario, out.to_str().unwrap()]);
+    assert_eq!(v.status.code(), Some(0), "verify after plan {args:?}: {}", text(&v));
+    o
+}
+
+#[test]
+fn every_planner_gives_a_record_that_passes_verify() {
+    for (planner, extra) in [
+        ("paper", &[][..]),
+        ("fixed", &[][..]),
+        ("classic", &[][..]),
+        ("reference", &[][..]),
+        ("reference", &["--objective", "time"][..]),
+        ("reference", &["--objective", "length"][..]),
+    ] {
+        let out = tmp(&format!("fig5-{planner}-{}.json", extra.len()));
+        let mut args = vec!["--planner", planner];
+        args.extend_from_slice(extra);
+        let o = plan_verified("paper-fig5", &out, &args);
+        let j = json(&out);
+        assert_eq!(j["planner"], planner);
+        assert_eq!(j["configurations"], serde_json::json!(["T", "d", "L"]));
+        let reached = j["outcome"] == "reached";
+        assert_eq!(o.status.code(), Some(if reached { 0 } else { 1 }), "{planner}: {}", text(&o));
+        if planner == "reference" {
+            assert!(reached, "{}", text(&o));
+            assert!(text(&o).contains("planner        reference"));
+        }
+        if planner == "fixed" || planner == "classic" {
+            assert_eq!(j["transformations"], serde_json::json!([]), "{planner} never switches");
+        }
+    }
+    // the reference is no longer than the paper's method, and Time is no slower than Length
+    let len = |p: &str| json(&tmp(p))["path_length"].as_f64().unwrap();
+    let time = |p: &str| json(&tmp(p))["travel_time"].as_f64().unwrap();
+    assert!(len("fig5-reference-0.json") <= len("fig5-paper-0.json"));
+    assert!(time("fig5-reference-2.json") <= time("fig5-reference-0.json") + 1e-9);
+}
+
+#[test]
+fn reference_says_unreachable_quickly_and_exits_1() {
+    // a wall with a 0.3 m slit: even L (half-width 0.18 m) cannot pass
+    let f = tmp("slit.toml");
+    std::fs::write(
+        &f,
+        "name = \"slit\"\nbounds = [0.0, 0.0, 20.0, 10.0]\nstart = [2.0, 5.0]\ngoal = [18.0, 5.0]\n\
+         [[obstacles]]\npoints = [[9.0, 0.0], [10.0, 0.0], [10.0, 4.85], [9.0, 4.85]]\n\
+         [[obstacles]]\npoints = [[9.0, 5.15], [10.0, 5.15], [10.0, 10.0], [9.0, 10.0]]\n",
+    )
+    .unwrap();
+    let out = tmp("slit.json");
+    let f = f.to_str().unwrap();
+    for objective in ["length", "time"] {
+        let t0 = std::time::Instant::now();
+        let o = plan_verified(f, &out, &["--planner", "reference", "--objective", objective]);
+        let dt = t0.elapsed();
+        assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+        assert!(text(&o).contains("outcome        unreachable"), "{}", text(&o));
+        assert!(dt.as_secs_f64() < 2.0, "took {dt:?}");
+        let j = json(&out);
+        assert_eq!(j["outcome"], "unreachable");
+        assert_eq!(j["steps"].as_array().unwrap().len(), 1);
+    }
+    // T alone cannot take paper-fig2's narrow gaps but goes round: reachable
+    let out2 = tmp("fig2-T.json");
+    let o = plan_verified("paper-fig2", &out2, &["--planner", "reference", "--configs", "T"]);
+    assert_eq!(o.status.code(), Some(0));
+}
+
+#[test]
+fn bad_planner_options_exit_2() {
+    for args in [
+        &["plan", "paper-fig5", "--planner", "nope"][..],
+        &["plan", "paper-fig5", "--objective", "time"][..],
+        &["plan", "paper-fig5", "--planner", "classic", "--no-escape"][..],
+        &["bench", "--suite", "nope"][..],
+        &["bench", "--planners", "paper,nope"][..],
+        &["bench", "--seeds", "0"][..],
+        &["bench", "--jobs", "0"][..],
+        &["bench", "--suite", "paper", "--configs", "T,Q"][..],
+    ] {
+        let o = run(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o));
+        assert!(!text(&o).contains("panicked"));
+    }
+}
+
+/// Everything but the last column (the planning time).
+fn without_time(csv: &str) -> String {
+    csv.lines().map(|l| l.rsplit_once(',').unwrap().0).collect::<Vec<_>>().join("\n")
+}
+
+fn bench(dir: &str, jobs: &str, extra: &[&str]) -> (Output, PathBuf) {
+    let out = tmp(dir);
+    let mut args = vec!["bench", "--out", out.to_str().unwrap(), "--jobs", jobs];
+    args.extend_from_slice(extra);
+    let o = run(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    (o, out)
+}
+
+#[test]
+fn bench_gives_the_same_results_with_one_or_two_threads() {
+    let extra = ["--suite", "all", "--seeds", "1", "--quiet"];
+    let (o1, d1) = bench("j1", "1", &extra);
+    let (_, d2) = bench("j2", "2", &extra);
+    let a = std::fs::read_to_string(d1.join("results.csv")).unwrap();
+    let b = std::fs::read_to_string(d2.join("results.csv")).unwrap();
+    assert_eq!(without_time(&a), without_time(&b));
+    // every suite and planner is there, each run audited clean
+    let header = a.lines().next().unwrap();
+    assert_eq!(
+        header,
+        "suite,world,configs,planner,seed,outcome,path_length,optimal_length,ratio,steps,transformations,escapes,violations,time_us"
+    );
+    let rows: Vec<Vec<&str>> = a.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    for suite in ["paper", "traps", "random"] {
+        for planner in ["paper", "fixed", "classic", "reference"] {
+            assert!(rows.iter().any(|r| r[0] == suite && r.contains(&planner)), "{suite} {planner}");
+        }
+    }
+    assert!(a.lines().skip(1).all(|l| l.split(',').rev().nth(1) == Some("0")), "every run passes the auditor");
+    // the reference reaches every world, with ratio 1
+    for l in a.lines().filter(|l| l.contains(",reference,")) {
+        assert!(l.contains(",reached,") && l.contains(",1.0000,"), "{l}");
+    }
+    // the summary tables and stdout
+    let s = std::fs::read_to_string(d1.join("summary.md")).unwrap();
+    assert!(s.contains("| suite | planner | runs | success | median ratio | p90 ratio | median planning time |"));
+    assert!(s.contains("| paper | paper |") && s.contains("| traps | classic |") && s.contains("| random | reference |"));
+    assert!(text(&o1).contains("| random | fixed |"));
+    // the summaries agree but for the timing column and the command line
+    let strip = |s: &str| -> String {
+        s.lines()
+            .filter(|l| !l.starts_with("Command:"))
+            .map(|l| if l.starts_with('|') { l.trim_end_matches('|').rsplit_once('|').unwrap().0 } else { l })
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    let s2 = std::fs::read_to_string(d2.join("summary.md")).unwrap();
+    assert_eq!(strip(&s), strip(&s2));
+    // one OMPL log per experiment; the random worlds written out
+    let logs: Vec<_> = std::fs::read_dir(d1.join("ompl")).unwrap().map(|e| e.unwrap().path()).collect();
+    assert!(logs.iter().any(|p| p.file_name().unwrap() == "paper-fig2.T-d-L.log"));
+    assert!(logs.iter().any(|p| p.file_name().unwrap() == "random-d10.T-d.log"));
+    let log = std::fs::read_to_string(d1.join("ompl/paper-fig5.T-d-L.log")).unwrap();
+    assert!(log.starts_with("shapeshift version ") && log.contains("\nExperiment paper-fig5.T,d,L\n"));
+    assert!(log.contains("\n4 planners\npaper\n"));
+    let world = d1.join("worlds/random-d05-s0.T-d-L.toml");
+    let v = run(&["check", world.to_str().unwrap()]);
+    assert_eq!(v.status.code(), Some(0), "{}", text(&v));
+}
+
+#[test]
+fn bench_configs_and_planners_select_the_runs() {
+    let (_, d) = bench(
+        "sel",
+        "2",
+        &["--suite", "paper", "--seeds", "2", "--planners", "reference,paper", "--configs", "T", "--configs", "T,L"],
+    );
+    let a = std::fs::read_to_string(d.join("results.csv")).unwrap();
+    let rows: Vec<&str> = a.lines().skip(1).collect();
+    // 4 worlds x 2 sets x 2 planners x 2 seeds, planners in the order given
+    assert_eq!(rows.len(), 32);
+    assert!(rows[0].starts_with("paper,paper-fig2,T,reference,0,"), "{}", rows[0]);
+    assert!(rows[2].starts_with("paper,paper-fig2,T,paper,0,"), "{}", rows[2]);
+    assert!(rows.iter().all(|r| r.contains(",T,") || r.contains(",\"T,L\",")));
+    assert!(!rows.iter().any(|r| r.contains(",classic,") || r.contains(",fixed,")));
+}
