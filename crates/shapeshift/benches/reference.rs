@@ -11,9 +11,7 @@ use std::hint::black_box;
 use std::path::PathBuf;
 
 fn world(name: &str) -> Scenario {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/worlds")
-        .join(name);
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(name);
     Scenario::from_file(&path).expect("shared world")
 }
 
@@ -54,22 +52,15 @@ fn bench(c: &mut Criterion) {
         ("30 boxes T,d,L", random_boxes(30, 7)),
     ];
     for (name, sc) in &cases {
-        c.bench_function(&format!("shortest_path {name}"), |b| {
-            b.iter(|| shortest_path(black_box(sc), &opts))
-        });
+        c.bench_function(&format!("shortest_path {name}"), |b| b.iter(|| shortest_path(black_box(sc), &opts)));
         let one = sc.clone().with_configurations(&["T".to_string()]).unwrap();
         c.bench_function(&format!("shortest_path {name} (T only)"), |b| {
             b.iter(|| shortest_path(black_box(&one), &opts))
         });
     }
-    let time = ReferenceOptions {
-        objective: Objective::Time,
-        ..ReferenceOptions::default()
-    };
+    let time = ReferenceOptions { objective: Objective::Time, ..ReferenceOptions::default() };
     for (name, sc) in &cases {
-        c.bench_function(&format!("shortest_path {name} (Time)"), |b| {
-            b.iter(|| shortest_path(black_box(sc), &time))
-        });
+        c.bench_function(&format!("shortest_path {name} (Time)"), |b| b.iter(|| shortest_path(black_box(sc), &time)));
     }
 }
 

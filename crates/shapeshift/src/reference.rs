@@ -92,9 +92,7 @@
 //! configuration sequence reaches the goal the record's outcome is
 //! [`Outcome::Unreachable`] and its only step is the start.
 
-use crate::geometry::{
-    distance2_point_segment, distance2_segment_segment, point_in_polygon, signed_area2, Aabb, Vec2,
-};
+use crate::geometry::{distance2_point_segment, distance2_segment_segment, point_in_polygon, signed_area2, Aabb, Vec2};
 use crate::record::{Outcome, RunRecord, Step};
 use crate::scenario::Scenario;
 use crate::world::World;
@@ -220,18 +218,9 @@ impl Env {
                 edges.push([p[i], p[(i + 1) % p.len()]]);
             }
             pts.extend_from_slice(&p);
-            obs.push(Obs {
-                aabb: Aabb::of_points(&p),
-                start,
-                end: pts.len(),
-            });
+            obs.push(Obs { aabb: Aabb::of_points(&p), start, end: pts.len() });
         }
-        Env {
-            bounds: world.bounds,
-            pts,
-            edges,
-            obs,
-        }
+        Env { bounds: world.bounds, pts, edges, obs }
     }
 
     /// Whether `p` is at least `thr` from every wall and obstacle.
@@ -301,11 +290,7 @@ impl Env {
         };
         let d = b - a;
         let len = d.norm();
-        let n = if len > 0.0 {
-            d.perp() * (1.0 / len)
-        } else {
-            Vec2::default()
-        };
+        let n = if len > 0.0 { d.perp() * (1.0 / len) } else { Vec2::default() };
         for o in &self.obs {
             if !o.aabb.overlaps(&sb) {
                 continue;
@@ -588,11 +573,7 @@ impl ArcGen<'_> {
         let h = 0.5 * (hi - lo);
         let re = self.r + self.eps;
         let split = 1e-9 * (hi - lo);
-        if let Some(&(a, _)) = self
-            .pins
-            .iter()
-            .find(|&&(a, d)| a > lo + split && a < hi - split && d < re / h.cos())
-        {
+        if let Some(&(a, _)) = self.pins.iter().find(|&&(a, d)| a > lo + split && a < hi - split && d < re / h.cos()) {
             self.pieces(g, env, lo, a);
             self.pieces(g, env, a, hi);
             return;
@@ -600,21 +581,13 @@ impl ArcGen<'_> {
         let pos = self.c + Vec2::from_angle(self.a0 + lo + h) * (re / h.cos());
         let thr = self.r + 0.5 * self.eps;
         if env.clear_among(pos, thr, self.near) {
-            let (nl, nh) = (
-                Vec2::from_angle(self.a0 + lo),
-                Vec2::from_angle(self.a0 + hi),
-            );
-            let id = g.add_node(
-                pos,
-                self.layer,
-                Some((-nl.perp(), nh.perp())),
-                f64::INFINITY,
-            );
+            let (nl, nh) = (Vec2::from_angle(self.a0 + lo), Vec2::from_angle(self.a0 + hi));
+            let id = g.add_node(pos, self.layer, Some((-nl.perp(), nh.perp())), f64::INFINITY);
             g.piece_node.push(id);
         } else if 2.0 * h > THETA_MIN
-            && [lo, lo + h, hi].iter().any(|&b| {
-                env.clear_among(self.c + Vec2::from_angle(self.a0 + b) * re, thr, self.near)
-            })
+            && [lo, lo + h, hi]
+                .iter()
+                .any(|&b| env.clear_among(self.c + Vec2::from_angle(self.a0 + b) * re, thr, self.near))
         {
             self.pieces(g, env, lo, lo + h);
             self.pieces(g, env, lo + h, hi);
@@ -627,15 +600,7 @@ impl ArcGen<'_> {
 }
 
 /// The corner nodes and arcs of one layer.
-fn build_corners(
-    g: &mut Graph,
-    env: &Env,
-    layer: usize,
-    r: f64,
-    theta_max: f64,
-    eps: f64,
-    free: &[Vec2],
-) -> Vec<Arc> {
+fn build_corners(g: &mut Graph, env: &Env, layer: usize, r: f64, theta_max: f64, eps: f64, free: &[Vec2]) -> Vec<Arc> {
     let mut arcs = Vec::new();
     let mut pins: Vec<(f64, f64)> = Vec::new();
     let mut near: Vec<u32> = Vec::new();
@@ -669,15 +634,7 @@ fn build_corners(
                 }
             }
             env.near(v, reach + r + eps, &mut near);
-            let arc0 = ArcGen {
-                c: v,
-                a0: n_in.angle(),
-                r,
-                eps,
-                layer,
-                pins: &pins,
-                near: &near,
-            };
+            let arc0 = ArcGen { c: v, a0: n_in.angle(), r, eps, layer, pins: &pins, near: &near };
             let first = g.piece_node.len();
             let bfirst = g.breaks.len();
             g.breaks.push(0.0);
@@ -692,21 +649,8 @@ fn build_corners(
             let mid = Vec2::from_angle(arc0.a0 + 0.5 * phi);
             let margin = 0.5 * theta;
             let lim = 0.5 * phi + margin;
-            let cos_lim = if lim >= std::f64::consts::PI {
-                -2.0
-            } else {
-                lim.cos()
-            };
-            arcs.push(Arc {
-                c: v,
-                n_in,
-                mid,
-                cos_lim,
-                margin,
-                k: g.piece_node.len() - first,
-                first,
-                bfirst,
-            });
+            let cos_lim = if lim >= std::f64::consts::PI { -2.0 } else { lim.cos() };
+            arcs.push(Arc { c: v, n_in, mid, cos_lim, margin, k: g.piece_node.len() - first, first, bfirst });
         }
     }
     // consecutive pieces of one arc, and tangents between arcs
@@ -772,22 +716,10 @@ fn build(scenario: &Scenario, opts: &ReferenceOptions) -> Option<Problem> {
     }
     let env = Env::new(world);
     let b = world.bounds;
-    let scale = b
-        .min
-        .x
-        .abs()
-        .max(b.min.y.abs())
-        .max(b.max.x.abs())
-        .max(b.max.y.abs())
-        .max(1.0);
+    let scale = b.min.x.abs().max(b.min.y.abs()).max(b.max.x.abs()).max(b.max.y.abs()).max(1.0);
     let eps = 1e-6 + 1e-9 * scale;
     let tiny = 1e-12 * scale;
-    let theta_max = if opts.arc_step_deg.is_finite() {
-        opts.arc_step_deg.clamp(0.5, 60.0)
-    } else {
-        10.0
-    }
-    .to_radians();
+    let theta_max = if opts.arc_step_deg.is_finite() { opts.arc_step_deg.clamp(0.5, 60.0) } else { 10.0 }.to_radians();
     let time = opts.objective == Objective::Time;
     let speed = |i: usize| if time { allowed[i].speed } else { 1.0 };
     let radius = |i: usize| allowed[i].half_width;
@@ -803,13 +735,9 @@ fn build(scenario: &Scenario, opts: &ReferenceOptions) -> Option<Problem> {
     // for the initial configuration, is clear for it). Time: every undominated layer, the
     // initial one first.
     let kept: Vec<usize> = if time {
-        (0..allowed.len())
-            .filter(|&i| i == 0 || !dominated(i))
-            .collect()
+        (0..allowed.len()).filter(|&i| i == 0 || !dominated(i)).collect()
     } else {
-        let narrowest = (0..allowed.len())
-            .min_by(|&a, &b| radius(a).total_cmp(&radius(b)).then(a.cmp(&b)))
-            .unwrap();
+        let narrowest = (0..allowed.len()).min_by(|&a, &b| radius(a).total_cmp(&radius(b)).then(a.cmp(&b))).unwrap();
         vec![narrowest]
     };
 
@@ -819,10 +747,7 @@ fn build(scenario: &Scenario, opts: &ReferenceOptions) -> Option<Problem> {
         return None;
     }
 
-    let mut g = Graph {
-        tol_free: 2.0 * eps,
-        ..Graph::default()
-    };
+    let mut g = Graph { tol_free: 2.0 * eps, ..Graph::default() };
     let mut layers: Vec<Layer> = kept
         .iter()
         .map(|&ci| Layer {
@@ -841,20 +766,10 @@ fn build(scenario: &Scenario, opts: &ReferenceOptions) -> Option<Problem> {
     let mut n_groups = 1u32;
     for (li, layer) in layers.iter().enumerate() {
         if start_clear >= layer.r {
-            pending[li].push(Pending {
-                p: scenario.start,
-                group: 0,
-                cap: start_clear,
-                goal: false,
-            });
+            pending[li].push(Pending { p: scenario.start, group: 0, cap: start_clear, goal: false });
         }
         if goal_clear >= layer.r {
-            pending[li].push(Pending {
-                p: scenario.goal,
-                group: NONE,
-                cap: goal_clear,
-                goal: true,
-            });
+            pending[li].push(Pending { p: scenario.goal, group: NONE, cap: goal_clear, goal: true });
         }
     }
     if !matches!(pending[0].first(), Some(f) if f.group == 0) {
@@ -883,12 +798,7 @@ fn build(scenario: &Scenario, opts: &ReferenceOptions) -> Option<Problem> {
         }
         for &p in &samples {
             for &li in std::iter::once(&w).chain(narrower.iter()) {
-                pending[li].push(Pending {
-                    p,
-                    group: n_groups,
-                    cap: f64::INFINITY,
-                    goal: false,
-                });
+                pending[li].push(Pending { p, group: n_groups, cap: f64::INFINITY, goal: false });
             }
             n_groups += 1;
         }
@@ -924,24 +834,9 @@ fn build(scenario: &Scenario, opts: &ReferenceOptions) -> Option<Problem> {
         }
     }
     g.build_adjacency();
-    let hw = layers
-        .iter()
-        .map(|l| l.weight)
-        .fold(f64::INFINITY, f64::min);
-    let tcost = if time {
-        opts.transform_time.max(0.0)
-    } else {
-        1e-9
-    };
-    Some(Problem {
-        env,
-        g,
-        layers,
-        start_node,
-        tcost,
-        hw,
-        tiny,
-    })
+    let hw = layers.iter().map(|l| l.weight).fold(f64::INFINITY, f64::min);
+    let tcost = if time { opts.transform_time.max(0.0) } else { 1e-9 };
+    Some(Problem { env, g, layers, start_node, tcost, hw, tiny })
 }
 
 /// A* over the layered graph; the node chain from the start to a goal node.
@@ -1022,24 +917,17 @@ fn search(pb: &Problem, goal: Vec2) -> Option<Vec<u32>> {
 /// initial configuration as far as it fits, then in the widest configuration that fits all
 /// the rest. The change is at a vertex that ends a segment clear for the initial one (or at
 /// the start), so clear for both.
-fn relabel(
-    env: &Env,
-    allowed: &[&crate::robot::Configuration],
-    points: &[Vec2],
-    configs: &mut [usize],
-) {
+fn relabel(env: &Env, allowed: &[&crate::robot::Configuration], points: &[Vec2], configs: &mut [usize]) {
     let fits = |i: usize, r: f64| {
         let (a, b) = (points[i], points[i + 1]);
-        env.bounds.inner_distance(a) >= r
-            && env.bounds.inner_distance(b) >= r
-            && env.visible(a, b, r)
+        env.bounds.inner_distance(a) >= r && env.bounds.inner_distance(b) >= r && env.visible(a, b, r)
     };
     let r0 = allowed[0].half_width;
     let prefix = (0..configs.len()).take_while(|&i| fits(i, r0)).count();
     let mut rest = configs.get(prefix).copied().unwrap_or(0);
     for (c, conf) in allowed.iter().enumerate() {
-        let better = conf.half_width > allowed[rest].half_width
-            || (conf.half_width == allowed[rest].half_width && c < rest);
+        let better =
+            conf.half_width > allowed[rest].half_width || (conf.half_width == allowed[rest].half_width && c < rest);
         if better && (prefix..configs.len()).all(|i| fits(i, conf.half_width)) {
             rest = c;
         }
@@ -1054,9 +942,7 @@ fn relabel(
 pub fn shortest_path(scenario: &Scenario, opts: &ReferenceOptions) -> Option<ReferencePath> {
     let allowed = scenario.allowed();
     if scenario.start == scenario.goal {
-        let clear = allowed
-            .first()
-            .is_some_and(|c| scenario.world.clearance(scenario.start) >= c.half_width);
+        let clear = allowed.first().is_some_and(|c| scenario.world.clearance(scenario.start) >= c.half_width);
         return clear.then(|| ReferencePath {
             points: vec![scenario.start],
             configs: Vec::new(),
@@ -1091,12 +977,7 @@ pub fn shortest_path(scenario: &Scenario, opts: &ReferenceOptions) -> Option<Ref
         length += l;
         time += l / allowed[c].speed;
     }
-    let mut path = ReferencePath {
-        points,
-        configs,
-        length,
-        cost: length,
-    };
+    let mut path = ReferencePath { points, configs, length, cost: length };
     if opts.objective == Objective::Time {
         path.cost = time + path.transformations() as f64 * opts.transform_time.max(0.0);
     }
@@ -1134,16 +1015,8 @@ pub fn plan_reference(scenario: &Scenario, opts: &ReferenceOptions) -> RunRecord
         );
     };
     let allowed = scenario.allowed();
-    let max_step = if opts.max_step.is_finite() && opts.max_step > 0.0 {
-        opts.max_step.min(0.5)
-    } else {
-        0.45
-    };
-    let ttime = if opts.objective == Objective::Time {
-        opts.transform_time.max(0.0)
-    } else {
-        0.0
-    };
+    let max_step = if opts.max_step.is_finite() && opts.max_step > 0.0 { opts.max_step.min(0.5) } else { 0.45 };
+    let ttime = if opts.objective == Objective::Time { opts.transform_time.max(0.0) } else { 0.0 };
     let mut steps = vec![step(0.0, scenario.start, &first)];
     let mut t = 0.0;
     let mut cur = 0usize;
@@ -1158,11 +1031,7 @@ pub fn plan_reference(scenario: &Scenario, opts: &ReferenceOptions) -> RunRecord
         let n = (len / max_step).ceil().max(1.0) as usize;
         let dt = len / n as f64 / allowed[c].speed;
         for k in 1..=n {
-            let p = if k == n {
-                b
-            } else {
-                a + (b - a) * (k as f64 / n as f64)
-            };
+            let p = if k == n { b } else { a + (b - a) * (k as f64 / n as f64) };
             t += dt;
             steps.push(step(t, p, &names[c]));
         }
@@ -1180,24 +1049,11 @@ pub fn plan_reference(scenario: &Scenario, opts: &ReferenceOptions) -> RunRecord
             steps[i].heading = h;
         }
     }
-    let last_dir = steps
-        .windows(2)
-        .rev()
-        .map(|w| w[1].pos() - w[0].pos())
-        .find(|d| d.norm2() > 0.0)
-        .map(|d| d.angle());
+    let last_dir = steps.windows(2).rev().map(|w| w[1].pos() - w[0].pos()).find(|d| d.norm2() > 0.0).map(|d| d.angle());
     if let (Some(h), Some(s)) = (last_dir, steps.last_mut()) {
         s.heading = h;
     }
-    RunRecord::from_steps(
-        &scenario.name,
-        "reference",
-        names.clone(),
-        0,
-        Outcome::Reached,
-        steps,
-        Vec::new(),
-    )
+    RunRecord::from_steps(&scenario.name, "reference", names.clone(), 0, Outcome::Reached, steps, Vec::new())
 }
 
 #[cfg(test)]
@@ -1211,10 +1067,7 @@ mod tests {
     #[test]
     fn circumscribed_nodes_are_outside_the_grown_square() {
         let world = World::new(
-            Aabb {
-                min: Vec2::new(-10.0, -10.0),
-                max: Vec2::new(10.0, 10.0),
-            },
+            Aabb { min: Vec2::new(-10.0, -10.0), max: Vec2::new(10.0, 10.0) },
             vec![crate::world::Obstacle::new(vec![
                 Vec2::new(-1.0, -1.0),
                 Vec2::new(-1.0, 1.0),
@@ -1231,10 +1084,7 @@ mod tests {
         assert_eq!(g.pos.len(), 36);
         for &p in &g.pos {
             let c = world.clearance(p);
-            assert!(
-                c > 0.5 && c < 0.5 / 5f64.to_radians().cos() + 1e-5,
-                "clearance {c}"
-            );
+            assert!(c > 0.5 && c < 0.5 / 5f64.to_radians().cos() + 1e-5, "clearance {c}");
         }
         // every candidate edge keeps the clearance
         for &(u, v) in &g.cand {
@@ -1250,12 +1100,8 @@ mod tests {
         let mut g = Graph::default();
         // a corner at the origin of an obstacle lying below-left: boundary comes from
         // (0,-1) direction and leaves towards (-1,0)
-        let u = g.add_node(
-            Vec2::new(0.0, 0.0),
-            0,
-            Some((Vec2::new(0.0, -1.0), Vec2::new(-1.0, 0.0))),
-            f64::INFINITY,
-        ) as usize;
+        let u = g.add_node(Vec2::new(0.0, 0.0), 0, Some((Vec2::new(0.0, -1.0), Vec2::new(-1.0, 0.0))), f64::INFINITY)
+            as usize;
         assert!(g.supports(u, Vec2::new(1.0, -1.0), 0.0));
         assert!(g.supports(u, Vec2::new(-1.0, 1.0), 0.0));
         assert!(!g.supports(u, Vec2::new(1.0, 1.0), 0.0));

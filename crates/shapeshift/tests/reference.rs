@@ -19,13 +19,7 @@ fn v(x: f64, y: f64) -> Vec2 {
 }
 
 /// A scenario with the default robot (T 0.45 / 0.6 m/s, d 0.30 / 0.5, L 0.18 / 0.4, R 0.6 / 0.4).
-fn scenario(
-    bounds: [f64; 4],
-    start: Vec2,
-    goal: Vec2,
-    obstacles: &[Vec<Vec2>],
-    configs: &[&str],
-) -> Scenario {
+fn scenario(bounds: [f64; 4], start: Vec2, goal: Vec2, obstacles: &[Vec<Vec2>], configs: &[&str]) -> Scenario {
     try_scenario(bounds, start, goal, obstacles, configs).expect("valid scenario")
 }
 
@@ -38,21 +32,13 @@ fn try_scenario(
 ) -> Option<Scenario> {
     let mut s = String::new();
     writeln!(s, "name = \"test\"").unwrap();
-    writeln!(
-        s,
-        "bounds = [{:?}, {:?}, {:?}, {:?}]",
-        bounds[0], bounds[1], bounds[2], bounds[3]
-    )
-    .unwrap();
+    writeln!(s, "bounds = [{:?}, {:?}, {:?}, {:?}]", bounds[0], bounds[1], bounds[2], bounds[3]).unwrap();
     writeln!(s, "start = [{:?}, {:?}]", start.x, start.y).unwrap();
     writeln!(s, "goal = [{:?}, {:?}]", goal.x, goal.y).unwrap();
     let names: Vec<String> = configs.iter().map(|c| format!("\"{c}\"")).collect();
     writeln!(s, "configurations = [{}]", names.join(", ")).unwrap();
     for o in obstacles {
-        let pts: Vec<String> = o
-            .iter()
-            .map(|p| format!("[{:?}, {:?}]", p.x, p.y))
-            .collect();
+        let pts: Vec<String> = o.iter().map(|p| format!("[{:?}, {:?}]", p.x, p.y)).collect();
         writeln!(s, "[[obstacles]]\npoints = [{}]", pts.join(", ")).unwrap();
     }
     Scenario::from_toml(&s, "test.toml").ok()
@@ -64,15 +50,11 @@ fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> Vec<Vec2> {
 
 fn with(sc: &Scenario, configs: &[&str]) -> Scenario {
     let names: Vec<String> = configs.iter().map(|s| s.to_string()).collect();
-    sc.clone()
-        .with_configurations(&names)
-        .expect("configurations")
+    sc.clone().with_configurations(&names).expect("configurations")
 }
 
 fn world_file(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/worlds")
-        .join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(name)
 }
 
 fn half_width(sc: &Scenario, name: &str) -> f64 {
@@ -87,10 +69,7 @@ fn check_record(sc: &Scenario, rec: &RunRecord, opts: &ReferenceOptions) {
     assert!(!rec.steps.is_empty());
     let s0 = &rec.steps[0];
     assert_eq!((s0.x, s0.y), (sc.start.x, sc.start.y));
-    assert_eq!(
-        s0.configuration, sc.configurations[0],
-        "the robot starts in the first configuration"
-    );
+    assert_eq!(s0.configuration, sc.configurations[0], "the robot starts in the first configuration");
     assert_eq!(s0.t, 0.0);
     if rec.outcome == Outcome::Unreachable {
         assert_eq!(rec.steps.len(), 1);
@@ -98,11 +77,7 @@ fn check_record(sc: &Scenario, rec: &RunRecord, opts: &ReferenceOptions) {
     }
     assert_eq!(rec.outcome, Outcome::Reached);
     let last = rec.steps.last().unwrap();
-    assert_eq!(
-        (last.x, last.y),
-        (sc.goal.x, sc.goal.y),
-        "ends exactly at the goal"
-    );
+    assert_eq!((last.x, last.y), (sc.goal.x, sc.goal.y), "ends exactly at the goal");
     let mut sum = 0.0;
     for i in 0..rec.steps.len() - 1 {
         let (a, b) = (&rec.steps[i], &rec.steps[i + 1]);
@@ -120,20 +95,12 @@ fn check_record(sc: &Scenario, rec: &RunRecord, opts: &ReferenceOptions) {
         );
         sum += len;
     }
-    assert!(
-        (sum - rec.path_length).abs() <= 1e-9 * (1.0 + sum),
-        "path_length {} vs sum {sum}",
-        rec.path_length
-    );
+    assert!((sum - rec.path_length).abs() <= 1e-9 * (1.0 + sum), "path_length {} vs sum {sum}", rec.path_length);
     for tr in &rec.transformations {
         let p = rec.steps[tr.step].pos();
         let need = half_width(sc, &tr.from).max(half_width(sc, &tr.to));
         let c = w.clearance(p);
-        assert!(
-            c >= need - 1e-9,
-            "transformation at step {} ({p:?}) has clearance {c} < {need}",
-            tr.step
-        );
+        assert!(c >= need - 1e-9, "transformation at step {} ({p:?}) has clearance {c} < {need}", tr.step);
         assert!(sc.configurations.contains(&tr.to));
     }
     let path = shortest_path(sc, opts).unwrap();
@@ -181,10 +148,7 @@ fn length_opts() -> ReferenceOptions {
 }
 
 fn time_opts() -> ReferenceOptions {
-    ReferenceOptions {
-        objective: Objective::Time,
-        ..ReferenceOptions::default()
-    }
+    ReferenceOptions { objective: Objective::Time, ..ReferenceOptions::default() }
 }
 
 /// Length from `p` around the circle of radius `r` about the top-left corner `c` of a box,
@@ -203,24 +167,13 @@ fn tangent_and_arc(p: Vec2, c: Vec2, r: f64) -> f64 {
 }
 
 fn assert_close(got: f64, want: f64, rel: f64, what: &str) {
-    assert!(
-        (got - want).abs() <= rel * want,
-        "{what}: got {got}, want {want} (within {:.2}%)",
-        rel * 100.0
-    );
+    assert!((got - want).abs() <= rel * want, "{what}: got {got}, want {want} (within {:.2}%)", rel * 100.0);
 }
 
 #[test]
 fn empty_world_is_a_straight_line() {
     let (s, g) = (v(2.0, 5.0), v(18.0, 3.0));
-    for configs in [
-        &["T"][..],
-        &["d"],
-        &["L"],
-        &["R"],
-        &["T", "d", "L"],
-        &["L", "T"],
-    ] {
+    for configs in [&["T"][..], &["d"], &["L"], &["R"], &["T", "d", "L"], &["L", "T"]] {
         let sc = scenario([0.0, 0.0, 20.0, 10.0], s, g, &[], configs);
         let rec = run(&sc, &length_opts());
         assert_close(rec.path_length, s.dist(g), 1e-12, "straight");
@@ -238,30 +191,13 @@ fn empty_world_is_a_straight_line() {
 fn one_box_matches_two_tangents_and_arcs() {
     let (s, g) = (v(-5.0, 0.0), v(5.0, 0.0));
     for (name, r) in [("T", 0.45), ("d", 0.30), ("L", 0.18), ("R", 0.6)] {
-        let sc = scenario(
-            [-10.0, -10.0, 10.0, 10.0],
-            s,
-            g,
-            &[rect(-1.0, -1.0, 1.0, 1.0)],
-            &[name],
-        );
+        let sc = scenario([-10.0, -10.0, 10.0, 10.0], s, g, &[rect(-1.0, -1.0, 1.0, 1.0)], &[name]);
         let want = 2.0 * tangent_and_arc(s, v(-1.0, 1.0), r) + 2.0;
         let rec = run(&sc, &length_opts());
-        assert!(
-            rec.path_length >= want * (1.0 - 1e-9),
-            "{name}: {} below the exact optimum {want}",
-            rec.path_length
-        );
+        assert!(rec.path_length >= want * (1.0 - 1e-9), "{name}: {} below the exact optimum {want}", rec.path_length);
         assert_close(rec.path_length, want, 0.005, name);
         // finer arcs get closer
-        let fine = shortest_path(
-            &sc,
-            &ReferenceOptions {
-                arc_step_deg: 2.0,
-                ..length_opts()
-            },
-        )
-        .unwrap();
+        let fine = shortest_path(&sc, &ReferenceOptions { arc_step_deg: 2.0, ..length_opts() }).unwrap();
         assert_close(fine.length, want, 0.0005, "2-degree arcs");
     }
     // a rotated (diamond) box and a clockwise polygon: still clear and close to the symmetric value
@@ -300,10 +236,8 @@ fn wall_with_gaps_each_configuration_takes_the_gap_it_fits() {
     let (s, g) = (v(2.0, 10.0), v(20.0, 10.0));
     // the goal mirrored about the wall's middle, x = 10.5, to use the left corner's formula
     let gm = v(21.0 - g.x, g.y);
-    let d_len =
-        tangent_and_arc(s, v(10.0, 13.0), 0.30) + tangent_and_arc(gm, v(10.0, 13.0), 0.30) + 1.0;
-    let t_len =
-        tangent_and_arc(s, v(10.0, 16.0), 0.45) + tangent_and_arc(gm, v(10.0, 16.0), 0.45) + 1.0;
+    let d_len = tangent_and_arc(s, v(10.0, 13.0), 0.30) + tangent_and_arc(gm, v(10.0, 13.0), 0.30) + 1.0;
+    let t_len = tangent_and_arc(s, v(10.0, 16.0), 0.45) + tangent_and_arc(gm, v(10.0, 16.0), 0.45) + 1.0;
     let cases: [(&[&str], f64, (f64, f64)); 6] = [
         (&["L"], 18.0, (9.75, 10.25)),
         (&["d"], d_len, (13.0, 13.7)),
@@ -319,10 +253,7 @@ fn wall_with_gaps_each_configuration_takes_the_gap_it_fits() {
         assert!(rec.path_length >= want * (1.0 - 1e-9));
         let p = shortest_path(&sc, &length_opts()).unwrap();
         let y = crossing_y(&p);
-        assert!(
-            y > y0 && y < y1,
-            "{configs:?} crosses at y = {y}, not in the gap {y0}..{y1}"
-        );
+        assert!(y > y0 && y < y1, "{configs:?} crosses at y = {y}, not in the gap {y0}..{y1}");
     }
     // with T first and d allowed, the robot changes to d at the start
     let sc = scenario(b, s, g, &obs, &["T", "d"]);
@@ -330,10 +261,7 @@ fn wall_with_gaps_each_configuration_takes_the_gap_it_fits() {
     assert_eq!(rec.transformations.len(), 1);
     assert_eq!(rec.transformations[0].step, 1);
     assert_eq!(rec.steps[1].pos(), s);
-    assert_eq!(
-        rec.configurations_used(),
-        vec!["T".to_string(), "d".to_string()]
-    );
+    assert_eq!(rec.configurations_used(), vec!["T".to_string(), "d".to_string()]);
 }
 
 #[test]
@@ -347,18 +275,12 @@ fn only_the_narrowest_can_cross() {
         let rec = run(&sc, &length_opts());
         assert_eq!(rec.outcome, Outcome::Unreachable);
         assert_eq!(rec.steps.len(), 1);
-        assert_eq!(
-            plan_reference(&sc, &time_opts()).outcome,
-            Outcome::Unreachable
-        );
+        assert_eq!(plan_reference(&sc, &time_opts()).outcome, Outcome::Unreachable);
     }
     let sc = scenario(b, s, g, &obs, &["T", "L"]);
     let rec = run(&sc, &length_opts());
     assert_close(rec.path_length, 18.0, 1e-9, "straight through");
-    assert_eq!(
-        rec.configurations_used(),
-        vec!["T".to_string(), "L".to_string()]
-    );
+    assert_eq!(rec.configurations_used(), vec!["T".to_string(), "L".to_string()]);
 
     // quickest: T up to the gap, L through it, T again. The best change points are where
     // the line y = 10 leaves T's free space: x = 10 - sqrt(0.45^2 - 0.25^2) and its mirror.
@@ -369,11 +291,7 @@ fn only_the_narrowest_can_cross() {
     let x1 = 10.0 - (0.45f64.powi(2) - 0.25f64.powi(2)).sqrt();
     let x2 = 21.0 - x1;
     let want = (x1 - 2.0 + 20.0 - x2) / 0.6 + (x2 - x1) / 0.4 + 2.0 * 2.0;
-    assert!(
-        rec.travel_time >= want * (1.0 - 1e-9),
-        "{} below the optimum {want}",
-        rec.travel_time
-    );
+    assert!(rec.travel_time >= want * (1.0 - 1e-9), "{} below the optimum {want}", rec.travel_time);
     assert_close(rec.travel_time, want, 0.002, "quickest time");
     // and that beats doing it all in L
     assert!(rec.travel_time < 2.0 + 18.0 / 0.4);
@@ -388,33 +306,19 @@ fn time_objective_prefers_the_fast_detour_when_it_pays() {
     assert_close(rec.travel_time, 19.360 / 0.6, 0.005, "T all the way");
     // with a slow T, the near gap in d wins
     let mut slow = sc.clone();
-    slow.robot
-        .configurations
-        .iter_mut()
-        .find(|c| c.name == "T")
-        .unwrap()
-        .speed = 0.2;
+    slow.robot.configurations.iter_mut().find(|c| c.name == "T").unwrap().speed = 0.2;
     let rec = run(&slow, &time_opts());
-    assert_eq!(
-        rec.configurations_used(),
-        vec!["T".to_string(), "d".to_string()]
-    );
+    assert_eq!(rec.configurations_used(), vec!["T".to_string(), "d".to_string()]);
     // a long transformation makes staying in T best again
-    let rec = run(
-        &slow,
-        &ReferenceOptions {
-            transform_time: 100.0,
-            ..time_opts()
-        },
-    );
+    let rec = run(&slow, &ReferenceOptions { transform_time: 100.0, ..time_opts() });
     assert!(rec.transformations.is_empty());
 }
 
-/// The README's table of the shared worlds, per configuration (L, d, T).
-const TABLE: [(&str, [f64; 3]); 2] = [
-    ("two-gaps.toml", [18.000, 18.000, 19.360]),
-    ("slalom.toml", [24.629, 24.702, 24.798]),
-];
+/// The shared worlds' table (`/work/shared/worlds/README.md`: shortest lengths for a disc
+/// of each half-width, computed independently, accurate to about 0.2%), per configuration
+/// (L, d, T). The worlds are the copies in `scenarios/`.
+const TABLE: [(&str, [f64; 3]); 2] =
+    [("two-gaps.toml", [18.000, 18.000, 19.360]), ("slalom.toml", [24.629, 24.702, 24.798])];
 
 #[test]
 fn shared_worlds_match_the_readme_table() {
@@ -451,13 +355,7 @@ fn shared_worlds_match_the_readme_table() {
 fn unreachable_is_quick() {
     // a 0.3 m gap: too narrow for every configuration (L needs 0.36 m)
     let obs = vec![rect(10.0, 0.0, 11.0, 9.85), rect(10.0, 10.15, 11.0, 20.0)];
-    let sc = scenario(
-        [0.0, 0.0, 22.0, 20.0],
-        v(2.0, 10.0),
-        v(20.0, 10.0),
-        &obs,
-        &["T", "d", "L"],
-    );
+    let sc = scenario([0.0, 0.0, 22.0, 20.0], v(2.0, 10.0), v(20.0, 10.0), &obs, &["T", "d", "L"]);
     let t0 = std::time::Instant::now();
     let rec = plan_reference(&sc, &length_opts());
     let rec_t = plan_reference(&sc, &time_opts());
@@ -472,40 +370,17 @@ fn unreachable_is_quick() {
 
 #[test]
 fn start_at_goal_and_obstacles_on_the_walls() {
-    let sc = scenario(
-        [0.0, 0.0, 10.0, 10.0],
-        v(5.0, 5.0),
-        v(5.0, 5.0),
-        &[],
-        &["T"],
-    );
+    let sc = scenario([0.0, 0.0, 10.0, 10.0], v(5.0, 5.0), v(5.0, 5.0), &[], &["T"]);
     let rec = run(&sc, &length_opts());
     assert_eq!(rec.outcome, Outcome::Reached);
     assert_eq!(rec.steps.len(), 1);
     // a U-shaped (non-convex) obstacle touching the bottom wall, start inside the U
-    let u = vec![
-        v(3.0, 0.0),
-        v(7.0, 0.0),
-        v(7.0, 6.0),
-        v(6.0, 6.0),
-        v(6.0, 1.0),
-        v(4.0, 1.0),
-        v(4.0, 6.0),
-        v(3.0, 6.0),
-    ];
-    let sc = scenario(
-        [0.0, 0.0, 10.0, 10.0],
-        v(5.0, 2.0),
-        v(9.0, 1.0),
-        &[u],
-        &["T", "L"],
-    );
+    let u =
+        vec![v(3.0, 0.0), v(7.0, 0.0), v(7.0, 6.0), v(6.0, 6.0), v(6.0, 1.0), v(4.0, 1.0), v(4.0, 6.0), v(3.0, 6.0)];
+    let sc = scenario([0.0, 0.0, 10.0, 10.0], v(5.0, 2.0), v(9.0, 1.0), &[u], &["T", "L"]);
     let rec = run(&sc, &length_opts());
     assert_eq!(rec.outcome, Outcome::Reached);
-    assert!(
-        rec.path_length > 4.0 + 5.0,
-        "up out of the U and down again"
-    );
+    assert!(rec.path_length > 4.0 + 5.0, "up out of the U and down again");
     run(&sc, &time_opts());
 }
 
@@ -518,30 +393,15 @@ fn random_world(rng: &mut ChaCha8Rng, n: usize, w: f64, h: f64) -> Vec<Vec<Vec2>
         let (sx, sy) = (rng.gen_range(0.2..1.5), rng.gen_range(0.2..1.5));
         let local: Vec<Vec2> = match rng.gen_range(0..4) {
             0 => vec![v(-sx, -sy), v(sx, -sy), v(sx, sy), v(-sx, sy)],
-            1 => vec![
-                v(-sx, -sy),
-                v(sx, -sy),
-                v(sx, -sy + 0.4),
-                v(-sx + 0.4, -sy + 0.4),
-                v(-sx + 0.4, sy),
-                v(-sx, sy),
-            ],
+            1 => vec![v(-sx, -sy), v(sx, -sy), v(sx, -sy + 0.4), v(-sx + 0.4, -sy + 0.4), v(-sx + 0.4, sy), v(-sx, sy)],
             2 => vec![v(-sx, -sy), v(sx, -sy * 0.5), v(-sx * 0.2, sy)],
-            _ => (0..5)
-                .map(|i| Vec2::from_angle(i as f64 * 2.0 * PI / 5.0) * sx.max(sy))
-                .collect(),
+            _ => (0..5).map(|i| Vec2::from_angle(i as f64 * 2.0 * PI / 5.0) * sx.max(sy)).collect(),
         };
         let axis_aligned = out.len() % 2 == 0;
         let rot = if axis_aligned { 0.0 } else { ang };
         let (s, co) = rot.sin_cos();
-        let pts: Vec<Vec2> = local
-            .iter()
-            .map(|p| c + v(p.x * co - p.y * s, p.x * s + p.y * co))
-            .collect();
-        if pts
-            .iter()
-            .all(|p| p.x > 0.0 && p.x < w && p.y > 0.0 && p.y < h)
-        {
+        let pts: Vec<Vec2> = local.iter().map(|p| c + v(p.x * co - p.y * s, p.x * s + p.y * co)).collect();
+        if pts.iter().all(|p| p.x > 0.0 && p.x < w && p.y > 0.0 && p.y < h) {
             out.push(pts);
         }
     }
@@ -611,13 +471,8 @@ fn grid_length(sc: &Scenario, r: f64, h: f64) -> Option<f64> {
     let ny = ((b.max.y - b.min.y) / h).floor() as i64;
     let pos = |i: i64, j: i64| v(b.min.x + i as f64 * h, b.min.y + j as f64 * h);
     let n = ((nx + 1) * (ny + 1)) as usize;
-    let free: Vec<bool> = (0..n)
-        .map(|k| {
-            sc.world
-                .clearance(pos(k as i64 % (nx + 1), k as i64 / (nx + 1)))
-                >= r
-        })
-        .collect();
+    let free: Vec<bool> =
+        (0..n).map(|k| sc.world.clearance(pos(k as i64 % (nx + 1), k as i64 / (nx + 1))) >= r).collect();
     let mut dist = vec![f64::INFINITY; n + 1];
     let goal_id = n;
     let mut heap = std::collections::BinaryHeap::new();
@@ -698,10 +553,7 @@ fn no_grid_path_is_shorter() {
                 // our path is within 0.3% of the optimum, the grid's is not shorter than it
                 assert!(a <= b * 1.003 + 1e-9, "seed {seed}: ours {a} > grid {b}");
                 // and the grid's detour is bounded (sanity of the comparison)
-                assert!(
-                    b <= a * 1.08 + 0.5,
-                    "seed {seed}: grid {b} far above ours {a}"
-                );
+                assert!(b <= a * 1.08 + 0.5, "seed {seed}: grid {b} far above ours {a}");
                 checked += 1;
             }
             (None, None) => {}
@@ -722,20 +574,8 @@ fn found_by_the_property_test() {
     for (seed, n) in [(9169, 10), (863492, 11), (427250, 3)] {
         let sc = random_scenario(seed, n).unwrap();
         let coarse = run(&sc, &length_opts());
-        let fine = shortest_path(
-            &sc,
-            &ReferenceOptions {
-                arc_step_deg: 2.0,
-                ..length_opts()
-            },
-        )
-        .unwrap();
-        assert_close(
-            coarse.path_length,
-            fine.length,
-            0.003,
-            &format!("seed {seed}"),
-        );
+        let fine = shortest_path(&sc, &ReferenceOptions { arc_step_deg: 2.0, ..length_opts() }).unwrap();
+        assert_close(coarse.path_length, fine.length, 0.003, &format!("seed {seed}"));
     }
 }
 
@@ -746,13 +586,7 @@ fn pinch_between_two_corners() {
     for (w, open) in [(0.6 + 1e-4, true), (0.6 - 1e-4, false), (0.6 + 0.05, true)] {
         let c = w / 2f64.sqrt();
         let obs = vec![rect(-5.0, -5.0, 0.0, 0.0), rect(c, c, 5.0, 5.0)];
-        let sc = scenario(
-            [-5.0, -5.0, 5.0, 5.0],
-            v(-3.0, 3.0),
-            v(3.0, -3.0),
-            &obs,
-            &["d"],
-        );
+        let sc = scenario([-5.0, -5.0, 5.0, 5.0], v(-3.0, 3.0), v(3.0, -3.0), &obs, &["d"]);
         let rec = run(&sc, &length_opts());
         assert_eq!(rec.outcome == Outcome::Reached, open, "neck {w}");
         if open {
@@ -777,13 +611,7 @@ fn start_and_goal_on_the_grown_boundary() {
         let far = v(-5.0, 0.0);
         let want = r * PI / 4.0 + 2.0 + tangent_and_arc(far, v(-1.0, 1.0), r);
         for (s, g) in [(on, far), (far, on)] {
-            let sc = scenario(
-                [-10.0, -10.0, 10.0, 10.0],
-                s,
-                g,
-                &[rect(-1.0, -1.0, 1.0, 1.0)],
-                &[r_name],
-            );
+            let sc = scenario([-10.0, -10.0, 10.0, 10.0], s, g, &[rect(-1.0, -1.0, 1.0, 1.0)], &[r_name]);
             let rec = run(&sc, &length_opts());
             assert_eq!(rec.outcome, Outcome::Reached);
             assert!(rec.path_length >= want * (1.0 - 1e-9));
