@@ -159,7 +159,9 @@ fn bench_gives_the_same_results_with_one_or_two_threads() {
     // the summary tables and stdout
     let s = std::fs::read_to_string(d1.join("summary.md")).unwrap();
     assert!(s.contains("| suite | planner | runs | success | median ratio | p90 ratio | median planning time |"));
-    assert!(s.contains("| paper | paper |") && s.contains("| traps | classic |") && s.contains("| random | reference |"));
+    assert!(
+        s.contains("| paper | paper |") && s.contains("| traps | classic |") && s.contains("| random | reference |")
+    );
     assert!(text(&o1).contains("| random | fixed |"));
     // the summaries agree but for the timing column and the command line
     let strip = |s: &str| -> String {

@@ -17,7 +17,9 @@ fn hexagons(n: usize) -> Scenario {
     let rows = n.div_ceil(cols);
     let (x0, x1, y0, y1) = (4.0, 36.0, 1.0, 19.0);
     let (dx, dy) = ((x1 - x0) / cols as f64, (y1 - y0) / rows as f64);
-    let mut s = String::from("name = \"hexagons\"\nbounds = [0.0, 0.0, 40.0, 20.0]\nstart = [1.5, 10.0]\ngoal = [38.5, 10.0]\n");
+    let mut s = String::from(
+        "name = \"hexagons\"\nbounds = [0.0, 0.0, 40.0, 20.0]\nstart = [1.5, 10.0]\ngoal = [38.5, 10.0]\n",
+    );
     let r_max = (dx.min(dy) / 2.0 - 0.35).clamp(0.1, 0.9);
     for k in 0..n {
         let (i, j) = (k % cols, k / cols);
@@ -50,7 +52,9 @@ fn bench(c: &mut Criterion) {
         let rw = generate(&RandomSpec { density, ..RandomSpec::default() }, 0, "r").unwrap();
         let v: usize = rw.scenario.world.obstacles.iter().map(|o| o.points.len()).sum();
         let id = format!("random-d{:02}", (density * 100.0).round() as u32);
-        g.bench_with_input(BenchmarkId::new(id, v), &rw.scenario, |b, sc| b.iter(|| shortest_path(black_box(sc), &opts)));
+        g.bench_with_input(BenchmarkId::new(id, v), &rw.scenario, |b, sc| {
+            b.iter(|| shortest_path(black_box(sc), &opts))
+        });
     }
     g.finish();
 }

@@ -35,7 +35,8 @@ pub enum PlannerKind {
 
 impl PlannerKind {
     /// Every planner, in the benchmark's order.
-    pub const ALL: [PlannerKind; 4] = [PlannerKind::Paper, PlannerKind::Fixed, PlannerKind::Classic, PlannerKind::Reference];
+    pub const ALL: [PlannerKind; 4] =
+        [PlannerKind::Paper, PlannerKind::Fixed, PlannerKind::Classic, PlannerKind::Reference];
 
     /// The name used on the command line and in records.
     pub fn name(self) -> &'static str {
@@ -488,7 +489,10 @@ fn ratio_text(r: Option<f64>) -> String {
     r.map(|v| format!("{v:.3}")).unwrap_or_else(|| "-".into())
 }
 
-fn groups<'a, K: PartialEq>(rows: impl IntoIterator<Item = &'a Row>, key: impl Fn(&Row) -> K) -> Vec<(K, Vec<&'a Row>)> {
+fn groups<'a, K: PartialEq>(
+    rows: impl IntoIterator<Item = &'a Row>,
+    key: impl Fn(&Row) -> K,
+) -> Vec<(K, Vec<&'a Row>)> {
     let mut out: Vec<(K, Vec<&'a Row>)> = Vec::new();
     for r in rows {
         let k = key(r);
@@ -523,7 +527,8 @@ pub fn summary_md(rows: &[Row], command: &str) -> String {
             writeln!(s, "| suite | world | configurations | planner | runs | success | median ratio | p90 ratio | escapes (median) | median planning time |").unwrap();
             writeln!(s, "|---|---|---|---|---|---|---|---|---|---|").unwrap();
         } else {
-            writeln!(s, "| suite | planner | runs | success | median ratio | p90 ratio | median planning time |").unwrap();
+            writeln!(s, "| suite | planner | runs | success | median ratio | p90 ratio | median planning time |")
+                .unwrap();
             writeln!(s, "|---|---|---|---|---|---|---|").unwrap();
         }
         let gs = groups(rows, |r| {
@@ -699,10 +704,8 @@ pub fn ompl_log(rows: &[&Row], meta: &LogMeta, instance: &Instance) -> String {
     writeln!(s, "{seed0} is the random seed").unwrap();
     writeln!(s, "0 seconds per run").unwrap();
     writeln!(s, "0 MB per run").unwrap();
-    let planners = groups(rows.iter().copied(), |r| r.planner)
-        .into_iter()
-        .map(|(p, g)| (p, g.len()))
-        .collect::<Vec<_>>();
+    let planners =
+        groups(rows.iter().copied(), |r| r.planner).into_iter().map(|(p, g)| (p, g.len())).collect::<Vec<_>>();
     if let Some(&(_, n)) = planners.first() {
         if planners.iter().all(|&(_, m)| m == n) {
             writeln!(s, "{n} runs per planner").unwrap();
@@ -785,13 +788,7 @@ pub fn ompl_date(secs: u64) -> String {
     let m = if mp < 10 { mp + 3 } else { mp - 9 };
     let y = if m <= 2 { y + 1 } else { y };
     const MONTHS: [&str; 12] = ["Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec"];
-    format!(
-        "{y}-{}-{d:02} {:02}:{:02}:{:02}",
-        MONTHS[(m - 1) as usize],
-        rem / 3600,
-        rem % 3600 / 60,
-        rem % 60
-    )
+    format!("{y}-{}-{d:02} {:02}:{:02}:{:02}", MONTHS[(m - 1) as usize], rem / 3600, rem % 3600 / 60, rem % 60)
 }
 
 #[cfg(test)]

@@ -54,8 +54,8 @@ fn step_clear(world: &World, a: Vec2, b: Vec2, r: f64, stamp: &mut Stamp) -> boo
     if !inner.contains(a) || !inner.contains(b) {
         return false;
     }
-    let region = Aabb { min: Vec2::new(a.x.min(b.x), a.y.min(b.y)), max: Vec2::new(a.x.max(b.x), a.y.max(b.y)) }
-        .inflated(r);
+    let region =
+        Aabb { min: Vec2::new(a.x.min(b.x), a.y.min(b.y)), max: Vec2::new(a.x.max(b.x), a.y.max(b.y)) }.inflated(r);
     let r2 = r * r;
     let mut clear = true;
     world.for_each_obstacle_in(&region, stamp, |i| {
@@ -180,15 +180,7 @@ pub fn run_classic(scenario: &Scenario, params: &ClassicParams, seed: u64, max_s
             }
         }
     };
-    RunRecord::from_steps(
-        &scenario.name,
-        "classic",
-        scenario.configurations.clone(),
-        seed,
-        outcome,
-        steps,
-        Vec::new(),
-    )
+    RunRecord::from_steps(&scenario.name, "classic", scenario.configurations.clone(), seed, outcome, steps, Vec::new())
 }
 
 #[cfg(test)]

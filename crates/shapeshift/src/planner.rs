@@ -517,7 +517,12 @@ impl<'w> Planner<'w> {
     }
 
     /// [`Planner::final_step`] on sensed segments (see [`Planner::step_sensed`]).
-    pub fn final_step_sensed(&mut self, pose: &Pose, config: usize, sensed: Option<&[(u64, Vec2, Vec2)]>) -> Option<Pose> {
+    pub fn final_step_sensed(
+        &mut self,
+        pose: &Pose,
+        config: usize,
+        sensed: Option<&[(u64, Vec2, Vec2)]>,
+    ) -> Option<Pose> {
         let (speed, r) = (self.configs[config].speed, self.configs[config].half_width + self.params.safety_margin);
         let step = (speed * self.params.dt).min(self.params.max_step);
         let d = self.goal - pose.pos;

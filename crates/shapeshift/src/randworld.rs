@@ -144,7 +144,8 @@ fn hull(mut p: Vec<Vec2>) -> Vec<Vec2> {
     let mut h: Vec<Vec2> = Vec::new();
     for pass in 0..2 {
         let start = h.len();
-        let iter: Box<dyn Iterator<Item = &Vec2>> = if pass == 0 { Box::new(p.iter()) } else { Box::new(p.iter().rev()) };
+        let iter: Box<dyn Iterator<Item = &Vec2>> =
+            if pass == 0 { Box::new(p.iter()) } else { Box::new(p.iter().rev()) };
         for &q in iter {
             while h.len() >= start + 2 && (h[h.len() - 1] - h[h.len() - 2]).cross(q - h[h.len() - 2]) <= 1e-12 {
                 h.pop();
@@ -215,7 +216,12 @@ pub fn generate(spec: &RandomSpec, seed: u64, name: &str) -> Result<RandomWorld,
             let mut y0 = 0.0;
             for g in &gaps {
                 let y1 = g.0 - g.1 / 2.0;
-                obstacles.push(vec![Vec2::new(x, y0), Vec2::new(x + thick, y0), Vec2::new(x + thick, y1), Vec2::new(x, y1)]);
+                obstacles.push(vec![
+                    Vec2::new(x, y0),
+                    Vec2::new(x + thick, y0),
+                    Vec2::new(x + thick, y1),
+                    Vec2::new(x, y1),
+                ]);
                 y0 = g.0 + g.1 / 2.0;
             }
             obstacles.push(vec![Vec2::new(x, y0), Vec2::new(x + thick, y0), Vec2::new(x + thick, h), Vec2::new(x, h)]);

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Default number of seeds.
-pub const DEFAULT_SEEDS: u64 = 10;
+pub const DEFAULT_SEEDS: u64 = 20;
 
 /// Arguments of `bench`.
 #[derive(clap::Args)]
@@ -91,12 +91,11 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     if jobs_n == 0 || jobs_n > 1024 {
         anyhow::bail!("--jobs must be 1 to 1024");
     }
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs_n).build().context("cannot start the worker threads")?;
+    let pool =
+        rayon::ThreadPoolBuilder::new().num_threads(jobs_n).build().context("cannot start the worker threads")?;
     let seeds: Vec<u64> = (0..a.seeds).collect();
-    let specs: Vec<_> = suites
-        .iter()
-        .flat_map(|&s| bench::instances(s, &seeds, (!sets.is_empty()).then_some(&sets[..])))
-        .collect();
+    let specs: Vec<_> =
+        suites.iter().flat_map(|&s| bench::instances(s, &seeds, (!sets.is_empty()).then_some(&sets[..]))).collect();
 
     let t0 = std::time::Instant::now();
     let started = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0);
@@ -170,7 +169,10 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         }
         let group: Vec<&Row> = rows.iter().filter(|r| r.experiment == key.0 && r.configs == key.1).collect();
         let name = bench::experiment_name(&key.0, &key.1);
-        super::write_atomic(&ompl_dir.join(format!("{}.log", file_name(&name))), bench::ompl_log(&group, &meta, inst).as_bytes())?;
+        super::write_atomic(
+            &ompl_dir.join(format!("{}.log", file_name(&name))),
+            bench::ompl_log(&group, &meta, inst).as_bytes(),
+        )?;
         seen.push(key);
         logs += 1;
     }
