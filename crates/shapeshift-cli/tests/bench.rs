@@ -1,6 +1,6 @@
 //! `plan --planner ...` and `bench`: they run the real binary.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn bin() -> Command {
@@ -21,12 +21,12 @@ fn text(o: &Output) -> String {
     format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
 }
 
-fn json(path: &PathBuf) -> serde_json::Value {
+fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
 /// Plans with `args` into `out`, audits the record with `verify`, returns plan's output.
-fn plan_verified(scenario: &str, out: &PathBuf, args: &[&str]) -> Output {
+fn plan_verified(scenario: &str, out: &Path, args: &[&str]) -> Output {
     let mut a = vec!["plan", scenario, "--out", out.to_str().unwrap()];
     a.extend_from_slice(args);
     let o = run(&a);

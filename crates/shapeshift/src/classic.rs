@@ -83,7 +83,7 @@ fn descent(world: &World, goal: Vec2, x: Vec2, r: f64, p: &ClassicParams, stamp:
         let rho = (dist - r).max(rho_min);
         if rho <= p.rho0 {
             let mag = p.eta * (1.0 / rho - 1.0 / p.rho0) / (rho * rho);
-            f = f + d * (mag / dist);
+            f += d * (mag / dist);
         }
     };
     // the walls: the nearest point of each

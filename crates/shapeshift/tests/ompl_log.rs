@@ -35,13 +35,16 @@ struct Log {
     planners: Vec<Planner>,
 }
 
+/// (name, type) of a property.
+type Property = (String, String);
+
 #[derive(Debug, Default)]
 struct Planner {
     name: String,
     common: Vec<(String, String)>,
-    properties: Vec<(String, String)>,
+    properties: Vec<Property>,
     runs: Vec<Vec<String>>,
-    progress: Option<(Vec<(String, String)>, Vec<String>)>,
+    progress: Option<(Vec<Property>, Vec<String>)>,
 }
 
 fn is_int(s: &str) -> bool {
@@ -114,7 +117,7 @@ impl<'a> Lines<'a> {
         }
         Ok(out)
     }
-    fn properties(&mut self, n: usize) -> Result<Vec<(String, String)>, String> {
+    fn properties(&mut self, n: usize) -> Result<Vec<Property>, String> {
         let mut out = Vec::new();
         for _ in 0..n {
             let l = self.next("a property")?;
