@@ -63,10 +63,15 @@ fn every_planner_gives_a_record_that_passes_verify() {
         }
     }
     // the reference is no longer than the paper's method, and Time is no slower than Length
+    // (whose record counts no time for its transformations: 2 s each under Time)
     let len = |p: &str| json(&tmp(p))["path_length"].as_f64().unwrap();
     let time = |p: &str| json(&tmp(p))["travel_time"].as_f64().unwrap();
+    let changes = |p: &str| json(&tmp(p))["transformations"].as_array().unwrap().len() as f64;
     assert!(len("fig5-reference-0.json") <= len("fig5-paper-0.json"));
-    assert!(time("fig5-reference-2.json") <= time("fig5-reference-0.json") + 1e-9);
+    assert!(len("fig5-reference-0.json") <= len("fig5-reference-2.json") + 1e-9);
+    assert!(
+        time("fig5-reference-2.json") <= time("fig5-reference-0.json") + 2.0 * changes("fig5-reference-0.json") + 1e-9
+    );
 }
 
 #[test]
