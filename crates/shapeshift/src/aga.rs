@@ -492,6 +492,9 @@ pub mod test_functions {
         pub median_evaluations: f64,
         /// Median wall time of one run in microseconds, over all runs (NaN if none).
         pub median_time_us: f64,
+        /// Median of the best fitness each run ended with, over all runs (stopping at the
+        /// target ends a run early, so this is at least the target for successful runs).
+        pub median_best_fitness: f64,
     }
 
     /// Median (mean of the two middle values for an even count); NaN when empty.
@@ -544,12 +547,13 @@ pub mod test_functions {
             .iter()
             .map(|&mode| {
                 let p = GaParams { mode, target_fitness: Some(target), ..params.clone() };
-                let (mut gens, mut evals, mut times) = (Vec::new(), Vec::new(), Vec::new());
+                let (mut gens, mut evals, mut times, mut bests) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
                 for r in 0..runs {
                     let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_add(r as u64));
                     let t0 = std::time::Instant::now();
                     let res = optimize_seeded(bounds, &p, initial, &mut rng, &fitness);
                     times.push(t0.elapsed().as_secs_f64() * 1e6);
+                    bests.push(res.best_fitness);
                     if res.reached_target {
                         gens.push(res.generations as f64);
                         evals.push(res.evaluations as f64);
@@ -563,6 +567,7 @@ pub mod test_functions {
                     median_generations: median(&mut gens),
                     median_evaluations: median(&mut evals),
                     median_time_us: median(&mut times),
+                    median_best_fitness: median(&mut bests),
                 }
             })
             .collect()

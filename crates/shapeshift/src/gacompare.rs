@@ -64,9 +64,16 @@ pub fn ga_compare(runs: usize, seed: u64) -> Vec<CompareRow> {
             }
         }
         let target = best - (0.03 * best.abs()).max(1.0);
-        rows.extend(compare(&format!("escape {name}"), &bounds, &seeds, target, &params, runs, seed, |g| {
-            problem.fitness(g)
-        }));
+        rows.extend(compare(
+            &format!("escape {name} (best known {best:.1})"),
+            &bounds,
+            &seeds,
+            target,
+            &params,
+            runs,
+            seed,
+            |g| problem.fitness(g),
+        ));
     }
     let params = crate::escape::EscapeParams::default().ga;
     rows.extend(compare("rastrigin-2d", &[(-5.12, 5.12); 2], &[], -0.05, &params, runs, seed, |x| -rastrigin(x)));
@@ -77,18 +84,19 @@ pub fn ga_compare(runs: usize, seed: u64) -> Vec<CompareRow> {
 /// The rows as a Markdown table.
 pub fn table(rows: &[CompareRow]) -> String {
     let mut s = String::from(
-        "| problem | GA | success | median generations | median evaluations | median time (µs) |\n|---|---|---|---|---|---|\n",
+        "| problem | GA | success | median generations | median evaluations | median final fitness | median time (µs) |\n|---|---|---|---|---|---|---|\n",
     );
     for r in rows {
         let f = |x: f64| if x.is_nan() { "-".to_string() } else { format!("{x:.0}") };
         s += &format!(
-            "| {} | {} | {}/{} | {} | {} | {:.0} |\n",
+            "| {} | {} | {}/{} | {} | {} | {:.3} | {:.0} |\n",
             r.problem,
             format!("{:?}", r.mode).to_lowercase(),
             r.successes,
             r.runs,
             f(r.median_generations),
             f(r.median_evaluations),
+            r.median_best_fitness,
             r.median_time_us
         );
     }
