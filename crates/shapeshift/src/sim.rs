@@ -205,7 +205,8 @@ pub fn run_collecting(
                 follow = None;
                 detector.reset();
                 since_best = 0;
-            } else if f_guided_stalled(&mut detector, &pose, d, &esc, follow.as_ref()) {
+            } else if f.guide.is_some() && detector.update(pose.pos, d, &esc).is_some() {
+                // the memory was wrong or incomplete: trapped again while guided
                 trapped = Some("no progress while guided");
             }
         } else if esc.enabled && trapped.is_none() {
@@ -282,16 +283,4 @@ pub fn run_collecting(
         steps,
         escapes,
     )
-}
-
-/// While guided by the cost-to-go, the robot can still be trapped (the memory was wrong or
-/// incomplete): the detector keeps watching.
-fn f_guided_stalled(
-    detector: &mut TrapDetector,
-    pose: &Pose,
-    d: f64,
-    esc: &crate::escape::EscapeParams,
-    follow: Option<&Follow>,
-) -> bool {
-    matches!(follow, Some(f) if f.guide.is_some()) && detector.update(pose.pos, d, esc).is_some()
 }
