@@ -37,7 +37,7 @@ pub struct EscapeParams {
     pub via_points: usize,
     /// How far a via-point may be from the one before (the first from the robot), metres. Default 6.0.
     pub radius: f64,
-    /// Remembered obstacles farther than this from the robot are ignored by the fitness, metres. Default 16.0.
+    /// Remembered obstacles farther than this from the robot are ignored by the fitness, metres. Default 40.0.
     pub memory_radius: f64,
     /// Fitness penalty when the way from the last via-point to the target is blocked, metres. Default 12.0.
     pub blocked_penalty: f64,
@@ -76,7 +76,7 @@ impl Default for EscapeParams {
             oscillation_radius: 0.6,
             via_points: 3,
             radius: 6.0,
-            memory_radius: 16.0,
+            memory_radius: 40.0,
             blocked_penalty: 12.0,
             length_weight: 0.3,
             visit_weight: 0.3,

@@ -205,9 +205,10 @@ pub fn run_collecting(
                 follow = None;
                 detector.reset();
                 since_best = 0;
-            } else if f.guide.is_some() && detector.update(pose.pos, d, &esc).is_some() {
-                // the memory was wrong or incomplete: trapped again while guided
-                trapped = Some("no progress while guided");
+            } else if f.guide.is_some() && detector.update(pose.pos, d, &esc) == Some("oscillation") {
+                // the memory was wrong or incomplete: trapped again while guided (going
+                // away from the target is expected here, so only oscillation counts)
+                trapped = Some("oscillation while guided");
             }
         } else if esc.enabled && trapped.is_none() {
             trapped = detector.update(pose.pos, d, &esc);
