@@ -165,22 +165,39 @@ impl<'w> Planner<'w> {
         let p = pose.pos;
         let near_limit = self.near_limit();
         let (edges, views) = (&mut self.edges, &mut self.views);
-        let add_view = |edges: &mut Vec<Edge>, views: &mut Vec<View>, start: usize| {
+        let add_view = |edges: &mut Vec<Edge>, views: &mut Vec<View>, start: usize, whole: Option<Aabb>| {
             if edges.len() > start {
-                let mut bb = Aabb { min: edges[start].a, max: edges[start].a };
-                for e in &edges[start..] {
-                    bb.min.x = bb.min.x.min(e.a.x).min(e.b.x);
-                    bb.min.y = bb.min.y.min(e.a.y).min(e.b.y);
-                    bb.max.x = bb.max.x.max(e.a.x).max(e.b.x);
-                    bb.max.y = bb.max.y.max(e.a.y).max(e.b.y);
-                }
+                // the box: the obstacle's own when it is wholly in view
+                let bb = whole.unwrap_or_else(|| {
+                    let mut bb = Aabb { min: edges[start].a, max: edges[start].a };
+                    for e in &edges[start..] {
+                        for q in [e.a, e.b] {
+                            if q.x < bb.min.x {
+                                bb.min.x = q.x;
+                            }
+                            if q.x > bb.max.x {
+                                bb.max.x = q.x;
+                            }
+                            if q.y < bb.min.y {
+                                bb.min.y = q.y;
+                            }
+                            if q.y > bb.max.y {
+                                bb.max.y = q.y;
+                            }
+                        }
+                    }
+                    bb
+                });
                 // the exact distance only where it can matter; beyond, the box's distance
                 // (a lower bound larger than every radius the step uses)
                 let lower = point_aabb_distance(p, &bb);
                 let dist = if lower < near_limit {
                     let mut d2 = f64::INFINITY;
                     for e in &edges[start..] {
-                        d2 = d2.min(distance2_point_segment(p, e.a, e.b));
+                        let x = distance2_point_segment(p, e.a, e.b);
+                        if x < d2 {
+                            d2 = x;
+                        }
                     }
                     d2.sqrt()
                 } else {
@@ -193,7 +210,8 @@ impl<'w> Planner<'w> {
         world.for_each_obstacle_in(&region, &mut self.stamp, |id| {
             let start = edges.len();
             let o = &world.obstacles[id];
-            if o.aabb.corners().iter().all(|&c| rect.contains(c)) {
+            let whole = o.aabb.corners().iter().all(|&c| rect.contains(c));
+            if whole {
                 for (k, (a, b)) in o.edges().enumerate() {
                     edges.push(Edge { a, b, key: ((id as u64) << 32) | k as u64 });
                 }
@@ -204,7 +222,7 @@ impl<'w> Planner<'w> {
                     }
                 }
             }
-            add_view(edges, views, start);
+            add_view(edges, views, start, whole.then_some(o.aabb));
         });
         let n = world.obstacles.len() as u64;
         for (k, (a, b)) in world.walls().into_iter().enumerate() {
@@ -212,7 +230,7 @@ impl<'w> Planner<'w> {
             if let Some((ca, cb)) = rect.clip_segment(a, b) {
                 edges.push(Edge { a: ca, b: cb, key: (n + k as u64) << 32 });
             }
-            add_view(edges, views, start);
+            add_view(edges, views, start, None);
         }
     }
 
@@ -508,9 +526,9 @@ impl<'w> Planner<'w> {
         self.by_width.iter().copied().find(|&c| fits_gap(width, self.configs[c].half_width, &self.params))
     }
 
-    /// Penalty (eq. 5/7) at `q` with the attraction measured along the route through `aim`.
-    fn penalty(&self, q: Vec2, aim: Vec2, route_rest: f64, cutoff2: f64) -> f64 {
-        let mut f = attraction(q.dist(aim) + route_rest, &self.params);
+    /// Eq. 5/7: the penalty at `q` is the attraction along the route through the aim plus
+    /// this: `f` plus the repulsion at `q` of the obstacles that repel.
+    fn add_repulsion(&self, mut f: f64, q: Vec2, cutoff2: f64) -> f64 {
         for &i in &self.repel {
             let v = &self.views[i as usize];
             let mut d2 = f64::INFINITY;
@@ -544,10 +562,16 @@ impl<'w> Planner<'w> {
         let mut best: Option<(f64, Pose)> = None;
         let h = Vec2::from_angle(pose.heading);
         let consider = |q: Vec2, best: &mut Option<(f64, Pose)>| {
-            if !self.world.bounds.contains(q) || !self.step_clear(pose.pos, q, r) {
+            if !self.world.bounds.contains(q) {
                 return;
             }
-            let f = self.penalty(q, aim, route_rest, cutoff2);
+            // the repulsion only adds: a candidate whose attraction alone is no better than
+            // the best so far cannot win (exactly the same choice, less work)
+            let fa = attraction(q.dist(aim) + route_rest, &self.params);
+            if best.is_some_and(|(bf, _)| fa >= bf) || !self.step_clear(pose.pos, q, r) {
+                return;
+            }
+            let f = self.add_repulsion(fa, q, cutoff2);
             if best.is_none_or(|(bf, _)| f < bf) {
                 let d = q - pose.pos;
                 *best = Some((f, Pose { pos: q, heading: d.y.atan2(d.x) }));
