@@ -713,21 +713,6 @@ impl<'w> Planner<'w> {
         if width(want) > width(config) && !fits_here(want, 0.0) {
             want = config;
         }
-        if std::env::var_os("SHAPESHIFT_DEBUG").is_some() {
-            eprintln!(
-                "pos ({:.2},{:.2}) h {:.2} cfg {} aim ({:.2},{:.2}) gapcfg {:?} want {} gaps {:?} clear {:.2}",
-                pose.pos.x,
-                pose.pos.y,
-                pose.heading,
-                config,
-                aim.x,
-                aim.y,
-                gap_choice,
-                want,
-                self.gaps.iter().map(|g| (g.width * 100.0).round() / 100.0).collect::<Vec<_>>(),
-                clearance
-            );
-        }
         // the chosen configuration must have a move; else narrower ones are tried
         let want_w = self.configs[want].half_width;
         let order =
