@@ -448,7 +448,7 @@ fn mutate(child: &mut [f64], bounds: &[(f64, f64)], pm: f64, scale: f64, rng: &m
 
 /// Benchmark functions (minimisation forms) and a helper comparing GA modes on them.
 pub mod test_functions {
-    use super::{optimize, GaMode, GaParams};
+    use super::{optimize_seeded, GaMode, GaParams};
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
     use serde::{Deserialize, Serialize};
@@ -492,6 +492,9 @@ pub mod test_functions {
         pub median_evaluations: f64,
         /// Median wall time of one run in microseconds, over all runs (NaN if none).
         pub median_time_us: f64,
+        /// Median of the best fitness each run ended with, over all runs (stopping at the
+        /// target ends a run early, so this is at least the target for successful runs).
+        pub median_best_fitness: f64,
     }
 
     /// Median (mean of the two middle values for an even count); NaN when empty.
@@ -524,16 +527,33 @@ pub mod test_functions {
         seed: u64,
         fitness: F,
     ) -> Vec<CompareRow> {
+        compare_on_seeded(problem, bounds, &[], target, params, modes, runs, seed, fitness)
+    }
+
+    /// [`compare_on`] with part of every initial population given (as `optimize_seeded`).
+    #[allow(clippy::too_many_arguments)]
+    pub fn compare_on_seeded<F: Fn(&[f64]) -> f64>(
+        problem: &str,
+        bounds: &[(f64, f64)],
+        initial: &[Vec<f64>],
+        target: f64,
+        params: &GaParams,
+        modes: &[GaMode],
+        runs: usize,
+        seed: u64,
+        fitness: F,
+    ) -> Vec<CompareRow> {
         modes
             .iter()
             .map(|&mode| {
                 let p = GaParams { mode, target_fitness: Some(target), ..params.clone() };
-                let (mut gens, mut evals, mut times) = (Vec::new(), Vec::new(), Vec::new());
+                let (mut gens, mut evals, mut times, mut bests) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
                 for r in 0..runs {
                     let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_add(r as u64));
                     let t0 = std::time::Instant::now();
-                    let res = optimize(bounds, &p, &mut rng, &fitness);
+                    let res = optimize_seeded(bounds, &p, initial, &mut rng, &fitness);
                     times.push(t0.elapsed().as_secs_f64() * 1e6);
+                    bests.push(res.best_fitness);
                     if res.reached_target {
                         gens.push(res.generations as f64);
                         evals.push(res.evaluations as f64);
@@ -547,6 +567,7 @@ pub mod test_functions {
                     median_generations: median(&mut gens),
                     median_evaluations: median(&mut evals),
                     median_time_us: median(&mut times),
+                    median_best_fitness: median(&mut bests),
                 }
             })
             .collect()
