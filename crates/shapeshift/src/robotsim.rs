@@ -543,17 +543,7 @@ impl<'w> MainControl<'w> {
             None => self.planner.field(&planner::Pose { pos: est.pos, heading: est.heading }).aabb().inflated(0.3),
         };
         self.segs.clear();
-        let t0 = std::time::Instant::now();
         self.memory.segments(now, &region, offset, radius.is_some(), &mut self.segs);
-        if std::env::var_os("SHAPESHIFT_SONAR_PROF").is_some() {
-            eprintln!(
-                "gather {:?} segs {} pts {} in {:?}",
-                radius,
-                self.segs.len(),
-                self.memory.last_gathered(),
-                t0.elapsed()
-            );
-        }
     }
 
     fn moving(&self) -> bool {
@@ -670,18 +660,12 @@ impl<'w> MainControl<'w> {
                     let want = self.robot_index[target];
                     match self.status {
                         Some((cur, _, false)) if cur == want => {
-                            if std::env::var_os("SHAPESHIFT_SONAR_DEBUG").is_some() {
-                                eprintln!("t {now:.2} transformed to {target}");
-                            }
                             self.config = target;
                             self.est.set_track_width(2.0 * self.allowed[target].half_width);
                             self.events.push(MainEvent::Transformed { config: target, estimate: self.est.pose() });
                             self.state = State::Plan;
                         }
                         _ => {
-                            if std::env::var_os("SHAPESHIFT_SONAR_DEBUG").is_some() {
-                                eprintln!("t {now:.2} waiting for {want}: status {:?}", self.status);
-                            }
                             return (0.0, 0.0);
                         }
                     }
@@ -771,36 +755,6 @@ impl<'w> MainControl<'w> {
             let beyond = via.filter(|v| v.dist(est.pos) > 0.3).unwrap_or(self.goal);
             r = self.planner.step_sensed(&ppose, self.config, Some(beyond), Some(&self.segs));
         }
-        if let Some(path) = std::env::var_os("SHAPESHIFT_SONAR_TRACE") {
-            use std::io::Write as _;
-            let segs: Vec<[f64; 5]> =
-                self.segs.iter().map(|s| [(s.0 >> 32) as f64, s.1.x, s.1.y, s.2.x, s.2.y]).collect();
-            let line = serde_json::json!({
-                "t": now, "est": [est.pos.x, est.pos.y, est.heading], "config": self.config,
-                "want": r.config, "next": r.next.map(|n| [n.pos.x, n.pos.y]), "aim": [r.aim.x, r.aim.y],
-                "via": via.map(|v| [v.x, v.y]), "segs": segs,
-                "near": self.memory.hits_near(now, self.local.pos, 1.5).iter()
-                    .map(|(p, n, age)| [p.x + offset.x, p.y + offset.y, *n as f64, *age]).collect::<Vec<_>>(),
-            });
-            if let Ok(mut f) = std::fs::OpenOptions::new().create(true).append(true).open(path) {
-                let _ = writeln!(f, "{line}");
-            }
-        }
-        if std::env::var_os("SHAPESHIFT_SONAR_DEBUG").is_some() {
-            eprintln!(
-                "t {now:.2} est ({:.2},{:.2},{:.2}) cfg {} -> {} next {:?} aim ({:.2},{:.2}) segs {} via {:?}",
-                est.pos.x,
-                est.pos.y,
-                est.heading,
-                self.config,
-                r.config,
-                r.next.map(|n| (n.pos.x, n.pos.y)),
-                r.aim.x,
-                r.aim.y,
-                self.segs.len(),
-                via
-            );
-        }
         let mut trapped: Option<&'static str> = None;
         if r.config != self.config
             && self.allowed[r.config].half_width > self.allowed[self.config].half_width
@@ -818,9 +772,6 @@ impl<'w> MainControl<'w> {
             } else {
                 out.push(Message::ConfigurationCommand { target: self.robot_index[r.config] });
                 self.last_transform = self.travelled;
-                if std::env::var_os("SHAPESHIFT_SONAR_DEBUG").is_some() {
-                    eprintln!("t {now:.2} command {} -> {} status {:?}", self.config, r.config, self.status);
-                }
                 self.status = None;
                 self.state = State::Transform { target: r.config };
             }
@@ -1056,80 +1007,159 @@ impl MotorModule {
 
 /// [`run_sonar`] with every option.
 pub fn run_sonar_with(scenario: &Scenario, opts: &RunOptions, so: &SonarOptions) -> SonarRun {
-    let allowed: Vec<Configuration> = scenario.allowed().into_iter().cloned().collect();
-    let seed = opts.seed;
-    let mut rng_sensors = ChaCha8Rng::seed_from_u64(seed);
-    rng_sensors.set_stream(1);
-    let mut rng_odo = ChaCha8Rng::seed_from_u64(seed);
-    rng_odo.set_stream(2);
-    let start = Pose { pos: scenario.start, heading: scenario.start_heading };
-    let odometer = Odometer::new(&so.sensors.noise, &mut rng_odo);
-    let mut motor = MotorModule {
-        drive: Drive::new(start, &allowed[0], &so.drive),
-        clock: 0.0,
-        odometer,
-        rng: rng_odo,
-        robot: scenario.robot.configurations.clone(),
-        times: so.transform_times.clone(),
-        heartbeat: 0,
-    };
-    let mut suite = SensorSuite::new(so.sensors.clone());
-    let mut stamp = Stamp::default();
-    let mut hub = Hub { bus: SimBus::new(so.bus.clone()), log: so.log_frames.then(Vec::new), sent: 0 };
-    let mut main = MainControl::new(scenario, opts, so);
-    let names: Vec<String> = allowed.iter().map(|c| c.name.clone()).collect();
-    let step_at = |t: f64, p: Pose, c: usize| Step {
-        t,
-        x: p.pos.x,
-        y: p.pos.y,
-        heading: p.heading,
-        configuration: names[c].clone(),
-    };
-    let mut steps = vec![step_at(0.0, start, 0)];
-    let mut sensed: Vec<SensedStep> =
-        vec![SensedStep { estimate: [start.pos.x, start.pos.y, start.heading], sonar: vec![] }];
-    let mut escapes: Vec<Escape> = Vec::new();
-    let mut events = Vec::new();
-    let mut main_inbox: Vec<(f64, CanFrame)> = Vec::new();
-    let mut motor_inbox: Vec<(f64, CanFrame)> = Vec::new();
-    let tick = so.tick;
-    let max_time = so.max_time.unwrap_or(4.0 * main.max_steps as f64 * scenario.params.dt);
-    let main_delay = 0.002_f64.min(0.25 * tick);
-    let mut worst_err: f64 = 0.0;
-    let mut k: u64 = 0;
-    let mut next_heartbeat = 0.0;
-    let sonar_params = so.sensors.sonar.clone();
-    let outcome = loop {
-        let t = k as f64 * tick;
-        // the motor module: commands at their delivery times, then the drive to t
-        while let Some((td, f)) = hub.bus.receive_timed(t) {
+    let mut sim = SonarSim::new(scenario, opts, so);
+    while sim.tick().is_none() {}
+    sim.finish()
+}
+
+/// A sonar run in progress, one tick at a time ([`run_sonar_with`] ticks it to the end).
+pub struct SonarSim<'a> {
+    scenario: &'a Scenario,
+    opts: &'a RunOptions,
+    so: &'a SonarOptions,
+    names: Vec<String>,
+    rng_sensors: ChaCha8Rng,
+    motor: MotorModule,
+    suite: SensorSuite,
+    stamp: Stamp,
+    hub: Hub,
+    main: MainControl<'a>,
+    steps: Vec<Step>,
+    sensed: Vec<SensedStep>,
+    escapes: Vec<Escape>,
+    events: Vec<crate::sensors::SensorEvent>,
+    main_inbox: Vec<(f64, CanFrame)>,
+    motor_inbox: Vec<(f64, CanFrame)>,
+    max_time: f64,
+    main_delay: f64,
+    worst_err: f64,
+    k: u64,
+    next_heartbeat: f64,
+    outcome: Option<Outcome>,
+}
+
+impl<'a> SonarSim<'a> {
+    /// The robot standing at the scenario's start, nothing sent yet.
+    pub fn new(scenario: &'a Scenario, opts: &'a RunOptions, so: &'a SonarOptions) -> Self {
+        let allowed: Vec<Configuration> = scenario.allowed().into_iter().cloned().collect();
+        let mut rng_sensors = ChaCha8Rng::seed_from_u64(opts.seed);
+        rng_sensors.set_stream(1);
+        let mut rng_odo = ChaCha8Rng::seed_from_u64(opts.seed);
+        rng_odo.set_stream(2);
+        let start = Pose { pos: scenario.start, heading: scenario.start_heading };
+        let odometer = Odometer::new(&so.sensors.noise, &mut rng_odo);
+        let motor = MotorModule {
+            drive: Drive::new(start, &allowed[0], &so.drive),
+            clock: 0.0,
+            odometer,
+            rng: rng_odo,
+            robot: scenario.robot.configurations.clone(),
+            times: so.transform_times.clone(),
+            heartbeat: 0,
+        };
+        let main = MainControl::new(scenario, opts, so);
+        let names: Vec<String> = allowed.iter().map(|c| c.name.clone()).collect();
+        let max_time = so.max_time.unwrap_or(4.0 * main.max_steps as f64 * scenario.params.dt);
+        let step0 = Step {
+            t: 0.0,
+            x: start.pos.x,
+            y: start.pos.y,
+            heading: start.heading,
+            configuration: names[0].clone(),
+        };
+        SonarSim {
+            scenario,
+            opts,
+            so,
+            names,
+            rng_sensors,
+            motor,
+            suite: SensorSuite::new(so.sensors.clone()),
+            stamp: Stamp::default(),
+            hub: Hub { bus: SimBus::new(so.bus.clone()), log: so.log_frames.then(Vec::new), sent: 0 },
+            main,
+            steps: vec![step0],
+            sensed: vec![SensedStep { estimate: [start.pos.x, start.pos.y, start.heading], sonar: vec![] }],
+            escapes: Vec::new(),
+            events: Vec::new(),
+            main_inbox: Vec::new(),
+            motor_inbox: Vec::new(),
+            max_time,
+            main_delay: 0.002_f64.min(0.25 * so.tick),
+            worst_err: 0.0,
+            k: 0,
+            next_heartbeat: 0.0,
+            outcome: None,
+        }
+    }
+
+    /// The simulated time of the next tick, seconds.
+    pub fn time(&self) -> f64 {
+        self.k as f64 * self.so.tick
+    }
+
+    /// The true pose.
+    pub fn true_pose(&self) -> Pose {
+        self.motor.drive.state.pose
+    }
+
+    /// The main control module.
+    pub fn main(&self) -> &MainControl<'a> {
+        &self.main
+    }
+
+    fn step_at(&self, t: f64, p: Pose, c: usize) -> Step {
+        Step { t, x: p.pos.x, y: p.pos.y, heading: p.heading, configuration: self.names[c].clone() }
+    }
+
+    fn route(&mut self, until: f64) {
+        while let Some((td, f)) = self.hub.bus.receive_timed(until) {
             if to_motor(f.id) {
-                motor_inbox.push((td, f));
+                self.motor_inbox.push((td, f));
             } else {
-                main_inbox.push((td, f));
+                self.main_inbox.push((td, f));
             }
         }
-        for (td, f) in motor_inbox.drain(..) {
-            motor.advance(td);
+    }
+
+    /// One tick (see the module docs); the outcome once the run has ended.
+    pub fn tick(&mut self) -> Option<Outcome> {
+        if self.outcome.is_some() {
+            return self.outcome;
+        }
+        let so = self.so;
+        let t = self.time();
+        // the motor module: commands at their delivery times, then the drive to t
+        self.route(t);
+        for (td, f) in std::mem::take(&mut self.motor_inbox) {
+            self.motor.advance(td);
             if let Ok(m) = decode(&f) {
-                motor.handle(m);
+                self.motor.handle(m);
             }
         }
-        motor.advance(t);
-        for m in motor.report() {
-            hub.send(t, &m);
+        self.motor.advance(t);
+        for m in self.motor.report() {
+            self.hub.send(t, &m);
         }
         // the sensor modules, at the true pose
-        let truth = motor.drive.state.pose;
-        let cfg_now = sensing_body(motor.drive.configuration(), so);
-        events.clear();
-        suite.poll(t, &scenario.world, &mut stamp, truth, &cfg_now, &mut rng_sensors, &mut events);
-        for e in &events {
+        let truth = self.motor.drive.state.pose;
+        let cfg_now = sensing_body(self.motor.drive.configuration(), so);
+        self.events.clear();
+        self.suite.poll(
+            t,
+            &self.scenario.world,
+            &mut self.stamp,
+            truth,
+            &cfg_now,
+            &mut self.rng_sensors,
+            &mut self.events,
+        );
+        for e in &self.events {
             let m = match e.reading {
                 Reading::Sonar { sensor, range } => {
                     if so.record_sensors {
-                        let (apex, dir) = sonar_mounts(&cfg_now, &sonar_params)[sensor].in_world(truth);
-                        sensed.last_mut().unwrap().sonar.push(SonarRay {
+                        let (apex, dir) = sonar_mounts(&cfg_now, &so.sensors.sonar)[sensor].in_world(truth);
+                        self.sensed.last_mut().unwrap().sonar.push(SonarRay {
                             t: e.time,
                             sensor: sensor as u8,
                             x: apex.x,
@@ -1144,90 +1174,92 @@ pub fn run_sonar_with(scenario: &Scenario, opts: &RunOptions, so: &SonarOptions)
                 Reading::Gps { pos } => Message::gps(pos),
                 Reading::Inclinometer { pitch, roll } => Message::inclination(pitch, roll),
             };
-            hub.send(t, &m);
+            self.hub.send(t, &m);
         }
-        if t >= next_heartbeat {
+        if t >= self.next_heartbeat {
             for n in [node::MOTOR, node::SONAR, node::NAV] {
-                hub.send(t, &Message::Heartbeat { node: n, counter: motor.heartbeat, state: 0 });
+                self.hub.send(t, &Message::Heartbeat { node: n, counter: self.motor.heartbeat, state: 0 });
             }
-            motor.heartbeat = motor.heartbeat.wrapping_add(1);
-            next_heartbeat += 1.0;
+            self.motor.heartbeat = self.motor.heartbeat.wrapping_add(1);
+            self.next_heartbeat += 1.0;
         }
         // the main control module
-        let tm = t + main_delay;
-        while let Some((td, f)) = hub.bus.receive_timed(tm) {
-            if to_motor(f.id) {
-                motor_inbox.push((td, f));
-            } else {
-                main_inbox.push((td, f));
-            }
-        }
-        motor.advance(tm);
-        let sends = main.tick(tm, &main_inbox);
-        main_inbox.clear();
+        let tm = t + self.main_delay;
+        self.route(tm);
+        self.motor.advance(tm);
+        let sends = self.main.tick(tm, &self.main_inbox);
+        self.main_inbox.clear();
         for m in &sends {
-            hub.send(tm, m);
+            self.hub.send(tm, m);
         }
-        let truth = motor.drive.state.pose;
-        for ev in main.take_events() {
+        let truth = self.motor.drive.state.pose;
+        for ev in self.main.take_events() {
             match ev {
                 MainEvent::Planned { config, estimate } | MainEvent::Transformed { config, estimate } => {
-                    worst_err = worst_err.max(estimate.pos.dist(truth.pos));
-                    steps.push(step_at(tm, truth, config));
-                    sensed.push(SensedStep {
+                    self.worst_err = self.worst_err.max(estimate.pos.dist(truth.pos));
+                    let st = self.step_at(tm, truth, config);
+                    self.steps.push(st);
+                    self.sensed.push(SensedStep {
                         estimate: [estimate.pos.x, estimate.pos.y, estimate.heading],
                         sonar: vec![],
                     });
                 }
                 MainEvent::Escaped(mut e) => {
-                    e.step = steps.len() - 1;
-                    escapes.push(e);
+                    e.step = self.steps.len() - 1;
+                    self.escapes.push(e);
                 }
             }
         }
-        if let Some(o) = main.outcome() {
-            break o;
-        }
-        if t > max_time {
-            break Outcome::Timeout;
-        }
-        k += 1;
-    };
-    // the final pose
-    let end_t = motor.clock;
-    let truth = motor.drive.state.pose;
-    let last = steps.last().unwrap();
-    if last.pos().dist(truth.pos) > 1e-12 || (last.heading - truth.heading).abs() > 1e-12 {
-        steps.push(step_at(end_t.max(last.t), truth, main.config()));
-        let e = main.estimate();
-        sensed.push(SensedStep { estimate: [e.pos.x, e.pos.y, e.heading], sonar: vec![] });
+        self.k += 1;
+        self.outcome = match self.main.outcome() {
+            Some(o) => Some(o),
+            None if t > self.max_time => Some(Outcome::Timeout),
+            None => None,
+        };
+        self.outcome
     }
-    let mut record = RunRecord::from_steps(
-        &scenario.name,
-        &opts.planner,
-        scenario.configurations.clone(),
-        opts.seed,
-        outcome,
-        steps,
-        escapes,
-    );
-    record.perception = Some("sonar".into());
-    if so.record_sensors {
-        record.sensing = Some(Sensing { noise: noise_name(&so.sensors.noise).into(), steps: sensed });
-    }
-    let stats = hub.bus.stats();
-    let offset = main.estimate().pos - main.local.pos;
-    let final_memory = main.memory().hits(end_t).into_iter().map(|p| p + offset).collect();
-    let activity = main.activity().map(|k| k as f64 * tick);
-    SonarRun {
-        final_memory,
-        activity,
-        record,
-        frames: hub.log.unwrap_or_default(),
-        frame_count: hub.sent,
-        bus_load: if end_t > 0.0 { stats.busy_time / end_t } else { 0.0 },
-        plans: main.plans(),
-        sim_time: end_t,
-        worst_estimate_error: worst_err,
+
+    /// The record of the run so far (ended as timed out if it has not ended) and its bus
+    /// statistics.
+    pub fn finish(mut self) -> SonarRun {
+        let outcome = self.outcome.unwrap_or(Outcome::Timeout);
+        let end_t = self.motor.clock;
+        let truth = self.motor.drive.state.pose;
+        let last = self.steps.last().unwrap();
+        if last.pos().dist(truth.pos) > 1e-12 || (last.heading - truth.heading).abs() > 1e-12 {
+            let st = self.step_at(end_t.max(last.t), truth, self.main.config());
+            self.steps.push(st);
+            let e = self.main.estimate();
+            self.sensed.push(SensedStep { estimate: [e.pos.x, e.pos.y, e.heading], sonar: vec![] });
+        }
+        let (scenario, opts, so) = (self.scenario, self.opts, self.so);
+        let mut record = RunRecord::from_steps(
+            &scenario.name,
+            &opts.planner,
+            scenario.configurations.clone(),
+            opts.seed,
+            outcome,
+            self.steps,
+            self.escapes,
+        );
+        record.perception = Some("sonar".into());
+        if so.record_sensors {
+            record.sensing = Some(Sensing { noise: noise_name(&so.sensors.noise).into(), steps: self.sensed });
+        }
+        let stats = self.hub.bus.stats();
+        let offset = self.main.estimate().pos - self.main.local.pos;
+        let final_memory = self.main.memory().hits(end_t).into_iter().map(|p| p + offset).collect();
+        let activity = self.main.activity().map(|k| k as f64 * so.tick);
+        SonarRun {
+            final_memory,
+            activity,
+            record,
+            frames: self.hub.log.unwrap_or_default(),
+            frame_count: self.hub.sent,
+            bus_load: if end_t > 0.0 { stats.busy_time / end_t } else { 0.0 },
+            plans: self.main.plans(),
+            sim_time: end_t,
+            worst_estimate_error: self.worst_err,
+        }
     }
 }
