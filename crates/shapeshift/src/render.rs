@@ -73,6 +73,31 @@ pub fn svg(scenario: &Scenario, run: Option<&RunRecord>, params: &PlannerParams,
                 );
             }
         }
+        // sonar returns (records made with --record-sensors): a ray to each echo, faint
+        // to the full range when no echo came back; at most about 2000 rays
+        if let Some(sensing) = &r.sensing {
+            let total: usize = sensing.steps.iter().map(|s| s.sonar.len()).sum();
+            let every = total.div_ceil(2000).max(1);
+            let max_range = crate::sensors::SonarParams::default().max_range;
+            for ray in sensing.steps.iter().flat_map(|s| s.sonar.iter()).step_by(every) {
+                let (len, style) = match ray.range {
+                    Some(d) => (d, r##"stroke="#2a9d8f" stroke-opacity="0.35""##),
+                    None => (max_range, r##"stroke="#2a9d8f" stroke-opacity="0.08""##),
+                };
+                let (ex, ey) = (ray.x + len * ray.heading.cos(), ray.y + len * ray.heading.sin());
+                let _ = writeln!(
+                    s,
+                    r#"<line x1="{:.2}" y1="{:.2}" x2="{:.2}" y2="{:.2}" {style} stroke-width="0.6"/>"#,
+                    x(ray.x),
+                    y(ray.y),
+                    x(ex),
+                    y(ey)
+                );
+                if ray.range.is_some() {
+                    let _ = writeln!(s, r##"<circle cx="{:.2}" cy="{:.2}" r="1.3" fill="#e76f51"/>"##, x(ex), y(ey));
+                }
+            }
+        }
         // the path, one polyline per run of a configuration
         let mut i = 0;
         while i + 1 < n {

@@ -1060,13 +1060,8 @@ impl<'a> SonarSim<'a> {
         let main = MainControl::new(scenario, opts, so);
         let names: Vec<String> = allowed.iter().map(|c| c.name.clone()).collect();
         let max_time = so.max_time.unwrap_or(4.0 * main.max_steps as f64 * scenario.params.dt);
-        let step0 = Step {
-            t: 0.0,
-            x: start.pos.x,
-            y: start.pos.y,
-            heading: start.heading,
-            configuration: names[0].clone(),
-        };
+        let step0 =
+            Step { t: 0.0, x: start.pos.x, y: start.pos.y, heading: start.heading, configuration: names[0].clone() };
         SonarSim {
             scenario,
             opts,

@@ -38,6 +38,35 @@ pub struct Args {
     /// What the reference planner minimises: path length or travel time.
     #[arg(long, value_enum)]
     objective: Option<ObjectiveArg>,
+    /// How the robot perceives the world: oracle (the world's polygons inside the
+    /// visibility field) or sonar (its own memory of its ultrasonic rangers' returns, the
+    /// control modules talking over the simulated CAN bus; paper planner only).
+    #[arg(long, value_enum, default_value_t = PerceptionArg::Oracle)]
+    perception: PerceptionArg,
+    /// Sensor noise in sonar mode: ideal (none) or realistic.
+    #[arg(long, value_enum)]
+    noise: Option<NoiseArg>,
+    /// Sonar mode: put the sensor readings and pose estimates of every step in the record.
+    #[arg(long)]
+    record_sensors: bool,
+}
+
+/// `--perception` values.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PerceptionArg {
+    /// The world's polygons inside the visibility field.
+    Oracle,
+    /// The robot's sonar memory.
+    Sonar,
+}
+
+/// `--noise` values.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum NoiseArg {
+    /// No noise.
+    Ideal,
+    /// The realistic preset of the sensor models.
+    Realistic,
 }
 
 /// `--planner` values.
@@ -112,8 +141,36 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             _ => shapeshift::reference::Objective::Length,
         },
     };
+    let sonar = a.perception == PerceptionArg::Sonar;
+    if !sonar && (a.noise.is_some() || a.record_sensors) {
+        anyhow::bail!("--noise and --record-sensors apply to --perception sonar only");
+    }
+    if sonar && kind != PlannerKind::Paper {
+        anyhow::bail!("--perception sonar applies to --planner paper only");
+    }
     let t0 = std::time::Instant::now();
-    let rec = shapeshift::bench::run_planner(kind, &sc, &opts);
+    let mut sonar_run = None;
+    let rec = if sonar {
+        let noise = match a.noise {
+            Some(NoiseArg::Ideal) => shapeshift::sensors::SensorNoise::ideal(),
+            _ => shapeshift::sensors::SensorNoise::realistic(),
+        };
+        let mut so = shapeshift::robotsim::SonarOptions::with_noise(noise);
+        so.record_sensors = a.record_sensors;
+        let ro = shapeshift::sim::RunOptions {
+            seed: a.seed,
+            max_steps: a.max_steps,
+            escape: a.no_escape.then_some(false),
+            ga: a.ga.map(Into::into),
+            ..Default::default()
+        };
+        let run = shapeshift::robotsim::run_sonar_with(&sc, &ro, &so);
+        let rec = run.record.clone();
+        sonar_run = Some(run);
+        rec
+    } else {
+        shapeshift::bench::run_planner(kind, &sc, &opts)
+    };
     let dt = t0.elapsed();
     let tr: Vec<String> = rec.transformations.iter().map(|t| format!("{}->{}@{}", t.from, t.to, t.step)).collect();
     println!("scenario       {}", sc.name);
@@ -126,6 +183,13 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     println!("transforms     {}", if tr.is_empty() { "none".into() } else { tr.join(" ") });
     println!("escapes        {}", rec.escapes.len());
     println!("planning time  {:.3} ms", dt.as_secs_f64() * 1e3);
+    if let Some(run) = &sonar_run {
+        let noise = if a.noise == Some(NoiseArg::Ideal) { "ideal" } else { "realistic" };
+        println!("perception     sonar, {noise} noise");
+        println!("plans          {}", run.plans);
+        println!("bus            {} frames, load {:.1} %", run.frame_count, 100.0 * run.bus_load);
+        println!("estimate error {:.3} m at worst (at a plan)", run.worst_estimate_error);
+    }
     if let Some(out) = &a.out {
         super::write_atomic(out, rec.to_json().as_bytes())?;
     }
