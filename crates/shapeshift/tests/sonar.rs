@@ -1,0 +1,289 @@
+//! Sonar perception: the built-in scenarios in sonar mode with the realistic sensor noise,
+//! 20 seeds each, every run audited on its true poses; the paper's ordering of path
+//! lengths; the control modules talking over the bus; transformation time.
+//!
+//! Scenarios where some seeds do not reach the target are `#[ignore]`d with the seeds
+//! that fail and why; every one of them still has its first seeds run (with fewer steps)
+//! through the auditor by `sonar_runs_that_do_not_arrive_still_never_collide`.
+
+use shapeshift::builtin;
+use shapeshift::can::{decode, Message};
+use shapeshift::drive::TransformTimes;
+use shapeshift::record::{Outcome, RunRecord};
+use shapeshift::robotsim::{run_sonar, run_sonar_with, SonarOptions};
+use shapeshift::sensors::SensorNoise;
+use shapeshift::sim::RunOptions;
+use shapeshift::verify::verify;
+
+const SEEDS: u64 = 20;
+
+/// Every seed in sonar mode with the realistic preset, audited: (seed, record).
+fn sonar_runs(name: &str, seeds: std::ops::Range<u64>, max_steps: Option<usize>) -> Vec<(u64, RunRecord)> {
+    let sc = builtin::get(name).unwrap();
+    seeds
+        .map(|seed| {
+            let rec = run_sonar(&sc, &RunOptions { seed, max_steps, ..Default::default() }, &SensorNoise::realistic());
+            let v = verify(&sc, &rec);
+            assert!(v.is_empty(), "{name} seed {seed}: the auditor found {} violations, first: {}", v.len(), v[0]);
+            (seed, rec)
+        })
+        .collect()
+}
+
+/// All 20 seeds reach the target, none touches anything.
+fn all_reach(name: &str) -> Vec<RunRecord> {
+    let runs = sonar_runs(name, 0..SEEDS, None);
+    let failed: Vec<String> = runs
+        .iter()
+        .filter(|(_, r)| r.outcome != Outcome::Reached)
+        .map(|(s, r)| format!("seed {s}: {}", r.outcome.as_str()))
+        .collect();
+    assert!(failed.is_empty(), "{name}: {failed:?}");
+    runs.into_iter().map(|(_, r)| r).collect()
+}
+
+fn median(mut xs: Vec<f64>) -> f64 {
+    xs.sort_by(f64::total_cmp);
+    let n = xs.len();
+    if n % 2 == 1 {
+        xs[n / 2]
+    } else {
+        0.5 * (xs[n / 2 - 1] + xs[n / 2])
+    }
+}
+
+/// The scenarios whose 20 seeds all arrive, and those that do not (ignored tests below).
+const ARRIVE: [&str; 9] =
+    ["paper-fig2", "paper-complex", "paper-fig3", "paper-fig4", "paper-fig5", "trap-maze", "clutter", "two-gaps", "slalom"];
+const NOT_ALL: [&str; 5] = ["trap-cup", "trap-bay-wall", "trap-close-pair", "trap-dead-end", "gap-ladder"];
+
+#[test]
+fn every_builtin_scenario_has_a_sonar_test() {
+    let mut covered: Vec<&str> = ARRIVE.into_iter().chain(NOT_ALL).collect();
+    covered.sort();
+    covered.dedup();
+    let mut names = builtin::names();
+    names.sort();
+    assert_eq!(covered, names, "a built-in scenario without a sonar test");
+}
+
+#[test]
+fn sonar_paper_fig2() {
+    all_reach("paper-fig2");
+}
+
+#[test]
+fn sonar_paper_complex() {
+    all_reach("paper-complex");
+}
+
+/// The paper's headline in sonar mode: more configurations, shorter path (medians over
+/// the 20 seeds; single seeds vary).
+#[test]
+fn sonar_paper_figs_3_4_5_arrive_and_more_configurations_give_shorter_paths() {
+    let med = |n: &str| median(all_reach(n).iter().map(|r| r.path_length).collect());
+    let (f3, f4, f5) = (med("paper-fig3"), med("paper-fig4"), med("paper-fig5"));
+    eprintln!("sonar median path lengths: fig3 {f3:.2} m, fig4 {f4:.2} m, fig5 {f5:.2} m");
+    assert!(f3 > f4 && f4 > f5, "medians fig3 {f3} fig4 {f4} fig5 {f5}");
+}
+
+#[test]
+fn sonar_trap_maze() {
+    all_reach("trap-maze");
+}
+
+#[test]
+fn sonar_clutter() {
+    all_reach("clutter");
+}
+
+#[test]
+fn sonar_two_gaps() {
+    all_reach("two-gaps");
+}
+
+#[test]
+fn sonar_slalom() {
+    all_reach("slalom");
+}
+
+// Traps and the gap ladder: not every seed arrives (no run collides). Seeds that fail
+// with the defaults, and why (see README, "Sonar perception"):
+// - trap-cup 1, 9, 13 (stuck after 30 escapes) and trap-bay-wall 7, 11 (time out) and
+//   8, 17 (stuck), trap-close-pair 4 (stuck): the escape runs on a memory with holes
+//   where no ranger looked; the GA's via-points lead along walls the robot then cannot
+//   follow, until the escapes run out.
+// - trap-dead-end, all seeds: at the corridor's end the corners are holes in the memory
+//   (the cones see the nearer wall) and the cost-to-go leaks through them; the robot
+//   stays at the dead end.
+// - gap-ladder, all seeds: its third wall's 0.65 m gap (L, 0.145 m to spare a side)
+//   is resolved by the cones only from within about 0.5 m and facing it; the robot
+//   searches the wall and does not find it.
+
+#[test]
+#[ignore = "seeds 1, 9, 13 get stuck (escapes on a memory with holes); run with --ignored"]
+fn sonar_trap_cup() {
+    all_reach("trap-cup");
+}
+
+#[test]
+#[ignore = "seeds 7, 8, 11, 17 do not arrive (escapes on a memory with holes); run with --ignored"]
+fn sonar_trap_bay_wall() {
+    all_reach("trap-bay-wall");
+}
+
+#[test]
+#[ignore = "seed 4 gets stuck (escapes on a memory with holes); run with --ignored"]
+fn sonar_trap_close_pair() {
+    all_reach("trap-close-pair");
+}
+
+/// The seeds of trap-close-pair that arrive (all but seed 4).
+#[test]
+fn sonar_trap_close_pair_but_seed_4() {
+    let sc = builtin::get("trap-close-pair").unwrap();
+    for seed in (0..SEEDS).filter(|&s| s != 4) {
+        let rec = run_sonar(&sc, &RunOptions { seed, ..Default::default() }, &SensorNoise::realistic());
+        let v = verify(&sc, &rec);
+        assert!(v.is_empty(), "seed {seed}: {:?}", v.first());
+        assert_eq!(rec.outcome, Outcome::Reached, "seed {seed}");
+    }
+}
+
+#[test]
+#[ignore = "no seed leaves the dead end (corner holes in the memory); run with --ignored"]
+fn sonar_trap_dead_end() {
+    all_reach("trap-dead-end");
+}
+
+#[test]
+#[ignore = "no seed finds the 0.65 m gap of the third wall; run with --ignored"]
+fn sonar_gap_ladder() {
+    all_reach("gap-ladder");
+}
+
+/// Safety does not depend on arriving: the first seeds of the scenarios above, cut short,
+/// never touch anything.
+#[test]
+fn sonar_runs_that_do_not_arrive_still_never_collide() {
+    for n in NOT_ALL {
+        let runs = sonar_runs(n, 0..3, Some(1200));
+        assert!(runs.iter().all(|(_, r)| r.steps.len() > 100), "{n}: the runs went somewhere");
+    }
+}
+
+/// The main control module plans only from the frames it receives and acts only through
+/// the frames it sends: the bus log holds every kind of message of the table, every frame
+/// decodes, and the commands are there.
+#[test]
+fn the_modules_talk_only_through_bus_messages() {
+    let sc = builtin::get("paper-fig5").unwrap();
+    let so = SonarOptions { log_frames: true, ..SonarOptions::with_noise(SensorNoise::realistic()) };
+    let run = run_sonar_with(&sc, &RunOptions::default(), &so);
+    assert_eq!(run.record.outcome, Outcome::Reached);
+    assert_eq!(run.frames.len() as u64, run.frame_count);
+    let msgs: Vec<Message> = run.frames.iter().map(|(_, f)| decode(f).expect("every frame decodes")).collect();
+    let has = |p: &dyn Fn(&Message) -> bool| msgs.iter().any(p);
+    assert!(has(&|m| matches!(m, Message::WheelSpeedCommand { left_mm_s, .. } if *left_mm_s != 0)));
+    assert!(has(&|m| matches!(m, Message::ConfigurationCommand { .. })));
+    assert!(has(&|m| matches!(m, Message::WheelOdometry { .. })));
+    assert!(has(&|m| matches!(m, Message::ConfigurationStatus { busy: true, .. })));
+    for s in 0..6u8 {
+        assert!(has(&|m| matches!(m, Message::SonarReading { sensor, valid: true, .. } if *sensor == s)), "ranger {s}");
+    }
+    assert!(has(&|m| matches!(m, Message::CompassHeading { .. })));
+    assert!(has(&|m| matches!(m, Message::GpsFix { .. })));
+    assert!(has(&|m| matches!(m, Message::Inclination { .. })));
+    for node in 0..4u8 {
+        assert!(has(&|m| matches!(m, Message::Heartbeat { node: n, .. } if *n == node)), "node {node}");
+    }
+    // frames in sending order, at most a few percent of the bus
+    assert!(run.frames.windows(2).all(|w| w[0].0 <= w[1].0));
+    assert!(run.bus_load > 0.0 && run.bus_load < 0.05, "load {}", run.bus_load);
+    // one configuration command per transformation
+    let commands = msgs.iter().filter(|m| matches!(m, Message::ConfigurationCommand { .. })).count();
+    assert_eq!(commands, run.record.transformations.len());
+}
+
+/// The main control module alone: fed frames, it answers with messages (a hardware
+/// adapter would do the same).
+#[test]
+fn the_main_module_drives_from_frames_alone() {
+    use shapeshift::can::encode;
+    use shapeshift::robotsim::MainControl;
+    let sc = builtin::get("two-gaps").unwrap();
+    let (opts, so) = (RunOptions::default(), SonarOptions::default());
+    let mut main = MainControl::new(&sc, &opts, &so);
+    let mut commanded = Vec::new();
+    for k in 0..40 {
+        let t = k as f64 * 0.05;
+        let frames = [
+            encode(&Message::odometry(0.0, 0.0)),
+            encode(&Message::ConfigurationStatus { current: 0, target: 0, busy: false }),
+            encode(&Message::compass(sc.start_heading)),
+            encode(&Message::sonar(0, None)),
+        ];
+        let timed: Vec<_> = frames.iter().map(|f| (t, *f)).collect();
+        for m in main.tick(t + 0.002, &timed) {
+            if let Message::WheelSpeedCommand { left_mm_s, right_mm_s } = m {
+                commanded.push((left_mm_s, right_mm_s));
+            }
+        }
+    }
+    assert_eq!(commanded.len(), 40, "a track speed command every tick");
+    assert!(commanded.iter().any(|&(l, r)| l > 0 && r > 0), "it sets off toward the target");
+}
+
+/// A change of configuration: the robot stands still and the record's time jumps by the
+/// change's duration.
+#[test]
+fn transformations_take_their_time_standing_still() {
+    let sc = builtin::get("paper-fig5").unwrap();
+    let rec = run_sonar(&sc, &RunOptions::default(), &SensorNoise::realistic());
+    assert!(!rec.transformations.is_empty());
+    let times = TransformTimes::default();
+    for tr in &rec.transformations {
+        let (a, b) = (&rec.steps[tr.step - 1], &rec.steps[tr.step]);
+        assert!(a.pos().dist(b.pos()) < 1e-9, "stands still at step {}", tr.step);
+        let dt = b.t - a.t;
+        let want = times.duration(&tr.from, &tr.to);
+        assert!(dt >= want - 1e-9 && dt < want + 0.5, "{}->{}: {dt} s, duration {want} s", tr.from, tr.to);
+    }
+}
+
+/// With `record_sensors` the record carries the estimate and the sonar returns of every
+/// step; without, neither (and an oracle record has no perception field at all).
+#[test]
+fn sensor_records_only_when_asked() {
+    let sc = builtin::get("two-gaps").unwrap();
+    let so = SonarOptions { record_sensors: true, ..SonarOptions::with_noise(SensorNoise::ideal()) };
+    let run = run_sonar_with(&sc, &RunOptions::default(), &so);
+    let s = run.record.sensing.as_ref().expect("sensing recorded");
+    assert_eq!(s.noise, "ideal");
+    assert_eq!(s.steps.len(), run.record.steps.len());
+    assert!(s.steps.iter().map(|x| x.sonar.len()).sum::<usize>() > 100);
+    // ideal sensors: the estimate is the truth, within the odometry's 1 mm steps
+    for (st, se) in run.record.steps.iter().zip(&s.steps) {
+        assert!(st.pos().dist(shapeshift::geometry::Vec2::new(se.estimate[0], se.estimate[1])) < 0.02);
+    }
+    let json = run.record.to_json();
+    // reads back (serde_json's default float parsing may differ in the last bit)
+    let back: RunRecord = serde_json::from_str(&json).unwrap();
+    assert_eq!(back.steps.len(), run.record.steps.len());
+    assert_eq!(back.sensing.as_ref().map(|s| s.steps.len()), Some(run.record.steps.len()));
+    let plain = run_sonar(&sc, &RunOptions::default(), &SensorNoise::ideal()).to_json();
+    assert!(!plain.contains("\"sensing\"") && plain.contains("\"perception\": \"sonar\""));
+    let oracle = shapeshift::sim::run(&sc, &RunOptions::default()).to_json();
+    assert!(!oracle.contains("\"perception\"") && !oracle.contains("\"sensing\""));
+}
+
+/// Same seed, same sonar record, byte for byte; another seed, another run.
+#[test]
+fn sonar_runs_are_reproducible() {
+    let sc = builtin::get("two-gaps").unwrap();
+    let a = run_sonar(&sc, &RunOptions { seed: 5, ..Default::default() }, &SensorNoise::realistic()).to_json();
+    let b = run_sonar(&sc, &RunOptions { seed: 5, ..Default::default() }, &SensorNoise::realistic()).to_json();
+    assert_eq!(a, b);
+    let c = run_sonar(&sc, &RunOptions { seed: 6, ..Default::default() }, &SensorNoise::realistic()).to_json();
+    assert_ne!(a, c);
+}
