@@ -83,5 +83,65 @@ fn escapes(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, per_step, whole_runs, escapes);
+/// Sonar perception beside the oracle on paper-fig5 (realistic noise, seed 0): one
+/// planner step on the sonar memory and on the world's polygons at the same moment (30 s
+/// into the run), one control period of the whole module loop (0.5 s simulated: ten ticks
+/// of bus, sensors, drive, pose estimate and memory, and one plan), and whole runs.
+fn sonar(c: &mut Criterion) {
+    use shapeshift::robotsim::{SonarOptions, SonarSim};
+    use shapeshift::sensors::SensorNoise;
+    let sc = shapeshift::builtin::get("paper-fig5").unwrap();
+    let opts = shapeshift::sim::RunOptions::default();
+    let so = SonarOptions::with_noise(SensorNoise::realistic());
+    let at = 30.0;
+    let mut sim = SonarSim::new(&sc, &opts, &so);
+    while sim.time() < at {
+        assert!(sim.tick().is_none(), "still under way at {at} s");
+    }
+    let (params, pose, config, segs) = sim.planner_input();
+    let allowed: Vec<_> = sc.allowed().into_iter().cloned().collect();
+    let mut g = c.benchmark_group("sonar");
+    {
+        let mut planner = Planner::new(&sc.world, &params, &allowed, sc.goal);
+        g.bench_function("step_sensed/paper-fig5", |b| {
+            b.iter(|| black_box(planner.step_sensed(black_box(&pose), config, None, Some(&segs))))
+        });
+        let mut oracle = Planner::new(&sc.world, &sc.params, &allowed, sc.goal);
+        let truth = sim.true_pose();
+        let tp = Pose { pos: truth.pos, heading: truth.heading };
+        g.bench_function("oracle_step/paper-fig5", |b| b.iter(|| black_box(oracle.step(black_box(&tp), config))));
+    }
+    let ticks = (sc.params.dt / so.tick).round() as usize;
+    g.bench_function("control_period/paper-fig5", |b| {
+        b.iter_custom(|iters| {
+            let mut total = std::time::Duration::ZERO;
+            let mut s = SonarSim::new(&sc, &opts, &so);
+            for _ in 0..iters {
+                if s.time() > 120.0 {
+                    s = SonarSim::new(&sc, &opts, &so);
+                }
+                let t0 = std::time::Instant::now();
+                let mut ended = false;
+                for _ in 0..ticks {
+                    if s.tick().is_some() {
+                        ended = true;
+                        break;
+                    }
+                }
+                total += t0.elapsed();
+                if ended {
+                    s = SonarSim::new(&sc, &opts, &so);
+                }
+            }
+            total
+        })
+    });
+    g.sample_size(10);
+    g.bench_function("run/paper-fig5", |b| {
+        b.iter(|| black_box(shapeshift::robotsim::run_sonar_with(&sc, &opts, &so).record.path_length))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, per_step, whole_runs, escapes, sonar);
 criterion_main!(benches);

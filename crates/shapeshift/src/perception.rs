@@ -328,7 +328,7 @@ impl SonarMemory {
     /// half-angle `half_angle` (radians), range `range` (`None`: no echo, ignored).
     pub fn insert(&mut self, t: f64, apex: Vec2, dir: Vec2, half_angle: f64, range: Option<f64>) {
         let Some(r) = range else { return };
-        if !(r.is_finite() && r >= 0.0) || !apex.is_finite() {
+        if !(r.is_finite() && r >= 0.0 && apex.is_finite()) {
             return;
         }
         let u = dir.normalized();

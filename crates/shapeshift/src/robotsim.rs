@@ -59,8 +59,13 @@
 //! # Safety
 //!
 //! The memory is partial and the pose is an estimate, so sonar mode keeps a larger
-//! clearance: `safety_margin` is raised to [`SonarOptions::safety_margin`] (0.10 m: the
-//! estimate's drift between readings, range noise, tracking error and the arcs' bulge).
+//! clearance: `safety_margin` is raised to [`SonarOptions::safety_margin`] (0.08 m: the
+//! estimate's drift between readings, range noise, tracking error and the arcs' bulge;
+//! the true clearance is what the auditor checks). The rangers are mounted on the
+//! collision disc ([`SonarOptions::mounts_on_disc`]), the visibility field is a square
+//! around the robot ([`SonarOptions::field`]), moves pay for turning
+//! ([`SonarOptions::turn_weight`]), and the robot widens again only some way on from a
+//! change ([`SonarOptions::widen_after`]).
 //!
 //! # Record
 //!
@@ -131,7 +136,7 @@ pub struct SonarOptions {
     pub memory: MemoryParams,
     /// Simulation tick, seconds (the rangers' slot). Default 0.05.
     pub tick: f64,
-    /// The planner's `safety_margin` is raised to at least this, metres. Default 0.10.
+    /// The planner's `safety_margin` is raised to at least this, metres. Default 0.08.
     pub safety_margin: f64,
     /// The planner's `widen_margin` is raised to at least this, metres: measured gaps
     /// flicker, and each change of configuration costs seconds. Default 0.25.
@@ -528,6 +533,15 @@ impl<'w> MainControl<'w> {
         &self.memory
     }
 
+    /// What the planner is given at time `now`: its coefficients (sonar mode's), the pose
+    /// estimate, the configuration in use and the memory's obstacles in the visibility
+    /// field (world coordinates).
+    pub fn planner_input(&mut self, now: f64) -> (PlannerParams, planner::Pose, usize, Vec<(u64, Vec2, Vec2)>) {
+        self.gather(now, None);
+        let e = self.est.pose();
+        (self.params.clone(), planner::Pose { pos: e.pos, heading: e.heading }, self.config, self.segs.clone())
+    }
+
     /// The events since the last call.
     pub fn take_events(&mut self) -> Vec<MainEvent> {
         std::mem::take(&mut self.events)
@@ -619,12 +633,10 @@ impl<'w> MainControl<'w> {
                 self.local.heading = self.est.pose().heading;
             }
             Message::GpsFix { x_mm, y_mm } => self.est.gps(Vec2::new(x_mm as f64 * 1e-3, y_mm as f64 * 1e-3)),
-            Message::SonarReading { sensor, range_mm, valid } => {
-                if (sensor as usize) < SONAR_COUNT {
-                    let (apex, dir) = self.mounts[self.config][sensor as usize].in_world(self.local);
-                    let range = valid.then_some(range_mm as f64 * 1e-3);
-                    self.memory.insert(t, apex, dir, self.half_angle, range);
-                }
+            Message::SonarReading { sensor, range_mm, valid } if (sensor as usize) < SONAR_COUNT => {
+                let (apex, dir) = self.mounts[self.config][sensor as usize].in_world(self.local);
+                let range = valid.then_some(range_mm as f64 * 1e-3);
+                self.memory.insert(t, apex, dir, self.half_angle, range);
             }
             Message::ConfigurationStatus { current, target, busy } => self.status = Some((current, target, busy)),
             _ => {}
@@ -1101,6 +1113,12 @@ impl<'a> SonarSim<'a> {
     /// The main control module.
     pub fn main(&self) -> &MainControl<'a> {
         &self.main
+    }
+
+    /// [`MainControl::planner_input`] now.
+    pub fn planner_input(&mut self) -> (PlannerParams, planner::Pose, usize, Vec<(u64, Vec2, Vec2)>) {
+        let t = self.time();
+        self.main.planner_input(t)
     }
 
     fn step_at(&self, t: f64, p: Pose, c: usize) -> Step {

@@ -53,8 +53,17 @@ fn median(mut xs: Vec<f64>) -> f64 {
 }
 
 /// The scenarios whose 20 seeds all arrive, and those that do not (ignored tests below).
-const ARRIVE: [&str; 9] =
-    ["paper-fig2", "paper-complex", "paper-fig3", "paper-fig4", "paper-fig5", "trap-maze", "clutter", "two-gaps", "slalom"];
+const ARRIVE: [&str; 9] = [
+    "paper-fig2",
+    "paper-complex",
+    "paper-fig3",
+    "paper-fig4",
+    "paper-fig5",
+    "trap-maze",
+    "clutter",
+    "two-gaps",
+    "slalom",
+];
 const NOT_ALL: [&str; 5] = ["trap-cup", "trap-bay-wall", "trap-close-pair", "trap-dead-end", "gap-ladder"];
 
 #[test]
