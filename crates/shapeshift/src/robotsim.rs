@@ -51,10 +51,13 @@
 //!   where it has just looked);
 //! * otherwise follow the step with [`track_to`] until the next period.
 //!
-//! When no move is possible the robot first looks around (a full turn in place, which
-//! lets the front rangers see through gaps that the cones could not resolve from afar);
-//! if that does not help, the local-minimum escape of [`crate::escape`] runs on the same
-//! memory (its obstacles within `memory_radius`).
+//! When trapped (no move, no progress, oscillation: [`crate::escape::TrapDetector`]) the
+//! robot first looks around (a full turn in place, which lets the front rangers see
+//! through gaps that the cones could not resolve from afar, and clears phantoms from its
+//! blind spots); if that does not help, the local-minimum escape of [`crate::escape`]
+//! runs on the same memory (its obstacles within `memory_radius`, recalled over
+//! `recall_lifetime`), with the GA's trail kept free of loops and its cost-to-go at the
+//! widest configuration's clearance.
 //!
 //! # Safety
 //!
