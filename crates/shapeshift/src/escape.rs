@@ -519,6 +519,90 @@ impl EscapeProblem<'_> {
     }
 }
 
+/// An escape being followed: the GA's via-points in turn, then the cost-to-go over
+/// memory until the robot is `leave_margin` nearer the target than where it was trapped.
+#[derive(Clone, Debug)]
+pub struct EscapeFollow {
+    via: Vec<Vec2>,
+    next: usize,
+    steps: usize,
+    trap_distance: f64,
+    guide: Option<(DistanceField, usize)>,
+}
+
+/// What [`EscapeFollow::advance`] asks of its caller.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FollowStep {
+    /// Keep following.
+    Go,
+    /// The escape is over (done, abandoned or trapped): drop it.
+    Done,
+    /// Build the cost-to-go from memory now and hand it over with [`EscapeFollow::set_field`].
+    NeedField,
+}
+
+impl EscapeFollow {
+    /// Follows `via`, trapped at `trap_distance` from the target.
+    pub fn new(via: Vec<Vec2>, trap_distance: f64) -> Self {
+        EscapeFollow { via, next: 0, steps: 0, trap_distance, guide: None }
+    }
+
+    /// Whether the via-points are done and the cost-to-go guides.
+    pub fn guided(&self) -> bool {
+        self.guide.is_some()
+    }
+
+    /// Where to head from `pos`: the next via-point, or down the cost-to-go.
+    pub fn aim(&self, pos: Vec2, p: &EscapeParams) -> Option<Vec2> {
+        match &self.guide {
+            None => Some(self.via[self.next]),
+            Some((field, _)) => field.descend(pos, p.guide_ahead),
+        }
+    }
+
+    /// Hands over a (re)built cost-to-go.
+    pub fn set_field(&mut self, field: DistanceField) {
+        self.guide = Some((field, 0));
+    }
+
+    /// One step done at `pos`, `d` from the target; `trapped` ends the escape.
+    pub fn advance(&mut self, pos: Vec2, d: f64, trapped: bool, p: &EscapeParams) -> FollowStep {
+        self.steps += 1;
+        let mut done = trapped;
+        let mut need = false;
+        match &mut self.guide {
+            None => {
+                if pos.dist(self.via[self.next]) < 0.4 {
+                    self.next += 1;
+                    self.steps = 0;
+                }
+                if self.next >= self.via.len() {
+                    // via-points done: keep to the cost-to-go until past the trap
+                    need = true;
+                    self.steps = 0;
+                } else if self.steps > p.follow_steps {
+                    done = true;
+                }
+            }
+            Some((_, age)) => {
+                *age += 1;
+                if d < self.trap_distance - p.leave_margin || self.steps > 4 * p.follow_steps {
+                    done = true;
+                } else if *age >= p.guide_rebuild {
+                    need = true;
+                }
+            }
+        }
+        if done {
+            FollowStep::Done
+        } else if need {
+            FollowStep::NeedField
+        } else {
+            FollowStep::Go
+        }
+    }
+}
+
 /// Trap detection over a window of recent poses.
 #[derive(Clone, Debug, Default)]
 pub struct TrapDetector {

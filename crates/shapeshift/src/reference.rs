@@ -225,36 +225,22 @@ impl Env {
 
     /// Whether `p` is at least `thr` from every wall and obstacle.
     fn clear(&self, p: Vec2, thr: f64) -> bool {
-        let wall = self.bounds.inner_distance(p);
-        if wall.is_nan() || wall < thr {
-            return false;
-        }
-        let t2 = thr * thr;
-        for o in &self.obs {
-            if !o.aabb.inflated(thr).contains(p) {
-                continue;
-            }
-            if point_in_polygon(p, &self.pts[o.start..o.end]) {
-                return false;
-            }
-            for e in &self.edges[o.start..o.end] {
-                if distance2_point_segment(p, e[0], e[1]) < t2 {
-                    return false;
-                }
-            }
-        }
-        true
+        self.clear_of(p, thr, self.obs.iter())
     }
 
     /// Like [`Env::clear`], testing only the obstacles `ids`.
     fn clear_among(&self, p: Vec2, thr: f64, ids: &[u32]) -> bool {
+        self.clear_of(p, thr, ids.iter().map(|&i| &self.obs[i as usize]))
+    }
+
+    /// Whether `p` is at least `thr` from every wall and from each of `obs`.
+    fn clear_of<'a>(&'a self, p: Vec2, thr: f64, obs: impl Iterator<Item = &'a Obs>) -> bool {
         let wall = self.bounds.inner_distance(p);
         if wall.is_nan() || wall < thr {
             return false;
         }
         let t2 = thr * thr;
-        for &i in ids {
-            let o = &self.obs[i as usize];
+        for o in obs {
             if !o.aabb.inflated(thr).contains(p) {
                 continue;
             }

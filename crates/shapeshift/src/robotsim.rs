@@ -79,7 +79,7 @@
 
 use crate::can::{decode, encode, BusParams, CanBus, CanFrame, Message, SimBus};
 use crate::drive::{track_to, Drive, DriveLimits, DriveParams, DriveState, Pose, TrackPhase, TransformTimes};
-use crate::escape::{DistanceField, EscapeProblem, Memory, TrapDetector};
+use crate::escape::{DistanceField, EscapeFollow, EscapeProblem, FollowStep, Memory, TrapDetector};
 use crate::geometry::{wrap_angle, Aabb, Vec2};
 use crate::params::PlannerParams;
 use crate::perception::{MemoryParams, SonarMemory};
@@ -363,15 +363,6 @@ enum State {
     Done,
 }
 
-/// An escape being followed (as in [`crate::sim`]).
-struct Follow {
-    via: Vec<Vec2>,
-    next: usize,
-    steps: usize,
-    trap_distance: f64,
-    guide: Option<(DistanceField, usize)>,
-}
-
 /// The main control module (see the module docs). Feed it the frames delivered to it
 /// with [`MainControl::tick`]; send what it returns.
 pub struct MainControl<'w> {
@@ -403,7 +394,7 @@ pub struct MainControl<'w> {
     segs: Vec<(u64, Vec2, Vec2)>,
     // escapes
     detector: TrapDetector,
-    follow: Option<Follow>,
+    follow: Option<EscapeFollow>,
     escapes: usize,
     visits: Memory,
     trail: Vec<Vec2>,
@@ -759,10 +750,7 @@ impl<'w> MainControl<'w> {
             }
         }
         let esc = self.params.escape.clone();
-        let via = self.follow.as_ref().and_then(|f| match &f.guide {
-            None => Some(f.via[f.next]),
-            Some((field, _)) => field.descend(est.pos, esc.guide_ahead),
-        });
+        let via = self.follow.as_ref().and_then(|f| f.aim(est.pos, &esc));
         let mut r = self.planner.step_sensed(&ppose, self.config, via, Some(&self.segs));
         if r.next.is_some_and(|n| n.pos.dist(est.pos) < 0.03) && r.config == self.config {
             // aiming at where it stands (the middle of a gap it has reached): head on
@@ -859,38 +847,14 @@ impl<'w> MainControl<'w> {
         let via_clearance = narrowest + self.params.safety_margin;
         let mut rebuild = false;
         if let Some(f) = self.follow.as_mut() {
-            f.steps += 1;
-            let mut done = trapped.is_some();
-            match &mut f.guide {
-                None => {
-                    if pos.dist(f.via[f.next]) < 0.4 {
-                        f.next += 1;
-                        f.steps = 0;
-                    }
-                    if f.next >= f.via.len() {
-                        rebuild = true;
-                        f.steps = 0;
-                    } else if f.steps > esc.follow_steps {
-                        done = true;
-                    }
-                }
-                Some((_, age)) => {
-                    *age += 1;
-                    if d < f.trap_distance - esc.leave_margin || f.steps > 4 * esc.follow_steps {
-                        done = true;
-                    } else if *age >= esc.guide_rebuild {
-                        rebuild = true;
-                    }
-                }
-            }
-            if done {
+            let step = f.advance(pos, d, trapped.is_some(), &esc);
+            rebuild = step == FollowStep::NeedField;
+            let guided = f.guided();
+            if step == FollowStep::Done {
                 self.follow = None;
                 self.detector.reset();
                 self.since_best = 0;
-                rebuild = false;
-            } else if matches!(&self.follow, Some(f) if f.guide.is_some())
-                && self.detector.update(pos, d, &esc).is_some()
-            {
+            } else if guided && self.detector.update(pos, d, &esc).is_some() {
                 trapped = Some("no progress while guided");
             }
         } else if esc.enabled && trapped.is_none() {
@@ -899,7 +863,7 @@ impl<'w> MainControl<'w> {
         if rebuild {
             let field = self.distance_field(now, pos, clearance);
             if let Some(f) = self.follow.as_mut() {
-                f.guide = Some((field, 0));
+                f.set_field(field);
             }
         }
         let can_escape = esc.enabled && self.escapes < esc.max_escapes;
@@ -953,7 +917,7 @@ impl<'w> MainControl<'w> {
                     .collect(),
             }));
             self.escapes += 1;
-            self.follow = Some(Follow { via, next: 0, steps: 0, trap_distance: d, guide: None });
+            self.follow = Some(EscapeFollow::new(via, d));
             self.detector.reset();
             self.since_best = 0;
         } else if self.since_best >= self.params.stuck_window && !can_escape {

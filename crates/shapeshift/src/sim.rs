@@ -1,7 +1,7 @@
 //! The fixed-step run loop: from a scenario to a run record.
 
 use crate::aga::GaMode;
-use crate::escape::{DistanceField, EscapeProblem, Memory, TrapDetector};
+use crate::escape::{DistanceField, EscapeFollow, EscapeProblem, FollowStep, Memory, TrapDetector};
 use crate::geometry::Vec2;
 use crate::planner::{Planner, Pose};
 use crate::record::{Escape, Outcome, RunRecord, Step};
@@ -27,16 +27,6 @@ impl Default for RunOptions {
     fn default() -> Self {
         RunOptions { seed: 0, max_steps: None, planner: "paper".into(), escape: None, ga: None }
     }
-}
-
-/// An escape being followed: the GA's via-points, then the cost-to-go over memory until
-/// the robot is nearer the target than where it was trapped.
-struct Follow {
-    via: Vec<Vec2>,
-    next: usize,
-    steps: usize,
-    trap_distance: f64,
-    guide: Option<(DistanceField, usize)>,
 }
 
 /// Runs the paper's planner on `scenario` until it reaches the target, is stuck or times out.
@@ -104,7 +94,7 @@ pub fn run_collecting(
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(opts.seed);
     let mut memory = Memory::new(esc.visit_cell);
     let mut detector = TrapDetector::default();
-    let mut follow: Option<Follow> = None;
+    let mut follow: Option<EscapeFollow> = None;
     let mut escapes: Vec<Escape> = Vec::new();
     let mut segments = Vec::new();
     let mut trail: Vec<Vec2> = Vec::new();
@@ -134,10 +124,7 @@ pub fn run_collecting(
         if steps.len() > max_steps {
             break Outcome::Timeout;
         }
-        let via = follow.as_ref().and_then(|f| match &f.guide {
-            None => Some(f.via[f.next]),
-            Some((field, _)) => field.descend(pose.pos, esc.guide_ahead),
-        });
+        let via = follow.as_ref().and_then(|f| f.aim(pose.pos, &esc));
         let r = planner.step_toward(&pose, config, via);
         if esc.enabled {
             memory.observe(&scenario.world, planner.seen_edges());
@@ -168,44 +155,24 @@ pub fn run_collecting(
         }
         let clearance = narrowest + params.safety_margin;
         if let Some(f) = follow.as_mut() {
-            f.steps += 1;
-            let mut done = trapped.is_some();
-            match &mut f.guide {
-                None => {
-                    if pose.pos.dist(f.via[f.next]) < 0.4 {
-                        f.next += 1;
-                        f.steps = 0;
-                    }
-                    if f.next >= f.via.len() {
-                        // via-points done: keep to the cost-to-go until past the trap
-                        segments.clear();
-                        memory.segments_near(&scenario.world, pose.pos, esc.memory_radius, &mut segments);
-                        let field =
-                            DistanceField::build(&scenario.world, &segments, scenario.goal, clearance, esc.field_cells);
-                        f.guide = Some((field, 0));
-                        f.steps = 0;
-                    } else if f.steps > esc.follow_steps {
-                        done = true;
-                    }
-                }
-                Some((field, age)) => {
-                    *age += 1;
-                    if d < f.trap_distance - esc.leave_margin || f.steps > 4 * esc.follow_steps {
-                        done = true;
-                    } else if *age >= esc.guide_rebuild {
-                        segments.clear();
-                        memory.segments_near(&scenario.world, pose.pos, esc.memory_radius, &mut segments);
-                        *field =
-                            DistanceField::build(&scenario.world, &segments, scenario.goal, clearance, esc.field_cells);
-                        *age = 0;
-                    }
-                }
+            let mut step = f.advance(pose.pos, d, trapped.is_some(), &esc);
+            if step == FollowStep::NeedField {
+                segments.clear();
+                memory.segments_near(&scenario.world, pose.pos, esc.memory_radius, &mut segments);
+                f.set_field(DistanceField::build(
+                    &scenario.world,
+                    &segments,
+                    scenario.goal,
+                    clearance,
+                    esc.field_cells,
+                ));
+                step = FollowStep::Go;
             }
-            if done {
+            if step == FollowStep::Done {
                 follow = None;
                 detector.reset();
                 since_best = 0;
-            } else if f.guide.is_some() && detector.update(pose.pos, d, &esc) == Some("oscillation") {
+            } else if f.guided() && detector.update(pose.pos, d, &esc) == Some("oscillation") {
                 // the memory was wrong or incomplete: trapped again while guided (going
                 // away from the target is expected here, so only oscillation counts)
                 trapped = Some("oscillation while guided");
@@ -268,7 +235,7 @@ pub fn run_collecting(
                     .map(|f| if f.is_finite() { *f } else { f64::MIN })
                     .collect(),
             });
-            follow = Some(Follow { via, next: 0, steps: 0, trap_distance: d, guide: None });
+            follow = Some(EscapeFollow::new(via, d));
             detector.reset();
             since_best = 0;
         } else if since_best >= params.stuck_window && !can_escape {
