@@ -36,6 +36,15 @@ fn main() {
             if let Some(f) = std::env::var("FREE").ok().and_then(|s| s.parse().ok()) {
                 so.memory.free_range = f;
             }
+            if let Some(f) = std::env::var("EXPLAIN").ok().and_then(|s| s.parse().ok()) {
+                so.memory.explained_by = f;
+            }
+            if let Some(f) = std::env::var("FOOT").ok().and_then(|s| s.parse::<f64>().ok()) {
+                so.footprint_margin = (f >= 0.0).then_some(f);
+            }
+            if std::env::var_os("NO_CLEAR").is_some() {
+                so.no_echo_free = false;
+            }
             let run = run_sonar_with(&sc, &RunOptions { seed, ..Default::default() }, &so);
             let v = shapeshift::verify::verify(&sc, &run.record);
             if std::env::var_os("STEPS").is_some() {

@@ -260,6 +260,20 @@ impl DistanceField {
     /// Builds the field over the bounds (at most `max_cells` cells a side) from `goal`,
     /// with cells nearer than `clearance` to a segment blocked.
     pub fn build(world: &World, segments: &[(Vec2, Vec2)], goal: Vec2, clearance: f64, max_cells: usize) -> Self {
+        Self::build_with_trail(world, segments, goal, clearance, max_cells, &[])
+    }
+
+    /// [`DistanceField::build`], with the cells the polyline `trail` passes through kept
+    /// open whatever lies near them: where the robot has been is free (a sensed memory
+    /// may hold phantoms there).
+    pub fn build_with_trail(
+        world: &World,
+        segments: &[(Vec2, Vec2)],
+        goal: Vec2,
+        clearance: f64,
+        max_cells: usize,
+        trail: &[Vec2],
+    ) -> Self {
         use std::cmp::Reverse;
         use std::collections::BinaryHeap;
         let b = world.bounds;
@@ -286,6 +300,18 @@ impl DistanceField {
                     if crate::geometry::distance_point_segment(centre(i, j), p, q) < r {
                         blocked[j * nx + i] = true;
                     }
+                }
+            }
+        }
+        for w in trail.windows(2) {
+            let (p, q) = (w[0], w[1]);
+            let n = ((p.dist(q) / (0.5 * cell)).ceil() as usize).max(1);
+            for k in 0..=n {
+                let c = p + (q - p) * (k as f64 / n as f64);
+                let i = ((c.x - b.min.x) / cell).floor();
+                let j = ((c.y - b.min.y) / cell).floor();
+                if i >= 0.0 && j >= 0.0 && (i as usize) < nx && (j as usize) < ny {
+                    blocked[j as usize * nx + i as usize] = false;
                 }
             }
         }

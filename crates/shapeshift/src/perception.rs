@@ -86,6 +86,9 @@ pub struct MemoryParams {
     pub merge_distance_rel: f64,
     /// Simplification tolerance of the obstacles' chains, metres. Default 0.02.
     pub simplify: f64,
+    /// A return whose arc passes a hit seen again from elsewhere at least this often is
+    /// explained by that surface: the rest of its arc is not added (0: never). Default 5.
+    pub explained_by: u8,
 }
 
 impl Default for MemoryParams {
@@ -108,6 +111,7 @@ impl Default for MemoryParams {
             merge_distance: 0.03,
             merge_distance_rel: 0.03,
             simplify: 0.02,
+            explained_by: 5,
         }
     }
 }
@@ -205,6 +209,12 @@ pub struct MemoryStats {
     pub suppressed: u64,
     /// Remembered hits removed by a free sector.
     pub carved: u64,
+    /// Readings without echo taken in as free sectors ([`SonarMemory::insert_no_echo`]).
+    pub clear_readings: u64,
+    /// Returns whose arc fell wholly on cells marked free, kept against the marks.
+    pub contradicted: u64,
+    /// Returns explained by a hit seen again from elsewhere (the rest of the arc not added).
+    pub explained: u64,
 }
 
 /// The robot's sonar memory (see the module docs).
@@ -336,11 +346,67 @@ impl SonarMemory {
             return;
         }
         self.stats.returns += 1;
-        self.carve(t, apex, u, half_angle, r);
+        self.carve(t, apex, u, half_angle, r, true);
         self.add_arc(t, apex, u, half_angle, r);
     }
 
-    fn carve(&mut self, t: f64, apex: Vec2, u: Vec2, half_angle: f64, r: f64) {
+    /// Takes in a reading without echo at time `t` from a ranger of range `max_range`
+    /// whose previous reading had no echo either: nothing echoes inside its cone out to
+    /// `max_range`, so the hits in the sector out to [`MemoryParams::free_range`] (less
+    /// the tolerances) are removed. A single reading without echo may be a dropout and
+    /// proves nothing; two in a row are rare, and even then the cells are not marked free:
+    /// a wall wrongly carved comes back whole with its next echo.
+    pub fn insert_no_echo(&mut self, t: f64, apex: Vec2, dir: Vec2, half_angle: f64, max_range: f64) {
+        let u = dir.normalized();
+        if !(max_range.is_finite() && max_range > 0.0 && apex.is_finite()) || u.norm2() == 0.0 {
+            return;
+        }
+        self.stats.clear_readings += 1;
+        let p = &self.params;
+        // carve's radius is min(r, free_range) less the tolerance at r
+        let r = max_range.max(p.free_range + p.free_tolerance + p.free_tolerance_rel * max_range);
+        self.carve(t, apex, u, half_angle, r, false);
+    }
+
+    /// Where the robot stands is free: removes the hits within `r` of `c` (local
+    /// coordinates) and marks the cells wholly inside free at time `t` (the robot's own
+    /// footprint, less a margin for the estimate's drift, clears phantoms from its trail).
+    pub fn clear_disc(&mut self, t: f64, c: Vec2, r: f64) {
+        if !(r > 0.0 && c.is_finite()) {
+            return;
+        }
+        let b = Aabb { min: c - Vec2::new(r, r), max: c + Vec2::new(r, r) };
+        let Some((x0, y0, x1, y1)) = self.cell_range(&b) else { return };
+        let cell = self.params.cell;
+        let inner = r - cell * std::f64::consts::FRAC_1_SQRT_2;
+        let tf = t as f32;
+        for j in y0..=y1 {
+            for i in x0..=x1 {
+                let centre =
+                    Vec2::new(self.origin.x + (i as f64 + 0.5) * cell, self.origin.y + (j as f64 + 0.5) * cell);
+                let k = j * self.nx + i;
+                if centre.dist(c) < inner {
+                    self.cells[k].free = tf;
+                }
+                let mut removed = 0u16;
+                for h in self.cells[k].hits.iter_mut() {
+                    if h.t > f32::NEG_INFINITY && Vec2::new(h.x as f64, h.y as f64).dist(c) < r {
+                        *h = EMPTY;
+                        removed += 1;
+                    }
+                }
+                if removed > 0 {
+                    self.stats.carved += removed as u64;
+                    let bk = self.block_of(i, j);
+                    self.blocks[bk] = self.blocks[bk].saturating_sub(removed);
+                }
+            }
+        }
+    }
+
+    /// Removes the hits in the free sector of a return at range `r`; with `mark`, marks
+    /// its cells free too.
+    fn carve(&mut self, t: f64, apex: Vec2, u: Vec2, half_angle: f64, r: f64, mark: bool) {
         let p = &self.params;
         let radius = r.min(p.free_range) - (p.free_tolerance + p.free_tolerance_rel * r);
         let half = (half_angle - p.free_angle_margin_deg.to_radians()).min(std::f64::consts::FRAC_PI_2);
@@ -399,7 +465,9 @@ impl SonarMemory {
                 let cell = &mut self.cells[idx];
                 let mut removed = 0u16;
                 if w.inside(Vec2::new(cx, cy), full) {
-                    cell.free = tf;
+                    if mark {
+                        cell.free = tf;
+                    }
                     for h in cell.hits.iter_mut() {
                         if h.t > f32::NEG_INFINITY {
                             *h = EMPTY;
@@ -440,36 +508,63 @@ impl SonarMemory {
         let merge2 = merge * merge;
         let base2 = (p.confirm_baseline * p.confirm_baseline) as f32;
         let (ax, ay) = (apex.x as f32, apex.y as f32);
-        let (nx, ny) = (self.nx, self.ny);
+        let nx = self.nx;
         let step = 2.0 * half / (n - 1) as f64;
         let (rs, rc) = step.sin_cos();
+        let turn = |d: Vec2| Vec2::new(d.x * rc - d.y * rs, d.x * rs + d.y * rc);
+        // the echo came from somewhere on the arc. If every sample lies on a cell marked
+        // free, the marks are wrong (a wall carved by a dropout, a drifted estimate): the
+        // return wins over them. If a sample lies on a hit seen again from elsewhere often
+        // enough, that surface explains the echo: the rest of the arc is not added.
+        let explain = p.explained_by;
+        let mut dir = Vec2::from_angle(base - half);
+        let (mut contradicted, mut explained) = (true, false);
+        for k in 0..n {
+            if k > 0 {
+                dir = turn(dir);
+            }
+            let q = apex + dir * r;
+            let Some((i, j)) = self.cell_ij(q) else {
+                contradicted = false;
+                continue;
+            };
+            let free = self.cells[j * nx + i].free > free_since;
+            if !free {
+                contradicted = false;
+                if explain > 0 {
+                    if let Some((c, s, _)) = self.nearest_hit(i, j, q, merge2, sn) {
+                        explained |= self.cells[c].hits[s].seen >= explain;
+                    }
+                }
+            }
+        }
+        if contradicted {
+            self.stats.contradicted += 1;
+        }
+        if explained {
+            self.stats.explained += 1;
+        }
         let mut dir = Vec2::from_angle(base - half);
         for k in 0..n {
             if k > 0 {
-                dir = Vec2::new(dir.x * rc - dir.y * rs, dir.x * rs + dir.y * rc);
+                dir = turn(dir);
             }
             let q = apex + dir * r;
             let Some((i, j)) = self.cell_ij(q) else { continue };
-            if self.cells[j * nx + i].free > free_since {
+            if contradicted {
+                self.cells[j * nx + i].free = f32::NEG_INFINITY;
+            } else if self.cells[j * nx + i].free > free_since {
                 self.stats.suppressed += 1;
+                continue;
+            }
+            // a remembered hit close by (this cell or a neighbour) is seen again
+            let found = self.nearest_hit(i, j, q, merge2, sn);
+            if explained && found.is_none_or(|(c, s, _)| self.cells[c].hits[s].seen == 0) {
+                // explained: only surfaces already seen again are refreshed
                 continue;
             }
             self.stats.samples += 1;
             let (qx, qy) = (q.x as f32, q.y as f32);
-            // a remembered hit close by (this cell or a neighbour) is seen again
-            let mut found: Option<(usize, usize, f32)> = None;
-            for jj in j.saturating_sub(1)..=(j + 1).min(ny - 1) {
-                for ii in i.saturating_sub(1)..=(i + 1).min(nx - 1) {
-                    for (s, h) in self.cells[jj * nx + ii].hits.iter().enumerate() {
-                        if h.t > f32::NEG_INFINITY && h.alive(sn) {
-                            let d2 = (h.x - qx).powi(2) + (h.y - qy).powi(2);
-                            if d2 <= merge2 && found.is_none_or(|f| d2 < f.2) {
-                                found = Some((jj * nx + ii, s, d2));
-                            }
-                        }
-                    }
-                }
-            }
             if let Some((c, s, _)) = found {
                 let h = &mut self.cells[c].hits[s];
                 // from elsewhere, it is confirmed
@@ -502,6 +597,28 @@ impl SonarMemory {
                 }
             }
         }
+    }
+
+    /// The live hit nearest `q` within `sqrt(merge2)` in cell `(i, j)` or a neighbour: (cell,
+    /// slot, squared distance).
+    #[inline]
+    fn nearest_hit(&self, i: usize, j: usize, q: Vec2, merge2: f32, sn: Since) -> Option<(usize, usize, f32)> {
+        let (nx, ny) = (self.nx, self.ny);
+        let (qx, qy) = (q.x as f32, q.y as f32);
+        let mut found: Option<(usize, usize, f32)> = None;
+        for jj in j.saturating_sub(1)..=(j + 1).min(ny - 1) {
+            for ii in i.saturating_sub(1)..=(i + 1).min(nx - 1) {
+                for (s, h) in self.cells[jj * nx + ii].hits.iter().enumerate() {
+                    if h.t > f32::NEG_INFINITY && h.alive(sn) {
+                        let d2 = (h.x - qx).powi(2) + (h.y - qy).powi(2);
+                        if d2 <= merge2 && found.is_none_or(|f| d2 < f.2) {
+                            found = Some((jj * nx + ii, s, d2));
+                        }
+                    }
+                }
+            }
+        }
+        found
     }
 
     /// The times since which hits are alive at `now`.
@@ -815,6 +932,70 @@ mod tests {
         m.insert(0.0, v(0.0, 0.0), v(1.0, 0.0), H, Some(2.0));
         m.insert(0.1, v(0.5, 0.0), v(1.0, 0.0), H, None);
         assert!(first(&m, 0.1).iter().any(|p| p.y.abs() < 0.1));
+    }
+
+    #[test]
+    fn readings_without_echo_carve_out_to_the_free_range() {
+        let mut m = mem();
+        // phantoms 2 m and 3.5 m ahead (arcs of earlier returns)
+        m.insert(0.0, v(0.0, 0.0), v(1.0, 0.0), H, Some(2.0));
+        m.insert(0.0, v(-1.5, 0.0), v(1.0, 0.0), H, Some(5.0));
+        let ahead = |m: &SonarMemory, t: f64, lo: f64, hi: f64| {
+            m.hits(t).into_iter().filter(|p| p.x > lo && p.x < hi && p.y.abs() < 0.2).count()
+        };
+        assert!(ahead(&m, 0.0, 1.5, 2.5) > 0 && ahead(&m, 0.0, 3.0, 4.0) > 0);
+        // nothing echoes out to 5 m: free out to free_range (3 m) less the tolerance
+        m.insert_no_echo(0.1, v(0.0, 0.0), v(1.0, 0.0), H, 5.0);
+        assert_eq!(ahead(&m, 0.1, 1.5, 2.5), 0, "the phantom at 2 m is carved");
+        assert!(ahead(&m, 0.1, 3.0, 4.0) > 0, "beyond the free range it stays");
+        assert_eq!(m.stats().clear_readings, 1);
+    }
+
+    #[test]
+    fn an_echo_wholly_on_free_cells_wins_over_them() {
+        // returns of 3.5 m from a row of rangers mark the band ahead free; then something
+        // echoes at 2 m from the middle: its whole arc lies on free cells, and it wins
+        let mut m = mem();
+        for k in 0..21 {
+            m.insert(0.0, v(0.0, -1.0 + 0.1 * k as f64), v(1.0, 0.0), H, Some(3.5));
+        }
+        m.insert(0.15, v(0.0, 0.0), v(1.0, 0.0), H, Some(2.0));
+        assert_eq!(m.stats().contradicted, 1);
+        assert!(m.hits(0.15).iter().any(|p| (p.x - 2.0).abs() < 0.05 && p.y.abs() < 0.1), "the echo is kept");
+        // an arc only partly on free cells: the free part is dropped as before
+        let mut m = mem();
+        m.insert(0.0, v(0.5, 0.0), v(1.0, 0.0), H, Some(3.5));
+        let s0 = m.stats().suppressed;
+        m.insert(0.1, v(0.0, 0.0), v(1.0, 0.0), H, Some(2.0));
+        assert_eq!(m.stats().contradicted, 0);
+        assert!(m.stats().suppressed > s0);
+    }
+
+    #[test]
+    fn an_echo_explained_by_a_surface_seen_again_adds_no_phantoms() {
+        // a post at (2, 0) seen from many places: confirmed
+        let post = v(2.0, 0.0);
+        let mut m = mem();
+        let mut t = 0.0;
+        for k in 0..12 {
+            let apex = v(0.0, -0.3 + 0.05 * k as f64);
+            m.insert(t, apex, (post - apex).normalized(), H, Some(apex.dist(post)));
+            t += 0.05;
+        }
+        let seen = m.hits_near(t, post, 0.05).iter().map(|h| h.1).max().unwrap_or(0);
+        assert!(seen >= m.params().explained_by, "confirmed {seen} times");
+        // a new return whose arc passes the post adds nothing across the cone
+        let before = m.hits(t).len();
+        let apex = v(0.0, 0.8);
+        m.insert(t, apex, (post - apex).normalized(), H, Some(apex.dist(post)));
+        assert!(m.stats().explained >= 1);
+        assert!(m.hits(t).len() <= before, "no new samples");
+        // off: the arc is added
+        let mut p = MemoryParams::default();
+        p.explained_by = 0;
+        let mut m2 = SonarMemory::new(Aabb { min: v(-10.0, -10.0), max: v(10.0, 10.0) }, p);
+        m2.insert(0.0, apex, (post - apex).normalized(), H, Some(apex.dist(post)));
+        assert!(m2.hits(0.0).len() > 10);
     }
 
     #[test]

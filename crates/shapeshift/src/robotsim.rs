@@ -97,6 +97,9 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+/// Back-offs along the trail in a row before "no move" counts as a trap.
+const MAX_BACKOFFS: usize = 3;
+
 /// Node numbers (heartbeat identifiers `0x600 + node`).
 pub mod node {
     /// The main control module.
@@ -178,6 +181,13 @@ pub struct SonarOptions {
     pub look_around_every: f64,
     /// Upper bound on simulated time, seconds (`None`: 4 * max_steps * dt). Default `None`.
     pub max_time: Option<f64>,
+    /// Take two readings in a row without echo from one ranger as a free sector
+    /// ([`SonarMemory::insert_no_echo`]): how the robot learns that a corridor or a gap
+    /// is open beyond its rangers' reach. Default true.
+    pub no_echo_free: bool,
+    /// At each plan the robot's own disc, less this margin, is marked free in the memory
+    /// ([`SonarMemory::clear_disc`]; `None`: not). Default `Some(0.05)`.
+    pub footprint_margin: Option<f64>,
     /// Record per-step sensor readings and estimates. Default false.
     pub record_sensors: bool,
     /// Keep every frame sent on the bus. Default false.
@@ -205,6 +215,8 @@ impl Default for SonarOptions {
             look_time: 0.2,
             look_around_every: 1.0,
             max_time: None,
+            no_echo_free: true,
+            footprint_margin: Some(0.05),
             record_sensors: false,
             log_frames: false,
         }
@@ -374,6 +386,11 @@ pub struct MainControl<'w> {
     robot_index: Vec<u8>,
     mounts: Vec<[Mount; SONAR_COUNT]>,
     half_angle: f64,
+    max_range: f64,
+    /// Per ranger: its last reading had no echo.
+    no_echo: [bool; SONAR_COUNT],
+    no_echo_free: bool,
+    footprint_margin: f64,
     params: PlannerParams,
     drive_params: DriveParams,
     look_turn: f64,
@@ -398,6 +415,8 @@ pub struct MainControl<'w> {
     escapes: usize,
     visits: Memory,
     trail: Vec<Vec2>,
+    /// Back-offs along the trail since the last planned move.
+    backoffs: usize,
     rng: ChaCha8Rng,
     best: f64,
     since_best: usize,
@@ -460,6 +479,10 @@ impl<'w> MainControl<'w> {
             goal_tolerance: scenario.goal_tolerance,
             mounts: allowed.iter().map(|c| sonar_mounts(&sensing_body(c, so), &so.sensors.sonar)).collect(),
             half_angle: so.sensors.sonar.half_angle(),
+            max_range: so.sensors.sonar.max_range,
+            no_echo: [false; SONAR_COUNT],
+            no_echo_free: so.no_echo_free,
+            footprint_margin: so.footprint_margin.unwrap_or(f64::INFINITY),
             robot_index,
             drive_params: so.drive.clone(),
             look_turn: so.look_turn_deg.to_radians(),
@@ -483,6 +506,7 @@ impl<'w> MainControl<'w> {
             escapes: 0,
             visits: Memory::new(params.escape.visit_cell),
             trail: Vec::new(),
+            backoffs: 0,
             rng: ChaCha8Rng::seed_from_u64(opts.seed),
             best: scenario.start.dist(scenario.goal),
             since_best: 0,
@@ -525,6 +549,19 @@ impl<'w> MainControl<'w> {
     /// The sonar memory.
     pub fn memory(&self) -> &SonarMemory {
         &self.memory
+    }
+
+    /// Escapes planned so far.
+    pub fn escapes(&self) -> usize {
+        self.escapes
+    }
+
+    /// The obstacles the escape plans on at time `now`: the memory's within the escape's
+    /// `memory_radius` of the estimate, recalled over `recall_lifetime`, as segments in
+    /// world coordinates.
+    pub fn escape_obstacles(&mut self, now: f64) -> Vec<(Vec2, Vec2)> {
+        self.gather(now, Some(self.params.escape.memory_radius));
+        self.segs.iter().map(|s| (s.1, s.2)).collect()
     }
 
     /// What the planner is given at time `now`: its coefficients (sonar mode's), the pose
@@ -629,8 +666,13 @@ impl<'w> MainControl<'w> {
             Message::GpsFix { x_mm, y_mm } => self.est.gps(Vec2::new(x_mm as f64 * 1e-3, y_mm as f64 * 1e-3)),
             Message::SonarReading { sensor, range_mm, valid } if (sensor as usize) < SONAR_COUNT => {
                 let (apex, dir) = self.mounts[self.config][sensor as usize].in_world(self.local);
-                let range = valid.then_some(range_mm as f64 * 1e-3);
-                self.memory.insert(t, apex, dir, self.half_angle, range);
+                let k = sensor as usize;
+                if valid {
+                    self.memory.insert(t, apex, dir, self.half_angle, Some(range_mm as f64 * 1e-3));
+                } else if self.no_echo[k] && self.no_echo_free {
+                    self.memory.insert_no_echo(t, apex, dir, self.half_angle, self.max_range);
+                }
+                self.no_echo[k] = !valid;
             }
             Message::ConfigurationStatus { current, target, busy } => self.status = Some((current, target, busy)),
             _ => {}
@@ -735,6 +777,10 @@ impl<'w> MainControl<'w> {
         let est = self.est.pose();
         let ppose = planner::Pose { pos: est.pos, heading: est.heading };
         let offset = est.pos - self.local.pos;
+        if self.footprint_margin.is_finite() {
+            let r = self.allowed[self.config].half_width - self.footprint_margin;
+            self.memory.clear_disc(now, self.local.pos, r);
+        }
         self.gather(now, None);
         self.plans += 1;
         self.events.push(MainEvent::Planned { config: self.config, estimate: est });
@@ -782,10 +828,29 @@ impl<'w> MainControl<'w> {
         }
         match r.next {
             None => {
-                trapped = Some("no move");
-                self.state = State::Look { until: now + self.params.dt };
+                // no move: back off along the trail (where the robot has been is free, and
+                // its disc turns in place anywhere); a few times in a row, it is trapped
+                self.backoffs += 1;
+                match self.back_off_point(est.pos) {
+                    Some(back) if self.backoffs <= MAX_BACKOFFS => {
+                        self.state = State::Track {
+                            from: self.local.pos,
+                            to: back - offset,
+                            since: now,
+                            look: false,
+                            last: false,
+                        };
+                        return;
+                    }
+                    _ => {
+                        self.backoffs = 0;
+                        trapped = Some("no move");
+                        self.state = State::Look { until: now + self.params.dt };
+                    }
+                }
             }
             Some(next) => {
+                self.backoffs = 0;
                 let to = next.pos - offset;
                 let d = to - self.local.pos;
                 let turn = if d.norm() > 1e-9 { wrap_angle(d.angle() - self.local.heading).abs() } else { 0.0 };
@@ -802,6 +867,11 @@ impl<'w> MainControl<'w> {
             }
         }
         self.after_step(now, est.pos, trapped);
+    }
+
+    /// The last point of the trail at least 0.3 m from `pos`.
+    fn back_off_point(&self, pos: Vec2) -> Option<Vec2> {
+        self.trail.iter().rev().find(|p| p.dist(pos) >= 0.3).copied()
     }
 
     /// Keeps the trail a path without loops, its points at least 0.5 m apart: the GA
@@ -890,7 +960,14 @@ impl<'w> MainControl<'w> {
             self.gather(now, Some(esc.memory_radius));
             let segments: Vec<(Vec2, Vec2)> = self.segs.iter().map(|s| (s.1, s.2)).collect();
             self.visits.visit(pos, 10);
-            let field = DistanceField::build(self.world, &segments, self.goal, clearance, esc.field_cells);
+            let field = DistanceField::build_with_trail(
+                self.world,
+                &segments,
+                self.goal,
+                clearance,
+                esc.field_cells,
+                &self.trail,
+            );
             let problem = EscapeProblem {
                 trail: &self.trail,
                 field: Some(&field),
@@ -930,7 +1007,7 @@ impl<'w> MainControl<'w> {
         let (radius, cells) = (esc.memory_radius, esc.field_cells);
         self.gather(now, Some(radius));
         let segments: Vec<(Vec2, Vec2)> = self.segs.iter().map(|s| (s.1, s.2)).collect();
-        DistanceField::build(self.world, &segments, self.goal, clearance, cells)
+        DistanceField::build_with_trail(self.world, &segments, self.goal, clearance, cells, &self.trail)
     }
 }
 
@@ -1080,6 +1157,11 @@ impl<'a> SonarSim<'a> {
     /// The main control module.
     pub fn main(&self) -> &MainControl<'a> {
         &self.main
+    }
+
+    /// The main control module, to query what needs scratch space.
+    pub fn main_mut(&mut self) -> &mut MainControl<'a> {
+        &mut self.main
     }
 
     /// [`MainControl::planner_input`] now.
