@@ -991,8 +991,7 @@ mod tests {
         assert!(m.stats().explained >= 1);
         assert!(m.hits(t).len() <= before, "no new samples");
         // off: the arc is added
-        let mut p = MemoryParams::default();
-        p.explained_by = 0;
+        let p = MemoryParams { explained_by: 0, ..Default::default() };
         let mut m2 = SonarMemory::new(Aabb { min: v(-10.0, -10.0), max: v(10.0, 10.0) }, p);
         m2.insert(0.0, apex, (post - apex).normalized(), H, Some(apex.dist(post)));
         assert!(m2.hits(0.0).len() > 10);
