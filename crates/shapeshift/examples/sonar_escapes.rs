@@ -2,15 +2,22 @@
 //! obstacles the escape planned on (red), the path so far, and the GA's via-points.
 //!
 //! `cargo run --release -p shapeshift --example sonar_escapes -- NAME SEED OUTDIR`
+//!
+//! The cost-to-go is drawn (blocked cells orange, its descent from the robot green) at
+//! 0.53 m clearance: the default robot's T plus the sonar safety margin.
 
 use shapeshift::robotsim::{SonarOptions, SonarSim};
 use shapeshift::sim::RunOptions;
 
 fn main() {
     let a: Vec<String> = std::env::args().skip(1).collect();
-    let sc = shapeshift::builtin::get(&a[0]).unwrap();
-    let seed: u64 = a[1].parse().unwrap();
-    let dir = &a[2];
+    let usage = "usage: sonar_escapes NAME SEED OUTDIR (NAME a built-in scenario)";
+    let (Some(sc), Some(seed), Some(dir)) =
+        (a.first().and_then(|n| shapeshift::builtin::get(n)), a.get(1).and_then(|s| s.parse::<u64>().ok()), a.get(2))
+    else {
+        eprintln!("{usage}");
+        std::process::exit(2);
+    };
     let so = SonarOptions::default();
     let opts = RunOptions { seed, ..Default::default() };
     let mut sim = SonarSim::new(&sc, &opts, &so);
