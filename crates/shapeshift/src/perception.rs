@@ -362,10 +362,7 @@ impl SonarMemory {
             return;
         }
         self.stats.clear_readings += 1;
-        let p = &self.params;
-        // carve's radius is min(r, free_range) less the tolerance at r
-        let r = max_range.max(p.free_range + p.free_tolerance + p.free_tolerance_rel * max_range);
-        self.carve(t, apex, u, half_angle, r, false);
+        self.carve(t, apex, u, half_angle, max_range, false);
     }
 
     /// Where the robot stands is free: removes the hits within `r` of `c` (local
@@ -384,23 +381,28 @@ impl SonarMemory {
             for i in x0..=x1 {
                 let centre =
                     Vec2::new(self.origin.x + (i as f64 + 0.5) * cell, self.origin.y + (j as f64 + 0.5) * cell);
-                let k = j * self.nx + i;
                 if centre.dist(c) < inner {
-                    self.cells[k].free = tf;
+                    self.cells[j * self.nx + i].free = tf;
                 }
-                let mut removed = 0u16;
-                for h in self.cells[k].hits.iter_mut() {
-                    if h.t > f32::NEG_INFINITY && Vec2::new(h.x as f64, h.y as f64).dist(c) < r {
-                        *h = EMPTY;
-                        removed += 1;
-                    }
-                }
-                if removed > 0 {
-                    self.stats.carved += removed as u64;
-                    let bk = self.block_of(i, j);
-                    self.blocks[bk] = self.blocks[bk].saturating_sub(removed);
-                }
+                self.drop_hits(i, j, |p| p.dist(c) < r);
             }
+        }
+    }
+
+    /// Removes the hits of cell `(i, j)` at the points `inside` takes, and counts them.
+    #[inline]
+    fn drop_hits(&mut self, i: usize, j: usize, inside: impl Fn(Vec2) -> bool) {
+        let mut removed = 0u16;
+        for h in self.cells[j * self.nx + i].hits.iter_mut() {
+            if h.t > f32::NEG_INFINITY && inside(Vec2::new(h.x as f64, h.y as f64)) {
+                *h = EMPTY;
+                removed += 1;
+            }
+        }
+        if removed > 0 {
+            self.stats.carved += removed as u64;
+            let b = self.block_of(i, j);
+            self.blocks[b] = self.blocks[b].saturating_sub(removed);
         }
     }
 
@@ -462,30 +464,13 @@ impl SonarMemory {
             for i in i0..=i1 {
                 let cx = self.origin.x + (i as f64 + 0.5) * c;
                 let idx = j * self.nx + i;
-                let cell = &mut self.cells[idx];
-                let mut removed = 0u16;
                 if w.inside(Vec2::new(cx, cy), full) {
                     if mark {
-                        cell.free = tf;
+                        self.cells[idx].free = tf;
                     }
-                    for h in cell.hits.iter_mut() {
-                        if h.t > f32::NEG_INFINITY {
-                            *h = EMPTY;
-                            removed += 1;
-                        }
-                    }
+                    self.drop_hits(i, j, |_| true);
                 } else {
-                    for h in cell.hits.iter_mut() {
-                        if h.t > f32::NEG_INFINITY && w.inside(Vec2::new(h.x as f64, h.y as f64), m) {
-                            *h = EMPTY;
-                            removed += 1;
-                        }
-                    }
-                }
-                if removed > 0 {
-                    self.stats.carved += removed as u64;
-                    let b = self.block_of(i, j);
-                    self.blocks[b] = self.blocks[b].saturating_sub(removed);
+                    self.drop_hits(i, j, |p| w.inside(p, m));
                 }
             }
         }

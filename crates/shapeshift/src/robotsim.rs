@@ -390,7 +390,7 @@ pub struct MainControl<'w> {
     /// Per ranger: its last reading had no echo.
     no_echo: [bool; SONAR_COUNT],
     no_echo_free: bool,
-    footprint_margin: f64,
+    footprint_margin: Option<f64>,
     params: PlannerParams,
     drive_params: DriveParams,
     look_turn: f64,
@@ -482,7 +482,7 @@ impl<'w> MainControl<'w> {
             max_range: so.sensors.sonar.max_range,
             no_echo: [false; SONAR_COUNT],
             no_echo_free: so.no_echo_free,
-            footprint_margin: so.footprint_margin.unwrap_or(f64::INFINITY),
+            footprint_margin: so.footprint_margin,
             robot_index,
             drive_params: so.drive.clone(),
             look_turn: so.look_turn_deg.to_radians(),
@@ -777,9 +777,8 @@ impl<'w> MainControl<'w> {
         let est = self.est.pose();
         let ppose = planner::Pose { pos: est.pos, heading: est.heading };
         let offset = est.pos - self.local.pos;
-        if self.footprint_margin.is_finite() {
-            let r = self.allowed[self.config].half_width - self.footprint_margin;
-            self.memory.clear_disc(now, self.local.pos, r);
+        if let Some(m) = self.footprint_margin {
+            self.memory.clear_disc(now, self.local.pos, self.allowed[self.config].half_width - m);
         }
         self.gather(now, None);
         self.plans += 1;
@@ -931,7 +930,7 @@ impl<'w> MainControl<'w> {
             trapped = self.detector.update(pos, d, &esc);
         }
         if rebuild {
-            let field = self.distance_field(now, pos, clearance);
+            let field = self.distance_field(now, clearance);
             if let Some(f) = self.follow.as_mut() {
                 f.set_field(field);
             }
@@ -957,8 +956,7 @@ impl<'w> MainControl<'w> {
                 self.finish(Outcome::Stuck);
                 return;
             }
-            self.gather(now, Some(esc.memory_radius));
-            let segments: Vec<(Vec2, Vec2)> = self.segs.iter().map(|s| (s.1, s.2)).collect();
+            let segments = self.escape_obstacles(now);
             self.visits.visit(pos, 10);
             let field = DistanceField::build_with_trail(
                 self.world,
@@ -1002,11 +1000,9 @@ impl<'w> MainControl<'w> {
         }
     }
 
-    fn distance_field(&mut self, now: f64, _pos: Vec2, clearance: f64) -> DistanceField {
-        let esc = &self.params.escape;
-        let (radius, cells) = (esc.memory_radius, esc.field_cells);
-        self.gather(now, Some(radius));
-        let segments: Vec<(Vec2, Vec2)> = self.segs.iter().map(|s| (s.1, s.2)).collect();
+    fn distance_field(&mut self, now: f64, clearance: f64) -> DistanceField {
+        let segments = self.escape_obstacles(now);
+        let cells = self.params.escape.field_cells;
         DistanceField::build_with_trail(self.world, &segments, self.goal, clearance, cells, &self.trail)
     }
 }
