@@ -1,20 +1,12 @@
 //! CLI tests of `plan --perception sonar`: they run the real binary.
 
-use std::process::{Command, Output};
+mod common;
 
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_shapeshift")).args(args).output().unwrap()
-}
-
-fn text(o: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
-}
+use common::{run, text};
 
 #[test]
 fn sonar_plan_writes_an_audited_record_with_sensors_and_rays() {
-    let d = std::env::temp_dir().join(format!("shapeshift-sonar-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    let (json, svg) = (d.join("run.json"), d.join("run.svg"));
+    let (json, svg) = (common::tmp("sonar-cli", "run.json"), common::tmp("sonar-cli", "run.svg"));
     let o = run(&[
         "plan",
         "two-gaps",
@@ -42,7 +34,7 @@ fn sonar_plan_writes_an_audited_record_with_sensors_and_rays() {
     let o = run(&["plan", "two-gaps", "--perception", "sonar", "--noise", "ideal", "--out", json.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     assert!(!std::fs::read_to_string(&json).unwrap().contains("\"sensing\""));
-    let _ = std::fs::remove_dir_all(&d);
+    let _ = std::fs::remove_dir_all(json.parent().unwrap());
 }
 
 #[test]

@@ -979,18 +979,7 @@ impl<'w> MainControl<'w> {
             };
             let res = problem.solve(&mut self.rng);
             let via = problem.via_points(&res.best);
-            self.events.push(MainEvent::Escaped(Escape {
-                step: 0,
-                reason: why.to_string(),
-                generations: res.generations,
-                evaluations: res.evaluations,
-                via_points: via.iter().map(|v| [v.x, v.y]).collect(),
-                best_fitness: res
-                    .best_per_generation
-                    .iter()
-                    .map(|f| if f.is_finite() { *f } else { f64::MIN })
-                    .collect(),
-            }));
+            self.events.push(MainEvent::Escaped(Escape::from_ga(0, why, &res, &via)));
             self.escapes += 1;
             self.follow = Some(EscapeFollow::new(via, d));
             self.detector.reset();

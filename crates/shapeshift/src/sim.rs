@@ -223,18 +223,7 @@ pub fn run_collecting(
             }
             let res = problem.solve(&mut rng);
             let via = problem.via_points(&res.best);
-            escapes.push(Escape {
-                step: steps.len() - 1,
-                reason: why.to_string(),
-                generations: res.generations,
-                evaluations: res.evaluations,
-                via_points: via.iter().map(|v| [v.x, v.y]).collect(),
-                best_fitness: res
-                    .best_per_generation
-                    .iter()
-                    .map(|f| if f.is_finite() { *f } else { f64::MIN })
-                    .collect(),
-            });
+            escapes.push(Escape::from_ga(steps.len() - 1, why, &res, &via));
             follow = Some(EscapeFollow::new(via, d));
             detector.reset();
             since_best = 0;
