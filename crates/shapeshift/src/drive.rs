@@ -119,17 +119,17 @@ impl DriveParams {
     /// Problems with the values, one message each (empty when all is well).
     pub fn problems(&self) -> Vec<String> {
         let mut out = Vec::new();
-        for (k, v) in [
-            ("accel_limit", self.accel_limit),
-            ("heading_tolerance_deg", self.heading_tolerance_deg),
-            ("arrive_tolerance", self.arrive_tolerance),
-            ("lookahead", self.lookahead),
-            ("steer_gain", self.steer_gain),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                out.push(format!("drive.{k} must be a positive finite number, got {v}"));
-            }
-        }
+        crate::params::require_positive(
+            &mut out,
+            "drive.",
+            &[
+                ("accel_limit", self.accel_limit),
+                ("heading_tolerance_deg", self.heading_tolerance_deg),
+                ("arrive_tolerance", self.arrive_tolerance),
+                ("lookahead", self.lookahead),
+                ("steer_gain", self.steer_gain),
+            ],
+        );
         if self.heading_tolerance_deg >= 45.0 {
             out.push(format!("drive.heading_tolerance_deg must be below 45, got {}", self.heading_tolerance_deg));
         }
@@ -443,13 +443,11 @@ impl TransformTimes {
     /// Problems with the values, one message each (empty when all is well).
     pub fn problems(&self) -> Vec<String> {
         let mut out = Vec::new();
-        for (k, v) in
-            [("t_d", self.t_d), ("d_l", self.d_l), ("t_l", self.t_l), ("with_r", self.with_r), ("other", self.other)]
-        {
-            if !(v.is_finite() && v >= 0.0) {
-                out.push(format!("transform_times.{k} must be a non-negative finite number, got {v}"));
-            }
-        }
+        crate::params::require_non_negative(
+            &mut out,
+            "transform_times.",
+            &[("t_d", self.t_d), ("d_l", self.d_l), ("t_l", self.t_l), ("with_r", self.with_r), ("other", self.other)],
+        );
         out
     }
 }

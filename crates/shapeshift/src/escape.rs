@@ -97,29 +97,29 @@ impl EscapeParams {
     /// Problems with the values, one message each.
     pub fn problems(&self) -> Vec<String> {
         let mut out = Vec::new();
-        for (k, v) in [
-            ("progress", self.progress),
-            ("oscillation_radius", self.oscillation_radius),
-            ("radius", self.radius),
-            ("memory_radius", self.memory_radius),
-            ("visit_cell", self.visit_cell),
-            ("guide_ahead", self.guide_ahead),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                out.push(format!("planner.escape.{k} must be a positive finite number, got {v}"));
-            }
-        }
-        for (k, v) in [
-            ("blocked_penalty", self.blocked_penalty),
-            ("length_weight", self.length_weight),
-            ("visit_weight", self.visit_weight),
-            ("collision_penalty", self.collision_penalty),
-            ("leave_margin", self.leave_margin),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                out.push(format!("planner.escape.{k} must be a non-negative finite number, got {v}"));
-            }
-        }
+        crate::params::require_positive(
+            &mut out,
+            "planner.escape.",
+            &[
+                ("progress", self.progress),
+                ("oscillation_radius", self.oscillation_radius),
+                ("radius", self.radius),
+                ("memory_radius", self.memory_radius),
+                ("visit_cell", self.visit_cell),
+                ("guide_ahead", self.guide_ahead),
+            ],
+        );
+        crate::params::require_non_negative(
+            &mut out,
+            "planner.escape.",
+            &[
+                ("blocked_penalty", self.blocked_penalty),
+                ("length_weight", self.length_weight),
+                ("visit_weight", self.visit_weight),
+                ("collision_penalty", self.collision_penalty),
+                ("leave_margin", self.leave_margin),
+            ],
+        );
         if self.window < 2 {
             out.push("planner.escape.window must be at least 2".into());
         }

@@ -134,11 +134,7 @@ impl PlannerParams {
             ("lookahead", self.lookahead),
             ("gap_radius", self.gap_radius),
         ];
-        for (k, v) in pos {
-            if !(v.is_finite() && v > 0.0) {
-                out.push(format!("planner.{k} must be a positive finite number, got {v}"));
-            }
-        }
+        require_positive(&mut out, "planner.", &pos);
         let nonneg = [
             ("a", self.a),
             ("delta_d1", self.delta_d1),
@@ -149,11 +145,7 @@ impl PlannerParams {
             ("route_hysteresis", self.route_hysteresis),
             ("side_commitment", self.side_commitment),
         ];
-        for (k, v) in nonneg {
-            if !(v.is_finite() && v >= 0.0) {
-                out.push(format!("planner.{k} must be a non-negative finite number, got {v}"));
-            }
-        }
+        require_non_negative(&mut out, "planner.", &nonneg);
         if self.max_step > 0.5 {
             out.push(format!("planner.max_step must be at most 0.5 m (the run record's limit), got {}", self.max_step));
         }
@@ -186,5 +178,23 @@ impl PlannerParams {
     /// of the robot's centre is inside the field whatever the heading.
     pub fn sure_sight(&self) -> f64 {
         self.field_rear.min(self.field_width / 2.0).min(self.field_length - self.field_rear)
+    }
+}
+
+/// Appends "`prefix``name` must be a positive finite number" for each value that is not.
+pub(crate) fn require_positive(out: &mut Vec<String>, prefix: &str, values: &[(&str, f64)]) {
+    for &(k, v) in values {
+        if !(v.is_finite() && v > 0.0) {
+            out.push(format!("{prefix}{k} must be a positive finite number, got {v}"));
+        }
+    }
+}
+
+/// Appends "`prefix``name` must be a non-negative finite number" for each value that is not.
+pub(crate) fn require_non_negative(out: &mut Vec<String>, prefix: &str, values: &[(&str, f64)]) {
+    for &(k, v) in values {
+        if !(v.is_finite() && v >= 0.0) {
+            out.push(format!("{prefix}{k} must be a non-negative finite number, got {v}"));
+        }
     }
 }

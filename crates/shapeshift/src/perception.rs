@@ -120,35 +120,35 @@ impl MemoryParams {
     /// Problems with the values, one message each (empty when all is well).
     pub fn problems(&self) -> Vec<String> {
         let mut out = Vec::new();
-        for (k, v) in [
-            ("cell", self.cell),
-            ("hit_lifetime", self.hit_lifetime),
-            ("recall_lifetime", self.recall_lifetime),
-            ("arc_spacing", self.arc_spacing),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                out.push(format!("memory.{k} must be a positive finite number, got {v}"));
-            }
-        }
-        for (k, v) in [
-            ("free_lifetime", self.free_lifetime),
-            ("tentative_lifetime", self.tentative_lifetime),
-            ("once_lifetime", self.once_lifetime),
-            ("confirm_baseline", self.confirm_baseline),
-            ("free_range", self.free_range),
-            ("free_tolerance", self.free_tolerance),
-            ("free_tolerance_rel", self.free_tolerance_rel),
-            ("free_angle_margin_deg", self.free_angle_margin_deg),
-            ("free_lateral_margin", self.free_lateral_margin),
-            ("arc_widen_deg", self.arc_widen_deg),
-            ("merge_distance", self.merge_distance),
-            ("merge_distance_rel", self.merge_distance_rel),
-            ("simplify", self.simplify),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                out.push(format!("memory.{k} must be a non-negative finite number, got {v}"));
-            }
-        }
+        crate::params::require_positive(
+            &mut out,
+            "memory.",
+            &[
+                ("cell", self.cell),
+                ("hit_lifetime", self.hit_lifetime),
+                ("recall_lifetime", self.recall_lifetime),
+                ("arc_spacing", self.arc_spacing),
+            ],
+        );
+        crate::params::require_non_negative(
+            &mut out,
+            "memory.",
+            &[
+                ("free_lifetime", self.free_lifetime),
+                ("tentative_lifetime", self.tentative_lifetime),
+                ("once_lifetime", self.once_lifetime),
+                ("confirm_baseline", self.confirm_baseline),
+                ("free_range", self.free_range),
+                ("free_tolerance", self.free_tolerance),
+                ("free_tolerance_rel", self.free_tolerance_rel),
+                ("free_angle_margin_deg", self.free_angle_margin_deg),
+                ("free_lateral_margin", self.free_lateral_margin),
+                ("arc_widen_deg", self.arc_widen_deg),
+                ("merge_distance", self.merge_distance),
+                ("merge_distance_rel", self.merge_distance_rel),
+                ("simplify", self.simplify),
+            ],
+        );
         if self.cell.is_finite() && self.cell < 0.02 {
             out.push(format!("memory.cell must be at least 0.02 m, got {}", self.cell));
         }

@@ -239,24 +239,20 @@ impl SonarOptions {
         out.extend(self.transform_times.problems());
         out.extend(self.bus.problems());
         out.extend(self.memory.problems());
-        for (k, v) in [("tick", self.tick), ("look_time", self.look_time)] {
-            if !(v.is_finite() && v > 0.0) {
-                out.push(format!("{k} must be a positive finite number, got {v}"));
-            }
-        }
-        for (k, v) in [
-            ("safety_margin", self.safety_margin),
-            ("recovery_margin", self.recovery_margin),
-            ("widen_margin", self.widen_margin),
-            ("widen_after", self.widen_after),
-            ("turn_weight", self.turn_weight),
-            ("look_turn_deg", self.look_turn_deg),
-            ("look_around_every", self.look_around_every),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                out.push(format!("{k} must be a non-negative finite number, got {v}"));
-            }
-        }
+        crate::params::require_positive(&mut out, "", &[("tick", self.tick), ("look_time", self.look_time)]);
+        crate::params::require_non_negative(
+            &mut out,
+            "",
+            &[
+                ("safety_margin", self.safety_margin),
+                ("recovery_margin", self.recovery_margin),
+                ("widen_margin", self.widen_margin),
+                ("widen_after", self.widen_after),
+                ("turn_weight", self.turn_weight),
+                ("look_turn_deg", self.look_turn_deg),
+                ("look_around_every", self.look_around_every),
+            ],
+        );
         out
     }
 }

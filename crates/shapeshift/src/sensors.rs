@@ -247,20 +247,20 @@ impl SensorNoise {
     /// Problems with the values, one message each (empty when all is well).
     pub fn problems(&self) -> Vec<String> {
         let mut out = Vec::new();
-        for (k, v) in [
-            ("sonar_sigma_rel", self.sonar_sigma_rel),
-            ("sonar_sigma_abs", self.sonar_sigma_abs),
-            ("compass_sigma_deg", self.compass_sigma_deg),
-            ("gps_sigma", self.gps_sigma),
-            ("gps_correlation_time", self.gps_correlation_time),
-            ("inclinometer_sigma_deg", self.inclinometer_sigma_deg),
-            ("odometry_scale_sigma", self.odometry_scale_sigma),
-            ("odometry_sigma_rel", self.odometry_sigma_rel),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                out.push(format!("noise.{k} must be a non-negative finite number, got {v}"));
-            }
-        }
+        crate::params::require_non_negative(
+            &mut out,
+            "noise.",
+            &[
+                ("sonar_sigma_rel", self.sonar_sigma_rel),
+                ("sonar_sigma_abs", self.sonar_sigma_abs),
+                ("compass_sigma_deg", self.compass_sigma_deg),
+                ("gps_sigma", self.gps_sigma),
+                ("gps_correlation_time", self.gps_correlation_time),
+                ("inclinometer_sigma_deg", self.inclinometer_sigma_deg),
+                ("odometry_scale_sigma", self.odometry_scale_sigma),
+                ("odometry_sigma_rel", self.odometry_sigma_rel),
+            ],
+        );
         if !(0.0..=1.0).contains(&self.sonar_dropout) {
             out.push(format!("noise.sonar_dropout must be in [0, 1], got {}", self.sonar_dropout));
         }
@@ -301,15 +301,15 @@ impl SensorParams {
     pub fn problems(&self) -> Vec<String> {
         let mut out = self.sonar.problems();
         out.extend(self.noise.problems());
-        for (k, v) in [
-            ("compass_rate", self.compass_rate),
-            ("gps_rate", self.gps_rate),
-            ("inclinometer_rate", self.inclinometer_rate),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                out.push(format!("sensors.{k} must be a non-negative finite number, got {v}"));
-            }
-        }
+        crate::params::require_non_negative(
+            &mut out,
+            "sensors.",
+            &[
+                ("compass_rate", self.compass_rate),
+                ("gps_rate", self.gps_rate),
+                ("inclinometer_rate", self.inclinometer_rate),
+            ],
+        );
         out
     }
 }
