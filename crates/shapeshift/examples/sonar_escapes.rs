@@ -5,6 +5,9 @@
 //!
 //! The cost-to-go is drawn (blocked cells orange, its descent from the robot green) at
 //! 0.53 m clearance: the default robot's T plus the sonar safety margin.
+//!
+//! With `LEGS` set it also prints, per escape, how near the memory's obstacles come to
+//! the robot and to each leg of the via-point chain.
 
 use shapeshift::robotsim::{SonarOptions, SonarSim};
 use shapeshift::sim::RunOptions;
@@ -23,6 +26,7 @@ fn main() {
     let mut sim = SonarSim::new(&sc, &opts, &so);
     let mut path = vec![sim.true_pose().pos];
     let mut seen = 0;
+    let mut saved = Vec::new();
     let b = sc.world.bounds;
     let k = 880.0 / (b.max.x - b.min.x);
     let x = |v: f64| 10.0 + (v - b.min.x) * k;
@@ -38,6 +42,7 @@ fn main() {
             seen = n;
             let t = sim.time();
             let segs = sim.main_mut().escape_obstacles(t);
+            saved.push((sim.main().estimate().pos, segs.clone()));
             let mut s = String::new();
             s += &format!(
                 "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"900\" height=\"{:.0}\"><rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n",
@@ -107,5 +112,21 @@ fn main() {
             e.reason,
             e.via_points.iter().map(|v| format!("({:.1},{:.1})", v[0], v[1])).collect::<Vec<_>>()
         );
+        if std::env::var_os("LEGS").is_some() {
+            let (from, segs) = &saved[i];
+            let dmin = |a: shapeshift::geometry::Vec2, b: shapeshift::geometry::Vec2| {
+                segs.iter()
+                    .map(|s| shapeshift::geometry::distance_segment_segment(a, b, s.0, s.1))
+                    .fold(f64::INFINITY, f64::min)
+            };
+            let mut prev = *from;
+            let mut legs = vec![format!("here {:.3}", dmin(prev, prev))];
+            for v in &e.via_points {
+                let q = shapeshift::geometry::Vec2::new(v[0], v[1]);
+                legs.push(format!("{:.3}", dmin(prev, q)));
+                prev = q;
+            }
+            println!("     from ({:.2},{:.2}) legs {}", from.x, from.y, legs.join(" "));
+        }
     }
 }

@@ -42,6 +42,11 @@ fn main() {
             if let Some(f) = std::env::var("FOOT").ok().and_then(|s| s.parse::<f64>().ok()) {
                 so.footprint_margin = (f >= 0.0).then_some(f);
             }
+            match std::env::var("SCAN").ok().as_deref() {
+                Some("off") => so.scan_range = None,
+                Some(v) => so.scan_range = v.parse().ok(),
+                None => {}
+            }
             if std::env::var_os("NO_CLEAR").is_some() {
                 so.no_echo_free = false;
             }

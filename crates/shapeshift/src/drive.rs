@@ -399,6 +399,20 @@ pub fn track_to(state: &DriveState, limits: &DriveLimits, params: &DriveParams, 
     TrackCommand { left: l, right: r, phase: TrackPhase::Driving }
 }
 
+/// The command that turns the robot in place to `heading`: [`TrackPhase::Turning`] until
+/// it faces it (within the heading tolerance) and has stopped spinning, then
+/// [`TrackPhase::Arrived`] with zero speeds. Braked like the turns of [`track_to`].
+pub fn turn_to(state: &DriveState, limits: &DriveLimits, params: &DriveParams, heading: f64) -> TrackCommand {
+    let e = wrap_angle(heading - state.pose.heading);
+    let spinning = 0.5 * (state.v_right - state.v_left).abs() > 0.02;
+    if e.abs() <= params.heading_tolerance_deg.to_radians() && !spinning {
+        return TrackCommand { left: 0.0, right: 0.0, phase: TrackPhase::Arrived };
+    }
+    let s = e.abs() * 0.5 * limits.track_width;
+    let w = limits.max_speed.min((2.0 * 0.8 * limits.accel * s).sqrt()).copysign(e);
+    TrackCommand { left: -w, right: w, phase: TrackPhase::Turning }
+}
+
 /// How long each change of configuration takes, seconds; the robot stands still
 /// meanwhile. **Placeholders**: the paper gives no times. A change is symmetric (T to d
 /// takes as long as d to T).
@@ -594,6 +608,28 @@ mod tests {
             }
         }
         seen
+    }
+
+    #[test]
+    fn turn_to_turns_in_place_to_the_heading() {
+        let c = t_config();
+        let p = DriveParams::default();
+        let mut d = Drive::new(Pose::new(1.0, 2.0, 0.0), &c, &p);
+        let lim = d.limits();
+        let mut t = 0.0;
+        loop {
+            let cmd = turn_to(&d.state, &lim, &p, 2.0);
+            if cmd.phase == TrackPhase::Arrived {
+                break;
+            }
+            d.command(cmd.left, cmd.right);
+            d.step(0.01);
+            t += 0.01;
+            assert!(t < 30.0, "never faced the heading");
+        }
+        let pose = d.state.pose;
+        assert!(wrap_angle(pose.heading - 2.0).abs() <= p.heading_tolerance_deg.to_radians() + 1e-9);
+        assert!(pose.pos.dist(Vec2::new(1.0, 2.0)) < 1e-6, "it moved: {:?}", pose.pos);
     }
 
     #[test]

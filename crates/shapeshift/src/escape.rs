@@ -475,13 +475,25 @@ impl EscapeProblem<'_> {
         let mut cost = 0.0;
         let mut first = true;
         let mut last = self.from;
+        // the first leg starts where the robot stands, often nearer than the clearance to
+        // something: it keeps the clearance the robot has (less a hair), or every genome
+        // would pay the penalty once and a way through a wall would cost no more than
+        // the way round
+        let start = self
+            .segments
+            .iter()
+            .map(|&(p, q)| crate::geometry::distance_point_segment(self.from, p, q))
+            .fold(self.clearance, f64::min);
+        let mut r = (start - 1e-3).max(0.0);
         // walk the via-points in the order encoded
         let b = self.world.bounds.inflated(-self.clearance);
         for g in genome.chunks(2) {
             let q = prev + Vec2::new(g[0], g[1]);
             let q = Vec2::new(q.x.clamp(b.min.x, b.max.x), q.y.clamp(b.min.y, b.max.y));
             length += prev.dist(q);
-            if let Some(depth) = self.blocked(prev, q, self.clearance) {
+            let hit = self.blocked(prev, q, r);
+            r = self.clearance;
+            if let Some(depth) = hit {
                 cost += p.collision_penalty + 10.0 * depth;
             }
             cost += p.visit_weight * f64::from(self.memory.visits_near(q)) * if first { 0.5 } else { 1.0 };

@@ -78,7 +78,7 @@
 //! the pose estimate and the sonar returns up to the next step.
 
 use crate::can::{decode, encode, BusParams, CanBus, CanFrame, Message, SimBus};
-use crate::drive::{track_to, Drive, DriveLimits, DriveParams, DriveState, Pose, TrackPhase, TransformTimes};
+use crate::drive::{track_to, turn_to, Drive, DriveLimits, DriveParams, DriveState, Pose, TrackPhase, TransformTimes};
 use crate::escape::{DistanceField, EscapeFollow, EscapeProblem, FollowStep, Memory, TrapDetector};
 use crate::geometry::{wrap_angle, Aabb, Vec2};
 use crate::params::PlannerParams;
@@ -179,6 +179,23 @@ pub struct SonarOptions {
     /// Look around (a full turn in place) when no move is possible, at most once per this
     /// many metres of travel. Default 1.0.
     pub look_around_every: f64,
+    /// Scan a suspected gap: when the planner will not head for its aim (the target or the
+    /// escape's via-point: no move, a change of configuration, or a move more than 75
+    /// degrees off its bearing) and something the memory holds lies within this distance
+    /// toward it (within 25 degrees of the bearing), the robot first turns in place to point each
+    /// front ranger in turn at it and looks ([`SonarOptions::scan_look`] each). The two
+    /// front rangers face forward from the front corners and cannot see the middle ahead
+    /// of the robot closer than `half_width / tan(half cone)` (1.7 m for T); a phantom
+    /// there (two returns from a gap's edges whose arcs meet in its middle) would close
+    /// the gap for good. Metres; `None`: no scans. Default `None` (off: over the built-in
+    /// scenarios, realistic noise, seeds 0-19, `Some(1.6)` lets more gap-ladder runs
+    /// through, 15 of 20 against 13, but makes others longer and fails a trap-cup run).
+    pub scan_range: Option<f64>,
+    /// At most one scan per this many metres of travel. Default 1.0.
+    pub scan_every: f64,
+    /// How long the robot looks at each scan heading, seconds (two firings of each ranger
+    /// and a little: two readings in a row without echo clear a cone). Default 0.35.
+    pub scan_look: f64,
     /// Upper bound on simulated time, seconds (`None`: 4 * max_steps * dt). Default `None`.
     pub max_time: Option<f64>,
     /// Take two readings in a row without echo from one ranger as a free sector
@@ -214,6 +231,9 @@ impl Default for SonarOptions {
             look_turn_deg: 20.0,
             look_time: 0.2,
             look_around_every: 1.0,
+            scan_range: None,
+            scan_every: 1.0,
+            scan_look: 0.35,
             max_time: None,
             no_echo_free: true,
             footprint_margin: Some(0.05),
@@ -251,6 +271,8 @@ impl SonarOptions {
                 ("turn_weight", self.turn_weight),
                 ("look_turn_deg", self.look_turn_deg),
                 ("look_around_every", self.look_around_every),
+                ("scan_every", self.scan_every),
+                ("scan_look", self.scan_look),
             ],
         );
         out
@@ -365,6 +387,8 @@ enum State {
     Stop,
     /// Turning in place a full turn.
     LookAround { turned: f64, last_heading: f64 },
+    /// Scanning: turning in place to each heading, looking at each until then.
+    Scan { headings: [f64; 2], k: usize, until: Option<f64> },
     /// Waiting for a change of configuration.
     Transform { target: usize },
     /// Finished.
@@ -392,6 +416,11 @@ pub struct MainControl<'w> {
     look_turn: f64,
     look_time: f64,
     look_around_every: f64,
+    scan_range: Option<f64>,
+    scan_every: f64,
+    scan_look: f64,
+    /// Travel at the last scan.
+    last_scan: f64,
     max_steps: usize,
     planner: Planner<'w>,
     est: PoseEstimator,
@@ -484,6 +513,10 @@ impl<'w> MainControl<'w> {
             look_turn: so.look_turn_deg.to_radians(),
             look_time: so.look_time,
             look_around_every: so.look_around_every,
+            scan_range: so.scan_range,
+            scan_every: so.scan_every,
+            scan_look: so.scan_look,
+            last_scan: f64::NEG_INFINITY,
             max_steps: opts.max_steps.unwrap_or(params.max_steps),
             planner,
             est: PoseEstimator::new(start, 2.0 * allowed[0].half_width, so.estimator.clone()),
@@ -554,10 +587,31 @@ impl<'w> MainControl<'w> {
 
     /// The obstacles the escape plans on at time `now`: the memory's within the escape's
     /// `memory_radius` of the estimate, recalled over `recall_lifetime`, as segments in
-    /// world coordinates.
+    /// world coordinates; less those that come within the narrowest configuration's
+    /// half-width (less 5 cm) of the trail: the robot's body has been there, so they are
+    /// phantoms (arcs laid across a corridor after the robot went down it would otherwise
+    /// make every way back out look blocked, and a way through a wall no dearer).
     pub fn escape_obstacles(&mut self, now: f64) -> Vec<(Vec2, Vec2)> {
         self.gather(now, Some(self.params.escape.memory_radius));
-        self.segs.iter().map(|s| (s.1, s.2)).collect()
+        let trail = self.trail_estimated();
+        let narrowest = self.allowed.iter().map(|c| c.half_width).fold(f64::INFINITY, f64::min);
+        let r = (narrowest - 0.05).max(0.0);
+        let r2 = r * r;
+        let legs: Vec<(Vec2, Vec2, Aabb)> = trail
+            .windows(2)
+            .map(|w| (w[0], w[1], Aabb::of_points(&[w[0], w[1]]).inflated(r)))
+            .chain(trail.last().map(|&p| (p, p, Aabb::of_points(&[p]).inflated(r))))
+            .collect();
+        self.segs
+            .iter()
+            .filter(|s| {
+                let bb = Aabb::of_points(&[s.1, s.2]);
+                !legs.iter().any(|(a, b, lb)| {
+                    lb.overlaps(&bb) && crate::geometry::distance2_segment_segment(s.1, s.2, *a, *b) < r2
+                })
+            })
+            .map(|s| (s.1, s.2))
+            .collect()
     }
 
     /// What the planner is given at time `now`: its coefficients (sonar mode's), the pose
@@ -608,7 +662,7 @@ impl<'w> MainControl<'w> {
         let a = match self.state {
             State::Track { .. } if (l - r).abs() > 1e-6 && (l + r).abs() < 1e-6 => 1,
             State::Track { .. } => 0,
-            State::Look { .. } => 2,
+            State::Look { .. } | State::Scan { .. } => 2,
             State::Stop => 3,
             State::LookAround { .. } => 4,
             State::Transform { .. } => 5,
@@ -714,6 +768,30 @@ impl<'w> MainControl<'w> {
                         }
                     }
                 }
+                State::Scan { headings, k, until } => {
+                    if k >= headings.len() {
+                        self.state = State::Plan;
+                        continue;
+                    }
+                    match until {
+                        Some(t) => {
+                            if now < t || self.moving() {
+                                return (0.0, 0.0);
+                            }
+                            self.state = State::Scan { headings, k: k + 1, until: None };
+                        }
+                        None => {
+                            let st = DriveState { pose: self.local, v_left: self.speeds.0, v_right: self.speeds.1 };
+                            let lim = DriveLimits::new(&self.allowed[self.config], &self.drive_params);
+                            let cmd = turn_to(&st, &lim, &self.drive_params, headings[k]);
+                            if cmd.phase != TrackPhase::Arrived {
+                                return (cmd.left, cmd.right);
+                            }
+                            self.state = State::Scan { headings, k, until: Some(now + self.scan_look) };
+                            return (0.0, 0.0);
+                        }
+                    }
+                }
                 State::LookAround { turned, last_heading } => {
                     let h = self.local.heading;
                     let turned = turned + wrap_angle(h - last_heading).abs();
@@ -799,6 +877,15 @@ impl<'w> MainControl<'w> {
             let beyond = via.filter(|v| v.dist(est.pos) > 0.3).unwrap_or(self.goal);
             r = self.planner.step_sensed(&ppose, self.config, Some(beyond), Some(&self.segs));
         }
+        if let Some(headings) = self.scan_due(est.pos, via.unwrap_or(self.goal), &r) {
+            if self.moving() {
+                self.state = State::Stop;
+            } else {
+                self.last_scan = self.travelled;
+                self.state = State::Scan { headings, k: 0, until: None };
+            }
+            return;
+        }
         let mut trapped: Option<&'static str> = None;
         if r.config != self.config
             && self.allowed[r.config].half_width > self.allowed[self.config].half_width
@@ -826,15 +913,10 @@ impl<'w> MainControl<'w> {
                 // no move: back off along the trail (where the robot has been is free, and
                 // its disc turns in place anywhere); a few times in a row, it is trapped
                 self.backoffs += 1;
-                match self.back_off_point(est.pos) {
+                match self.back_off_point(self.local.pos) {
                     Some(back) if self.backoffs <= MAX_BACKOFFS => {
-                        self.state = State::Track {
-                            from: self.local.pos,
-                            to: back - offset,
-                            since: now,
-                            look: false,
-                            last: false,
-                        };
+                        self.state =
+                            State::Track { from: self.local.pos, to: back, since: now, look: false, last: false };
                         return;
                     }
                     _ => {
@@ -864,7 +946,48 @@ impl<'w> MainControl<'w> {
         self.after_step(now, est.pos, trapped);
     }
 
-    /// The last point of the trail at least 0.3 m from `pos`.
+    /// The headings of a scan toward `aim` from `pos` when one is due (see
+    /// [`SonarOptions::scan_range`]), given the planner's answer `r`: each points one front
+    /// ranger at the nearest remembered point toward the aim.
+    fn scan_due(&self, pos: Vec2, aim: Vec2, r: &planner::StepResult) -> Option<[f64; 2]> {
+        let range = self.scan_range?;
+        if self.travelled - self.last_scan < self.scan_every || aim.dist(pos) < 0.5 {
+            return None;
+        }
+        let bearing = (aim - pos).angle();
+        let heads_for_aim = r.config == self.config
+            && r.next.is_some_and(|n| {
+                let d = n.pos - pos;
+                d.norm() >= 0.03 && wrap_angle(d.angle() - bearing).abs() <= 75f64.to_radians()
+            });
+        if heads_for_aim {
+            return None;
+        }
+        let window = 25f64.to_radians();
+        let mut nearest = f64::INFINITY;
+        for &(_, a, b) in &self.segs {
+            let q = crate::geometry::closest_point_segment(pos, a, b);
+            for p in [q, a, b] {
+                let d = p.dist(pos);
+                if d <= range && d < nearest && d > 1e-9 && wrap_angle((p - pos).angle() - bearing).abs() <= window {
+                    nearest = d;
+                }
+            }
+        }
+        if !nearest.is_finite() {
+            return None;
+        }
+        let off = self.allowed[self.config].half_width.atan2(nearest.max(0.3));
+        Some([bearing - off, bearing + off])
+    }
+
+    /// The trail in the estimate's frame (as the memory's obstacles are given to the escape).
+    fn trail_estimated(&self) -> Vec<Vec2> {
+        let offset = self.est.pose().pos - self.local.pos;
+        self.trail.iter().map(|&p| p + offset).collect()
+    }
+
+    /// The last point of the trail (odometry frame) at least 0.3 m from `pos`.
     fn back_off_point(&self, pos: Vec2) -> Option<Vec2> {
         self.trail.iter().rev().find(|p| p.dist(pos) >= 0.3).copied()
     }
@@ -895,7 +1018,9 @@ impl<'w> MainControl<'w> {
         if esc.enabled {
             self.visits.visit(pos, 1);
         }
-        self.extend_trail(pos);
+        // the trail is kept in the odometry frame, as the memory is: where the robot has
+        // been is free relative to what it sensed, not to the GPS-corrected estimate
+        self.extend_trail(self.local.pos);
         let d = pos.dist(self.goal);
         if d < self.best - 0.05 {
             self.best = d;
@@ -919,8 +1044,10 @@ impl<'w> MainControl<'w> {
                 self.follow = None;
                 self.detector.reset();
                 self.since_best = 0;
-            } else if guided && self.detector.update(pos, d, &esc).is_some() {
-                trapped = Some("no progress while guided");
+            } else if guided && self.detector.update(pos, d, &esc) == Some("oscillation") {
+                // as in the oracle loop: going away from the target is expected while
+                // guided round a trap, so only oscillation counts
+                trapped = Some("oscillation while guided");
             }
         } else if esc.enabled && trapped.is_none() {
             trapped = self.detector.update(pos, d, &esc);
@@ -954,16 +1081,11 @@ impl<'w> MainControl<'w> {
             }
             let segments = self.escape_obstacles(now);
             self.visits.visit(pos, 10);
-            let field = DistanceField::build_with_trail(
-                self.world,
-                &segments,
-                self.goal,
-                clearance,
-                esc.field_cells,
-                &self.trail,
-            );
+            let trail = self.trail_estimated();
+            let field =
+                DistanceField::build_with_trail(self.world, &segments, self.goal, clearance, esc.field_cells, &trail);
             let problem = EscapeProblem {
-                trail: &self.trail,
+                trail: &trail,
                 field: Some(&field),
                 from: pos,
                 goal: self.goal,
@@ -988,7 +1110,8 @@ impl<'w> MainControl<'w> {
     fn distance_field(&mut self, now: f64, clearance: f64) -> DistanceField {
         let segments = self.escape_obstacles(now);
         let cells = self.params.escape.field_cells;
-        DistanceField::build_with_trail(self.world, &segments, self.goal, clearance, cells, &self.trail)
+        let trail = self.trail_estimated();
+        DistanceField::build_with_trail(self.world, &segments, self.goal, clearance, cells, &trail)
     }
 }
 

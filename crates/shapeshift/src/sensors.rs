@@ -469,7 +469,10 @@ pub fn sector_aabb(apex: Vec2, dir: Vec2, half_angle: f64, max_range: f64) -> Aa
 
 /// Distance to the nearest point of any obstacle edge or wall of `world` inside the
 /// sector (see [`nearest_in_sector`]); obstacles are found through the world's grid on the
-/// sector's box. `None` when nothing is inside.
+/// sector's box. `None` when nothing is inside. An apex inside an obstacle or beyond the
+/// walls reads 0 (a ranger on a corner of the body can stick out of the collision disc
+/// into a surface; pressed against it, a transducer hears its own ringing at once, and
+/// must not look through the obstacle to its far side).
 pub fn sector_range(
     world: &World,
     stamp: &mut Stamp,
@@ -478,6 +481,9 @@ pub fn sector_range(
     half_angle: f64,
     max_range: f64,
 ) -> Option<f64> {
+    if !world.bounds.contains(apex) {
+        return Some(0.0);
+    }
     let mut best: Option<f64> = None;
     let consider = |a: Vec2, b: Vec2, best: &mut Option<f64>| {
         // only nearer points matter: shrink the radius to the best so far
@@ -493,12 +499,25 @@ pub fn sector_range(
         consider(a, b, &mut best);
     }
     let region = sector_aabb(apex, dir, half_angle, max_range);
+    let mut inside = false;
     world.for_each_obstacle_in(&region, stamp, |i| {
-        for (a, b) in world.obstacles[i].edges() {
+        let o = &world.obstacles[i];
+        if inside {
+            return;
+        }
+        if o.aabb.contains(apex) && crate::geometry::point_in_polygon(apex, &o.points) {
+            inside = true;
+            return;
+        }
+        for (a, b) in o.edges() {
             consider(a, b, &mut best);
         }
     });
-    best
+    if inside {
+        Some(0.0)
+    } else {
+        best
+    }
 }
 
 /// The true (noise-free) range that ranger `sensor` of a robot at `pose` in configuration
@@ -1043,6 +1062,26 @@ mod tests {
             }
             assert!(sonar_measure(Some(0.041), &p, &noisy, &mut g).unwrap() >= 0.04);
         }
+    }
+
+    #[test]
+    fn a_ranger_inside_an_obstacle_reads_zero() {
+        // a block 1 m thick whose near face is 0.1 m behind the front rangers: from inside
+        // it, a ranger must not see the far face
+        let p = SonarParams::default();
+        let c = t_config();
+        let mut st = Stamp::default();
+        let w = World::new(Aabb { min: v(0.0, 0.0), max: v(20.0, 20.0) }, vec![square(10.8, 10.0, 0.5)]);
+        let pose = Pose::new(10.0, 10.0, 0.0); // front rangers at (10.4, 10 +- 0.45), inside
+        for s in [FRONT_LEFT, FRONT_RIGHT] {
+            assert_eq!(range(&w, &mut st, pose, &c, &p, s), Some(0.0));
+        }
+        // the rear side rangers, outside it, see nothing within range to the side
+        assert_eq!(range(&w, &mut st, pose, &c, &p, 3), range(&open_world(), &mut st, pose, &c, &p, 3));
+        // beyond the walls
+        let edge = Pose::new(19.8, 10.0, 0.0);
+        assert_eq!(range(&open_world(), &mut st, edge, &c, &p, FRONT_LEFT), Some(0.0));
+        assert_eq!(sonar_measure(Some(0.0), &p, &SensorNoise::ideal(), &mut rng(2)), Some(p.min_range));
     }
 
     #[test]

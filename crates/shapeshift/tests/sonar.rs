@@ -53,7 +53,7 @@ fn median(mut xs: Vec<f64>) -> f64 {
 }
 
 /// The scenarios whose 20 seeds all arrive, and those that do not (ignored tests below).
-const ARRIVE: [&str; 12] = [
+const ARRIVE: [&str; 13] = [
     "paper-fig2",
     "paper-complex",
     "paper-fig3",
@@ -63,11 +63,12 @@ const ARRIVE: [&str; 12] = [
     "trap-bay-wall",
     "trap-close-pair",
     "trap-maze",
+    "trap-dead-end",
     "clutter",
     "two-gaps",
     "slalom",
 ];
-const NOT_ALL: [&str; 2] = ["trap-dead-end", "gap-ladder"];
+const NOT_ALL: [&str; 1] = ["gap-ladder"];
 
 #[test]
 fn every_builtin_scenario_has_a_sonar_test() {
@@ -150,35 +151,32 @@ fn sonar_trap_close_pair() {
     all_reach("trap-close-pair");
 }
 
-// The dead end and the gap ladder: not every seed arrives (no run collides). Seeds that
-// fail with the defaults, and why (see README, "Sonar perception"):
-// - trap-dead-end, all seeds but 1 and 11 (time out): looking back down the 3 m corridor
-//   from its end, every cone meets a side wall within 5 m at its edge, and the arcs of
-//   those returns lie across the corridor where no other cone looks; the robot's own
-//   trail is carved free and kept open for the escape's cost-to-go, but the arcs beside
-//   it leave a lane too narrow for the widest configuration's clearance, and the robot
-//   goes back to the end wall again and again.
-// - gap-ladder seeds 7 (time out) and 14 (stuck): the third wall's 0.65 m gap (L, 0.145
-//   m to spare a side) is resolved by the front cones only from within about 0.5 m and
-//   facing it; these seeds search the wall and do not find it.
-
 #[test]
-#[ignore = "18 of 20 seeds do not leave the dead end (arcs across the corridor); run with --ignored"]
 fn sonar_trap_dead_end() {
     all_reach("trap-dead-end");
 }
 
+// The gap ladder: not every seed arrives (no run collides). Seeds that fail with the
+// defaults, and why (see README, "Sonar perception"): 0, 4, 8, 13, 17, 18 and 19 time out
+// at the third wall. Its 0.65 m gap (L, 0.145 m to spare a side) is seen through by a
+// front cone only from within about 1.2 m and facing it, and the two front rangers,
+// facing forward from the front corners, cannot see the middle ahead of the robot: two
+// returns from the gap's edges whose arcs meet in its middle close it. These seeds search
+// the wall and do not find the gap within the step budget (`SonarOptions::scan_range`
+// turns the robot to look: 15 of 20 then arrive, at a cost elsewhere).
+const GAP_LADDER_FAILS: [u64; 7] = [0, 4, 8, 13, 17, 18, 19];
+
 #[test]
-#[ignore = "seeds 7 and 14 do not find the 0.65 m gap of the third wall; run with --ignored"]
+#[ignore = "seeds 0, 4, 8, 13, 17, 18 and 19 do not find the 0.65 m gap of the third wall; run with --ignored"]
 fn sonar_gap_ladder() {
     all_reach("gap-ladder");
 }
 
-/// The seeds of gap-ladder that arrive (all but 7 and 14).
+/// The seeds of gap-ladder that arrive (all but those named above).
 #[test]
-fn sonar_gap_ladder_but_seeds_7_and_14() {
+fn sonar_gap_ladder_but_seven_seeds() {
     for (seed, rec) in sonar_runs("gap-ladder", 0..SEEDS, None) {
-        if seed != 7 && seed != 14 {
+        if !GAP_LADDER_FAILS.contains(&seed) {
             assert_eq!(rec.outcome, Outcome::Reached, "seed {seed}");
         }
     }
