@@ -467,24 +467,35 @@ impl EscapeProblem<'_> {
         self.segments.iter().filter(|&&(p, q)| sweep.hits(p, q)).count()
     }
 
+    /// The clearance the first leg of every escape keeps: the problem's, or the robot's own
+    /// (less a hair) when it already stands nearer than that to something. Else every
+    /// genome would pay the collision penalty once, and a way through a wall would cost no
+    /// more than the way round.
+    pub fn start_clearance(&self) -> f64 {
+        let here = self
+            .segments
+            .iter()
+            .map(|&(p, q)| crate::geometry::distance_point_segment(self.from, p, q))
+            .fold(self.clearance, f64::min);
+        (here - 1e-3).max(0.0)
+    }
+
     /// The fitness of a genome (higher is better).
     pub fn fitness(&self, genome: &[f64]) -> f64 {
+        self.fitness_from(genome, self.start_clearance())
+    }
+
+    /// [`EscapeProblem::fitness`] with the first leg's clearance `start` given
+    /// ([`EscapeProblem::start_clearance`], computed once per problem).
+    pub fn fitness_from(&self, genome: &[f64], start: f64) -> f64 {
         let p = self.params;
         let mut prev = self.from;
         let mut length = 0.0;
         let mut cost = 0.0;
         let mut first = true;
         let mut last = self.from;
-        // the first leg starts where the robot stands, often nearer than the clearance to
-        // something: it keeps the clearance the robot has (less a hair), or every genome
-        // would pay the penalty once and a way through a wall would cost no more than
-        // the way round
-        let start = self
-            .segments
-            .iter()
-            .map(|&(p, q)| crate::geometry::distance_point_segment(self.from, p, q))
-            .fold(self.clearance, f64::min);
-        let mut r = (start - 1e-3).max(0.0);
+        // the first leg starts where the robot stands (see start_clearance)
+        let mut r = start;
         // walk the via-points in the order encoded
         let b = self.world.bounds.inflated(-self.clearance);
         for g in genome.chunks(2) {
@@ -553,7 +564,8 @@ impl EscapeProblem<'_> {
     pub fn solve(&self, rng: &mut ChaCha8Rng) -> GaResult {
         let bounds = self.bounds();
         let seeds = self.trail_seeds();
-        aga::optimize_seeded(&bounds, &self.params.ga, &seeds, rng, |g| self.fitness(g))
+        let start = self.start_clearance();
+        aga::optimize_seeded(&bounds, &self.params.ga, &seeds, rng, |g| self.fitness_from(g, start))
     }
 }
 
@@ -741,5 +753,34 @@ mod tests {
         let best = pr.solve(&mut rng);
         let v = *pr.via_points(&best.best).last().unwrap();
         assert!(pr.fitness(&best.best) > pr.fitness(&[0.0; 2]), "{v:?}");
+    }
+
+    #[test]
+    fn standing_near_a_wall_the_way_through_it_still_costs_a_collision() {
+        use crate::geometry::Aabb;
+        let world = World::new(Aabb { min: Vec2::new(0.0, 0.0), max: Vec2::new(30.0, 20.0) }, vec![]);
+        let segs = vec![(Vec2::new(12.0, 5.0), Vec2::new(12.0, 15.0))];
+        let mem = Memory::new(1.0);
+        let params = EscapeParams { via_points: 1, radius: 8.0, ..Default::default() };
+        // 0.2 m from the wall, nearer than the clearance of 0.3 m
+        let pr = EscapeProblem {
+            from: Vec2::new(11.8, 10.0),
+            goal: Vec2::new(25.0, 10.0),
+            segments: &segs,
+            world: &world,
+            clearance: 0.3,
+            memory: &mem,
+            params: &params,
+            field: None,
+            trail: &[],
+        };
+        assert!((pr.start_clearance() - 0.199).abs() < 1e-9);
+        let away = pr.fitness(&[-2.0, 0.0]); // back from the wall: no collision
+        let through = pr.fitness(&[3.0, 0.0]);
+        let round = pr.fitness(&[-1.8, 7.0]);
+        assert!(away > -100.0, "moving away from a wall it stands near costs no collision: {away}");
+        assert!(through < -1000.0, "through the wall: {through}");
+        assert!(round > through + 900.0, "{round} {through}");
+        assert_eq!(pr.fitness(&[3.0, 0.0]), pr.fitness_from(&[3.0, 0.0], pr.start_clearance()));
     }
 }

@@ -53,12 +53,13 @@ pub fn ga_compare(runs: usize, seed: u64) -> Vec<CompareRow> {
             stall_generations: 0,
             ..params.clone()
         };
+        let start = problem.start_clearance();
         let mut best = f64::NEG_INFINITY;
         for mode in MODES {
             for s in 0..3 {
                 let mut rng = ChaCha8Rng::seed_from_u64(1_000_000 + s);
                 let r = aga::optimize_seeded(&bounds, &GaParams { mode, ..big.clone() }, &seeds, &mut rng, |g| {
-                    problem.fitness(g)
+                    problem.fitness_from(g, start)
                 });
                 best = best.max(r.best_fitness);
             }
@@ -72,7 +73,7 @@ pub fn ga_compare(runs: usize, seed: u64) -> Vec<CompareRow> {
             &params,
             runs,
             seed,
-            |g| problem.fitness(g),
+            |g| problem.fitness_from(g, start),
         ));
     }
     let params = crate::escape::EscapeParams::default().ga;
