@@ -107,8 +107,10 @@ fn sonar_paper_figs_3_4_5_arrive_and_switching_gives_shorter_paths() {
 }
 
 /// The paper's full ordering, fig3 > fig4 > fig5: fig4 and fig5 are within 1 % of each
-/// other in sonar mode (40.06 and 40.35 m), and fig5's median is the longer; its L gap is
-/// hard to measure with the cones, and a third of its seeds dither there.
+/// other in sonar mode (40.06 and 40.35 m), and fig5's median is the longer. The medians
+/// are decided by the seeds that fail at a narrow gap and detour (6 of fig4's, 7 of
+/// fig5's), not by the runs that pass (37.4-40.8 m and 37.4-41.3 m); the oracle's fig4
+/// and fig5 differ by 0.9 m.
 #[test]
 #[ignore = "fig4 and fig5 medians within 1 % (40.06 vs 40.35 m), fig5 the longer; run with --ignored"]
 fn sonar_paper_figs_3_4_5_in_the_papers_order() {
