@@ -189,7 +189,8 @@ pub struct SonarOptions {
     /// there (two returns from a gap's edges whose arcs meet in its middle) would close
     /// the gap for good. Metres; `None`: no scans. Default `None` (off: over the built-in
     /// scenarios, realistic noise, seeds 0-19, `Some(1.6)` lets more gap-ladder runs
-    /// through, 15 of 20 against 13, but makes others longer and fails a trap-cup run).
+    /// through, 15 of 20 against 13, but fewer trap-dead-end, trap-cup and paper-fig4
+    /// runs, and one paper-fig4 run grazes a wall; see the README).
     pub scan_range: Option<f64>,
     /// At most one scan per this many metres of travel. Default 1.0.
     pub scan_every: f64,
