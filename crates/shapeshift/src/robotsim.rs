@@ -422,6 +422,7 @@ pub struct MainControl<'w> {
     scan_look: f64,
     /// Travel at the last scan.
     last_scan: f64,
+    scans: usize,
     max_steps: usize,
     planner: Planner<'w>,
     est: PoseEstimator,
@@ -518,6 +519,7 @@ impl<'w> MainControl<'w> {
             scan_every: so.scan_every,
             scan_look: so.scan_look,
             last_scan: f64::NEG_INFINITY,
+            scans: 0,
             max_steps: opts.max_steps.unwrap_or(params.max_steps),
             planner,
             est: PoseEstimator::new(start, 2.0 * allowed[0].half_width, so.estimator.clone()),
@@ -584,6 +586,11 @@ impl<'w> MainControl<'w> {
     /// Escapes planned so far.
     pub fn escapes(&self) -> usize {
         self.escapes
+    }
+
+    /// Scans made so far ([`SonarOptions::scan_range`]).
+    pub fn scans(&self) -> usize {
+        self.scans
     }
 
     /// The obstacles the escape plans on at time `now`: the memory's within the escape's
@@ -883,6 +890,7 @@ impl<'w> MainControl<'w> {
                 self.state = State::Stop;
             } else {
                 self.last_scan = self.travelled;
+                self.scans += 1;
                 self.state = State::Scan { headings, k: 0, until: None };
             }
             return;

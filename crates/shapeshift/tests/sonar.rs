@@ -309,3 +309,28 @@ fn sonar_runs_are_reproducible() {
     let c = run_sonar(&sc, &RunOptions { seed: 6, ..Default::default() }, &SensorNoise::realistic()).to_json();
     assert_ne!(a, c);
 }
+
+/// The scan option (off by default): the robot does scan (turns in place to point its
+/// front rangers at what blocks its way), and its runs still reach and never collide.
+#[test]
+fn scans_when_asked_and_stays_safe() {
+    use shapeshift::robotsim::SonarSim;
+    let sc = builtin::get("two-gaps").unwrap();
+    let so = SonarOptions { scan_range: Some(1.6), ..SonarOptions::default() };
+    for seed in 0..3 {
+        let opts = RunOptions { seed, ..Default::default() };
+        let mut sim = SonarSim::new(&sc, &opts, &so);
+        while sim.tick().is_none() {}
+        let scans = sim.main().scans();
+        let run = sim.finish();
+        let v = verify(&sc, &run.record);
+        assert!(v.is_empty(), "seed {seed}: {}", v[0]);
+        assert_eq!(run.record.outcome, Outcome::Reached, "seed {seed}");
+        assert!(scans > 0, "seed {seed}: no scan");
+    }
+    // off by default
+    let (opts, so) = (RunOptions::default(), SonarOptions::default());
+    let mut sim = SonarSim::new(&sc, &opts, &so);
+    while sim.tick().is_none() {}
+    assert_eq!(sim.main().scans(), 0);
+}
