@@ -14,7 +14,7 @@
 //!   remembered obstacle than the narrowest allowed configuration's half-width.
 
 use crate::aga::{self, GaParams, GaResult};
-use crate::geometry::{SweptSegment, Vec2};
+use crate::geometry::{Aabb, SweptSegment, Vec2};
 use crate::world::World;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -388,6 +388,38 @@ impl DistanceField {
         let j = (((p.y - self.origin.y) / self.cell).max(0.0) as usize).min(self.ny - 1);
         self.dist[j * self.nx + i]
     }
+}
+
+/// The segments of `segments` that come no nearer than `r` to the polyline `path` (a single
+/// point when it has one; nothing is dropped when it is empty): what a body of radius `r`
+/// that went along `path` did not pass through.
+///
+/// ```
+/// use shapeshift::escape::segments_off_path;
+/// use shapeshift::geometry::Vec2;
+/// let v = Vec2::new;
+/// let path = [v(0.0, 0.0), v(10.0, 0.0)];
+/// // one across the path (a phantom), one beside it at 0.5 m, one at 0.1 m
+/// let segs = [(v(5.0, -1.0), v(5.0, 1.0)), (v(0.0, 0.5), v(10.0, 0.5)), (v(2.0, 0.1), v(3.0, 0.1))];
+/// assert_eq!(segments_off_path(&segs, &path, 0.13), vec![segs[1]]);
+/// ```
+pub fn segments_off_path(segments: &[(Vec2, Vec2)], path: &[Vec2], r: f64) -> Vec<(Vec2, Vec2)> {
+    let r2 = r * r;
+    let legs: Vec<(Vec2, Vec2, Aabb)> = path
+        .windows(2)
+        .map(|w| (w[0], w[1], Aabb::of_points(&[w[0], w[1]]).inflated(r)))
+        .chain((path.len() == 1).then(|| (path[0], path[0], Aabb::of_points(&path[..1]).inflated(r))))
+        .collect();
+    segments
+        .iter()
+        .filter(|&&(p, q)| {
+            let bb = Aabb::of_points(&[p, q]);
+            !legs
+                .iter()
+                .any(|(a, b, lb)| lb.overlaps(&bb) && crate::geometry::distance2_segment_segment(p, q, *a, *b) < r2)
+        })
+        .copied()
+        .collect()
 }
 
 /// A total order on non-NaN floats for the heap.

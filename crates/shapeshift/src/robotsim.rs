@@ -604,22 +604,8 @@ impl<'w> MainControl<'w> {
         let trail = self.trail_estimated();
         let narrowest = self.allowed.iter().map(|c| c.half_width).fold(f64::INFINITY, f64::min);
         let r = (narrowest - 0.05).max(0.0);
-        let r2 = r * r;
-        let legs: Vec<(Vec2, Vec2, Aabb)> = trail
-            .windows(2)
-            .map(|w| (w[0], w[1], Aabb::of_points(&[w[0], w[1]]).inflated(r)))
-            .chain(trail.last().map(|&p| (p, p, Aabb::of_points(&[p]).inflated(r))))
-            .collect();
-        self.segs
-            .iter()
-            .filter(|s| {
-                let bb = Aabb::of_points(&[s.1, s.2]);
-                !legs.iter().any(|(a, b, lb)| {
-                    lb.overlaps(&bb) && crate::geometry::distance2_segment_segment(s.1, s.2, *a, *b) < r2
-                })
-            })
-            .map(|s| (s.1, s.2))
-            .collect()
+        let segs: Vec<(Vec2, Vec2)> = self.segs.iter().map(|s| (s.1, s.2)).collect();
+        crate::escape::segments_off_path(&segs, &trail, r)
     }
 
     /// What the planner is given at time `now`: its coefficients (sonar mode's), the pose
