@@ -56,8 +56,14 @@
 //! through gaps that the cones could not resolve from afar, and clears phantoms from its
 //! blind spots); if that does not help, the local-minimum escape of [`crate::escape`]
 //! runs on the same memory (its obstacles within `memory_radius`, recalled over
-//! `recall_lifetime`), with the GA's trail kept free of loops and its cost-to-go at the
-//! widest configuration's clearance.
+//! `recall_lifetime`, less those the robot's body has passed through:
+//! [`MainControl::escape_obstacles`]), with the GA's trail kept free of loops (in the
+//! odometry frame, as the memory is) and its cost-to-go at the widest configuration's
+//! clearance. While the cost-to-go guides, only oscillation counts as trapped again, as
+//! in [`crate::sim`]: getting round a trap means going away from the target.
+//!
+//! With [`SonarOptions::scan_range`] set, before it turns away from its aim the robot
+//! first points each front ranger at what blocks the way and looks (off by default).
 //!
 //! # Safety
 //!
