@@ -334,3 +334,13 @@ fn scans_when_asked_and_stays_safe() {
     while sim.tick().is_none() {}
     assert_eq!(sim.main().scans(), 0);
 }
+
+/// Safety beyond the seeds above: five more seeds of every built-in scenario, each cut
+/// at 2000 steps, never touch anything (the auditor on the true poses).
+#[test]
+fn sonar_other_seeds_never_collide() {
+    for n in builtin::names() {
+        let runs = sonar_runs(n, 20..25, Some(2000));
+        assert_eq!(runs.len(), 5, "{n}");
+    }
+}
