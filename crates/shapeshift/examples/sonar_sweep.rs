@@ -47,6 +47,11 @@ fn main() {
                 Some(v) => so.scan_range = v.parse().ok(),
                 None => {}
             }
+            if std::env::var("PROBE").ok().as_deref() == Some("off") {
+                so.probe_range = None;
+            } else if let Some(v) = std::env::var("PROBE").ok().and_then(|v| v.parse().ok()) {
+                so.probe_range = Some(v);
+            }
             if std::env::var_os("NO_CLEAR").is_some() {
                 so.no_echo_free = false;
             }

@@ -195,6 +195,8 @@ const EMPTY: Hit = Hit { x: 0.0, y: 0.0, t: f32::NEG_INFINITY, ax: 0.0, ay: 0.0,
 #[derive(Clone, Copy, Debug)]
 struct Cell {
     free: f32,
+    /// Last time the cell lay wholly inside a carved sector (a cone looked through it).
+    seen: f32,
     hits: [Hit; SLOTS],
 }
 
@@ -280,7 +282,7 @@ impl SonarMemory {
             origin: bounds.min,
             nx,
             ny,
-            cells: vec![Cell { free: f32::NEG_INFINITY, hits: [EMPTY; SLOTS] }; nx * ny],
+            cells: vec![Cell { free: f32::NEG_INFINITY, seen: f32::NEG_INFINITY, hits: [EMPTY; SLOTS] }; nx * ny],
             blocks: vec![0; nx.div_ceil(BLOCK) * ny.div_ceil(BLOCK)],
             bx: nx.div_ceil(BLOCK),
             params,
@@ -389,6 +391,13 @@ impl SonarMemory {
         }
     }
 
+    /// Whether a ranger looked through the cell holding `p` (local coordinates) at or after
+    /// `since`: the cell lay wholly inside a carved sector (of a return beyond it, or of
+    /// readings without echo). Unknown is not seen.
+    pub fn seen_since(&self, p: Vec2, since: f64) -> bool {
+        self.cell_ij(p).is_some_and(|(i, j)| self.cells[j * self.nx + i].seen >= since as f32)
+    }
+
     /// Removes the hits of cell `(i, j)` at the points `inside` takes, and counts them.
     #[inline]
     fn drop_hits(&mut self, i: usize, j: usize, inside: impl Fn(Vec2) -> bool) {
@@ -465,6 +474,7 @@ impl SonarMemory {
                 let cx = self.origin.x + (i as f64 + 0.5) * c;
                 let idx = j * self.nx + i;
                 if w.inside(Vec2::new(cx, cy), full) {
+                    self.cells[idx].seen = tf;
                     if mark {
                         self.cells[idx].free = tf;
                     }

@@ -158,6 +158,13 @@ impl<'w> Planner<'w> {
         self.recovery = min_margin;
     }
 
+    /// After a step: the gaps found among the nearest obstacles that some allowed
+    /// configuration fits (Table 1), as their two closest points.
+    pub fn open_gaps(&self) -> impl Iterator<Item = (Vec2, Vec2)> + '_ {
+        let narrow = self.narrowest();
+        self.gaps.iter().filter(move |g| fits_gap(g.width, narrow, &self.params)).map(|g| (g.p, g.q))
+    }
+
     /// The allowed configurations.
     pub fn configs(&self) -> &[Configuration] {
         &self.configs

@@ -103,6 +103,12 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+/// A gap counts as looked through when a cone carved the cell beyond its middle within
+/// this many seconds.
+const PROBE_SEEN: f64 = 30.0;
+/// A gap is looked at again, from anywhere, only after this many seconds.
+const PROBE_AGAIN: f64 = 60.0;
+
 /// Back-offs along the trail in a row before "no move" counts as a trap.
 const MAX_BACKOFFS: usize = 3;
 
@@ -203,6 +209,18 @@ pub struct SonarOptions {
     /// How long the robot looks at each scan heading, seconds (two firings of each ranger
     /// and a little: two readings in a row without echo clear a cone). Default 0.35.
     pub scan_look: f64,
+    /// Look at a suspected gap: when the planner finds a gap that some configuration fits,
+    /// whose middle is toward the target and within this distance, with the robot in
+    /// front of it (within [`SonarOptions::probe_front_deg`] of its normal), and no cone
+    /// has looked through it lately (the cell just beyond its middle was in no carved
+    /// sector for 30 s), the robot stops, points each front ranger in turn at the gap's
+    /// middle and looks ([`SonarOptions::scan_look`] each); each gap once a minute. The
+    /// memory's walls have holes where no ranger looked, and the arcs of returns from a
+    /// gap's edges narrow it: a look from this close (a 30-degree cone is 0.75 m wide at
+    /// 1.4 m) fills a hole or shows the gap. Metres; `None`: never. Default `Some(1.4)`.
+    pub probe_range: Option<f64>,
+    /// See [`SonarOptions::probe_range`], degrees. Default 60.
+    pub probe_front_deg: f64,
     /// Upper bound on simulated time, seconds (`None`: 4 * max_steps * dt). Default `None`.
     pub max_time: Option<f64>,
     /// Take two readings in a row without echo from one ranger as a free sector
@@ -239,6 +257,8 @@ impl Default for SonarOptions {
             look_time: 0.2,
             look_around_every: 1.0,
             scan_range: None,
+            probe_range: Some(1.4),
+            probe_front_deg: 60.0,
             scan_every: 1.0,
             scan_look: 0.35,
             max_time: None,
@@ -279,6 +299,7 @@ impl SonarOptions {
                 ("look_turn_deg", self.look_turn_deg),
                 ("look_around_every", self.look_around_every),
                 ("scan_every", self.scan_every),
+                ("probe_front_deg", self.probe_front_deg),
                 ("scan_look", self.scan_look),
             ],
         );
@@ -428,6 +449,11 @@ pub struct MainControl<'w> {
     scan_look: f64,
     /// Travel at the last scan.
     last_scan: f64,
+    probe_range: Option<f64>,
+    /// Radians.
+    probe_front: f64,
+    /// Suspected gaps looked at (their middles) and when.
+    probed: Vec<(Vec2, f64)>,
     scans: usize,
     max_steps: usize,
     planner: Planner<'w>,
@@ -525,6 +551,9 @@ impl<'w> MainControl<'w> {
             scan_every: so.scan_every,
             scan_look: so.scan_look,
             last_scan: f64::NEG_INFINITY,
+            probe_range: so.probe_range,
+            probe_front: so.probe_front_deg.to_radians(),
+            probed: Vec::new(),
             scans: 0,
             max_steps: opts.max_steps.unwrap_or(params.max_steps),
             planner,
@@ -597,6 +626,11 @@ impl<'w> MainControl<'w> {
     /// Scans made so far ([`SonarOptions::scan_range`]).
     pub fn scans(&self) -> usize {
         self.scans
+    }
+
+    /// Looks at suspected gaps made so far ([`SonarOptions::probe_range`]).
+    pub fn probes(&self) -> usize {
+        self.probed.len()
     }
 
     /// The obstacles the escape plans on at time `now`: the memory's within the escape's
@@ -877,12 +911,19 @@ impl<'w> MainControl<'w> {
             let beyond = via.filter(|v| v.dist(est.pos) > 0.3).unwrap_or(self.goal);
             r = self.planner.step_sensed(&ppose, self.config, Some(beyond), Some(&self.segs));
         }
-        if let Some(headings) = self.scan_due(est.pos, via.unwrap_or(self.goal), &r) {
+        let probe = self.probe_due(now, est.pos, offset);
+        let scan = probe
+            .map(|p| (p.0, Some(p.1)))
+            .or_else(|| self.scan_due(est.pos, via.unwrap_or(self.goal), &r).map(|h| (h, None)));
+        if let Some((headings, probed)) = scan {
             if self.moving() {
                 self.state = State::Stop;
             } else {
+                match probed {
+                    Some(m) => self.probed.push((m, now)),
+                    None => self.scans += 1,
+                }
                 self.last_scan = self.travelled;
-                self.scans += 1;
                 self.state = State::Scan { headings, k: 0, until: None };
             }
             return;
@@ -980,6 +1021,44 @@ impl<'w> MainControl<'w> {
         }
         let off = self.allowed[self.config].half_width.atan2(nearest.max(0.3));
         Some([bearing - off, bearing + off])
+    }
+
+    /// The headings of a look at a suspected gap ([`SonarOptions::probe_range`]), and the
+    /// gap's middle.
+    fn probe_due(&self, now: f64, pos: Vec2, offset: Vec2) -> Option<([f64; 2], Vec2)> {
+        let range = self.probe_range?;
+        let cos_front = self.probe_front.cos();
+        let to_goal = self.goal - pos;
+        let mut best: Option<(f64, Vec2)> = None;
+        for (p, q) in self.planner.open_gaps() {
+            let m = (p + q) * 0.5;
+            let d = m.dist(pos);
+            if !(0.3..=range).contains(&d) || to_goal.dot(m - pos) <= 0.0 {
+                continue;
+            }
+            let e = q - p;
+            let mut n = Vec2::new(-e.y, e.x).normalized();
+            if n.dot(m - pos) < 0.0 {
+                n = n * -1.0;
+            }
+            // in front of the gap: the robot within probe_front_deg of its normal
+            if n.dot((m - pos).normalized()) < cos_front {
+                continue;
+            }
+            if self.memory.seen_since(m + n * 0.15 - offset, now - PROBE_SEEN) {
+                continue;
+            }
+            if self.probed.iter().any(|&(pm, t)| pm.dist(m) < 0.4 && now - t < PROBE_AGAIN) {
+                continue;
+            }
+            if best.is_none_or(|(bd, _)| d < bd) {
+                best = Some((d, m));
+            }
+        }
+        let (d, m) = best?;
+        let bearing = (m - pos).angle();
+        let off = self.allowed[self.config].half_width.atan2(d.max(0.3));
+        Some(([bearing - off, bearing + off], m))
     }
 
     /// The trail in the estimate's frame (as the memory's obstacles are given to the escape).
