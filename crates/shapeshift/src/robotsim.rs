@@ -62,8 +62,12 @@
 //! clearance. While the cost-to-go guides, only oscillation counts as trapped again, as
 //! in [`crate::sim`]: getting round a trap means going away from the target.
 //!
-//! With [`SonarOptions::scan_range`] set, before it turns away from its aim the robot
-//! first points each front ranger at what blocks the way and looks (off by default).
+//! Before it acts on a gap that no cone has looked through lately, toward the target and
+//! within [`SonarOptions::probe_range`], the robot stops and points each front ranger at
+//! the gap's middle (on by default): a hole in the memory's wall gets filled, a real gap
+//! gets measured. With [`SonarOptions::scan_range`] set, before it turns away from its aim
+//! the robot also points each front ranger at what blocks the way and looks (off by
+//! default).
 //!
 //! # Safety
 //!
