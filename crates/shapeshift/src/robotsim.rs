@@ -1023,8 +1023,14 @@ impl<'w> MainControl<'w> {
         if !nearest.is_finite() {
             return None;
         }
-        let off = self.allowed[self.config].half_width.atan2(nearest.max(0.3));
-        Some([bearing - off, bearing + off])
+        Some(self.look_headings(bearing, nearest))
+    }
+
+    /// The two headings that point the left and then the right front ranger at a point
+    /// `d` ahead on `bearing` (the rangers sit about a half-width off the centre line).
+    fn look_headings(&self, bearing: f64, d: f64) -> [f64; 2] {
+        let off = self.allowed[self.config].half_width.atan2(d.max(0.3));
+        [bearing - off, bearing + off]
     }
 
     /// The headings of a look at a suspected gap ([`SonarOptions::probe_range`]), and the
@@ -1061,8 +1067,7 @@ impl<'w> MainControl<'w> {
         }
         let (d, m) = best?;
         let bearing = (m - pos).angle();
-        let off = self.allowed[self.config].half_width.atan2(d.max(0.3));
-        Some(([bearing - off, bearing + off], m))
+        Some((self.look_headings(bearing, d), m))
     }
 
     /// The trail in the estimate's frame (as the memory's obstacles are given to the escape).
