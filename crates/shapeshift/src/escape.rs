@@ -747,25 +747,46 @@ mod tests {
         assert_eq!(why, None);
     }
 
+    /// A 30 m x 20 m arena with a wall across the way at x = 12 from y = 5 to 15, the
+    /// target at (25, 10), one via-point of up to 8 m, clearance 0.3 m.
+    struct WallCase {
+        world: World,
+        segs: Vec<(Vec2, Vec2)>,
+        mem: Memory,
+        params: EscapeParams,
+    }
+
+    impl WallCase {
+        fn new() -> Self {
+            use crate::geometry::Aabb;
+            WallCase {
+                world: World::new(Aabb { min: Vec2::new(0.0, 0.0), max: Vec2::new(30.0, 20.0) }, vec![]),
+                segs: vec![(Vec2::new(12.0, 5.0), Vec2::new(12.0, 15.0))],
+                mem: Memory::new(1.0),
+                params: EscapeParams { via_points: 1, radius: 8.0, ..Default::default() },
+            }
+        }
+
+        fn problem(&self, from: Vec2) -> EscapeProblem<'_> {
+            EscapeProblem {
+                from,
+                goal: Vec2::new(25.0, 10.0),
+                segments: &self.segs,
+                world: &self.world,
+                clearance: 0.3,
+                memory: &self.mem,
+                params: &self.params,
+                field: None,
+                trail: &[],
+            }
+        }
+    }
+
     #[test]
     fn fitness_prefers_leaving_the_basin_and_penalises_collision() {
-        use crate::geometry::Aabb;
-        let world = World::new(Aabb { min: Vec2::new(0.0, 0.0), max: Vec2::new(30.0, 20.0) }, vec![]);
-        // a wall across the way at x = 12 from y = 5 to 15
-        let segs = vec![(Vec2::new(12.0, 5.0), Vec2::new(12.0, 15.0))];
-        let mem = Memory::new(1.0);
-        let params = EscapeParams { via_points: 1, radius: 8.0, ..Default::default() };
-        let pr = EscapeProblem {
-            from: Vec2::new(11.0, 10.0),
-            goal: Vec2::new(25.0, 10.0),
-            segments: &segs,
-            world: &world,
-            clearance: 0.3,
-            memory: &mem,
-            params: &params,
-            field: None,
-            trail: &[],
-        };
+        let case = WallCase::new();
+        let (world, segs) = (&case.world, &case.segs);
+        let pr = case.problem(Vec2::new(11.0, 10.0));
         let stay = pr.fitness(&[0.0, 0.0]);
         let round = pr.fitness(&[-1.0, 7.0]); // (10, 17): past the wall's end
         let through = pr.fitness(&[3.0, 0.0]); // straight through the wall
@@ -778,7 +799,7 @@ mod tests {
         assert!(v.y > 15.3 || v.y < 4.7, "via-point {v:?} goes round an end of the wall");
         assert!(best.best_fitness > stay);
         // and with the distance field over what was sensed
-        let df = DistanceField::build(&world, &segs, pr.goal, 0.3, 200);
+        let df = DistanceField::build(world, segs, pr.goal, 0.3, 200);
         assert!(df.at(Vec2::new(11.0, 10.0)) > 14.0 + 5.0, "round the wall: {}", df.at(Vec2::new(11.0, 10.0)));
         assert!((df.at(Vec2::new(24.0, 10.0)) - 1.0).abs() < 0.3);
         let pr = EscapeProblem { field: Some(&df), ..pr };
@@ -789,23 +810,9 @@ mod tests {
 
     #[test]
     fn standing_near_a_wall_the_way_through_it_still_costs_a_collision() {
-        use crate::geometry::Aabb;
-        let world = World::new(Aabb { min: Vec2::new(0.0, 0.0), max: Vec2::new(30.0, 20.0) }, vec![]);
-        let segs = vec![(Vec2::new(12.0, 5.0), Vec2::new(12.0, 15.0))];
-        let mem = Memory::new(1.0);
-        let params = EscapeParams { via_points: 1, radius: 8.0, ..Default::default() };
+        let case = WallCase::new();
         // 0.2 m from the wall, nearer than the clearance of 0.3 m
-        let pr = EscapeProblem {
-            from: Vec2::new(11.8, 10.0),
-            goal: Vec2::new(25.0, 10.0),
-            segments: &segs,
-            world: &world,
-            clearance: 0.3,
-            memory: &mem,
-            params: &params,
-            field: None,
-            trail: &[],
-        };
+        let pr = case.problem(Vec2::new(11.8, 10.0));
         assert!((pr.start_clearance() - 0.199).abs() < 1e-9);
         let away = pr.fitness(&[-2.0, 0.0]); // back from the wall: no collision
         let through = pr.fitness(&[3.0, 0.0]);

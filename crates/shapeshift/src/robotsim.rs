@@ -456,8 +456,10 @@ pub struct MainControl<'w> {
     probe_range: Option<f64>,
     /// Radians.
     probe_front: f64,
-    /// Suspected gaps looked at (their middles) and when.
+    /// Suspected gaps looked at within the last `PROBE_AGAIN` seconds (their middles) and when.
     probed: Vec<(Vec2, f64)>,
+    /// Looks at suspected gaps so far.
+    probes: usize,
     scans: usize,
     max_steps: usize,
     planner: Planner<'w>,
@@ -558,6 +560,7 @@ impl<'w> MainControl<'w> {
             probe_range: so.probe_range,
             probe_front: so.probe_front_deg.to_radians(),
             probed: Vec::new(),
+            probes: 0,
             scans: 0,
             max_steps: opts.max_steps.unwrap_or(params.max_steps),
             planner,
@@ -634,7 +637,7 @@ impl<'w> MainControl<'w> {
 
     /// Looks at suspected gaps made so far ([`SonarOptions::probe_range`]).
     pub fn probes(&self) -> usize {
-        self.probed.len()
+        self.probes
     }
 
     /// The obstacles the escape plans on at time `now`: the memory's within the escape's
@@ -644,12 +647,19 @@ impl<'w> MainControl<'w> {
     /// phantoms (arcs laid across a corridor after the robot went down it would otherwise
     /// make every way back out look blocked, and a way through a wall no dearer).
     pub fn escape_obstacles(&mut self, now: f64) -> Vec<(Vec2, Vec2)> {
+        self.escape_inputs(now).0
+    }
+
+    /// [`MainControl::escape_obstacles`] and the trail they were filtered by (estimate's
+    /// frame), which the escape uses too.
+    fn escape_inputs(&mut self, now: f64) -> (Vec<(Vec2, Vec2)>, Vec<Vec2>) {
         self.gather(now, Some(self.params.escape.memory_radius));
-        let trail = self.trail_estimated();
+        let offset = self.est.pose().pos - self.local.pos;
+        let trail: Vec<Vec2> = self.trail.iter().map(|&p| p + offset).collect();
         let narrowest = self.allowed.iter().map(|c| c.half_width).fold(f64::INFINITY, f64::min);
         let r = (narrowest - 0.05).max(0.0);
         let segs: Vec<(Vec2, Vec2)> = self.segs.iter().map(|s| (s.1, s.2)).collect();
-        crate::escape::segments_off_path(&segs, &trail, r)
+        (crate::escape::segments_off_path(&segs, &trail, r), trail)
     }
 
     /// What the planner is given at time `now`: its coefficients (sonar mode's), the pose
@@ -924,7 +934,11 @@ impl<'w> MainControl<'w> {
                 self.state = State::Stop;
             } else {
                 match probed {
-                    Some(m) => self.probed.push((m, now)),
+                    Some(m) => {
+                        self.probed.retain(|&(_, t)| now - t < PROBE_AGAIN);
+                        self.probed.push((m, now));
+                        self.probes += 1;
+                    }
                     None => self.scans += 1,
                 }
                 self.last_scan = self.travelled;
@@ -1046,8 +1060,7 @@ impl<'w> MainControl<'w> {
             if !(0.3..=range).contains(&d) || to_goal.dot(m - pos) <= 0.0 {
                 continue;
             }
-            let e = q - p;
-            let mut n = Vec2::new(-e.y, e.x).normalized();
+            let mut n = (q - p).perp().normalized();
             if n.dot(m - pos) < 0.0 {
                 n = n * -1.0;
             }
@@ -1068,12 +1081,6 @@ impl<'w> MainControl<'w> {
         let (d, m) = best?;
         let bearing = (m - pos).angle();
         Some((self.look_headings(bearing, d), m))
-    }
-
-    /// The trail in the estimate's frame (as the memory's obstacles are given to the escape).
-    fn trail_estimated(&self) -> Vec<Vec2> {
-        let offset = self.est.pose().pos - self.local.pos;
-        self.trail.iter().map(|&p| p + offset).collect()
     }
 
     /// The last point of the trail (odometry frame) at least 0.3 m from `pos`.
@@ -1168,9 +1175,8 @@ impl<'w> MainControl<'w> {
                 self.finish(Outcome::Stuck);
                 return;
             }
-            let segments = self.escape_obstacles(now);
+            let (segments, trail) = self.escape_inputs(now);
             self.visits.visit(pos, 10);
-            let trail = self.trail_estimated();
             let field =
                 DistanceField::build_with_trail(self.world, &segments, self.goal, clearance, esc.field_cells, &trail);
             let problem = EscapeProblem {
@@ -1197,9 +1203,8 @@ impl<'w> MainControl<'w> {
     }
 
     fn distance_field(&mut self, now: f64, clearance: f64) -> DistanceField {
-        let segments = self.escape_obstacles(now);
+        let (segments, trail) = self.escape_inputs(now);
         let cells = self.params.escape.field_cells;
-        let trail = self.trail_estimated();
         DistanceField::build_with_trail(self.world, &segments, self.goal, clearance, cells, &trail)
     }
 }
