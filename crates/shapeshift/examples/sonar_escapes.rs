@@ -21,7 +21,10 @@ fn main() {
         eprintln!("{usage}");
         std::process::exit(2);
     };
-    let so = SonarOptions::default();
+    let mut so = SonarOptions::default();
+    if let Some(c) = std::env::var("CELL").ok().and_then(|v| v.parse().ok()) {
+        so.memory.cell = c;
+    }
     let opts = RunOptions { seed, ..Default::default() };
     let mut sim = SonarSim::new(&sc, &opts, &so);
     let mut path = vec![sim.true_pose().pos];

@@ -33,6 +33,9 @@ fn main() {
             if let Some(f) = std::env::var("FIELD").ok().and_then(|s| s.parse().ok()) {
                 so.field = Some(f);
             }
+            if let Some(f) = std::env::var("CELL").ok().and_then(|s| s.parse().ok()) {
+                so.memory.cell = f;
+            }
             if let Some(f) = std::env::var("FREE").ok().and_then(|s| s.parse().ok()) {
                 so.memory.free_range = f;
             }

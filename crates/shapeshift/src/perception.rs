@@ -44,7 +44,13 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MemoryParams {
-    /// Side of a grid cell, metres. Default 0.1.
+    /// Side of a grid cell, metres. Each cell keeps one hit, so the cell bounds how far
+    /// the hit kept for a stretch of surface can lie from its other points (a convex
+    /// corner's tip is lost to a hit in the wall behind it). Over the built-in scenarios
+    /// (realistic noise, seeds 0-59) 0.07 m with a 0.09 m safety margin lets 766 of 780
+    /// runs arrive against 752 with 0.1 m and 0.08 m (gap-ladder 54/60 against 37/60),
+    /// neither with a collision; 0.05 m lets all gap-ladder runs through but loses trap
+    /// runs and grazes walls (README). Default 0.07.
     pub cell: f64,
     /// Seconds a hit seen again from elsewhere at least twice is remembered after it was
     /// last seen, for the planner. Default 30.
@@ -94,7 +100,7 @@ pub struct MemoryParams {
 impl Default for MemoryParams {
     fn default() -> Self {
         MemoryParams {
-            cell: 0.1,
+            cell: 0.07,
             hit_lifetime: 30.0,
             recall_lifetime: 600.0,
             tentative_lifetime: 0.6,

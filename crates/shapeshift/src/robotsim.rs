@@ -72,7 +72,7 @@
 //! # Safety
 //!
 //! The memory is partial and the pose is an estimate, so sonar mode keeps a larger
-//! clearance: `safety_margin` is raised to [`SonarOptions::safety_margin`] (0.08 m: the
+//! clearance: `safety_margin` is raised to [`SonarOptions::safety_margin`] (0.09 m: the
 //! estimate's drift between readings, range noise, tracking error and the arcs' bulge;
 //! the true clearance is what the auditor checks). The rangers are mounted on the
 //! collision disc ([`SonarOptions::mounts_on_disc`]), the visibility field is a square
@@ -158,7 +158,8 @@ pub struct SonarOptions {
     pub memory: MemoryParams,
     /// Simulation tick, seconds (the rangers' slot). Default 0.05.
     pub tick: f64,
-    /// The planner's `safety_margin` is raised to at least this, metres. Default 0.08.
+    /// The planner's `safety_margin` is raised to at least this, metres. Default 0.09
+    /// (with the memory's 0.07 m cells; 0.08 with 0.1 m cells: see [`MemoryParams::cell`]).
     pub safety_margin: f64,
     /// The planner's `widen_margin` is raised to at least this, metres: measured gaps
     /// flicker, and each change of configuration costs seconds. Default 0.25.
@@ -250,7 +251,7 @@ impl Default for SonarOptions {
             bus: BusParams::default(),
             memory: MemoryParams::default(),
             tick: 0.05,
-            safety_margin: 0.08,
+            safety_margin: 0.09,
             widen_margin: 0.25,
             widen_after: 0.5,
             field: Some(10.0),
