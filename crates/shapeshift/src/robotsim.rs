@@ -204,10 +204,10 @@ pub struct SonarOptions {
     /// front rangers face forward from the front corners and cannot see the middle ahead
     /// of the robot closer than `half_width / tan(half cone)` (1.7 m for T); a phantom
     /// there (two returns from a gap's edges whose arcs meet in its middle) would close
-    /// the gap for good. Metres; `None`: no scans. Default `None` (off: over the built-in
-    /// scenarios, realistic noise, seeds 0-19, `Some(1.6)` lets more gap-ladder runs
-    /// through, 15 of 20 against 13, but fewer trap-dead-end, trap-cup and paper-fig4
-    /// runs, and one paper-fig4 run grazes a wall; see the README).
+    /// the gap for good. Metres; `None`: no scans. Default `None` (off: with 0.1 m memory
+    /// cells, over the built-in scenarios, realistic noise, seeds 0-19, `Some(1.6)` lets
+    /// more gap-ladder runs through, 15 of 20 against 13, but fewer trap-dead-end,
+    /// trap-cup and paper-fig4 runs, and one paper-fig4 run grazes a wall; see the README).
     pub scan_range: Option<f64>,
     /// At most one scan per this many metres of travel. Default 1.0.
     pub scan_every: f64,
@@ -969,7 +969,11 @@ impl<'w> MainControl<'w> {
             }
             return;
         }
-        match r.next {
+        // a step of less than 3 cm (where the robot stands: a wider configuration's step
+        // kept for this one, or the middle of a gap it has reached) is no move; tracking it
+        // would turn toward an arbitrary heading and plan again on the spot, and the trap
+        // detector, fed by real steps only, would never see it
+        match r.next.filter(|n| n.pos.dist(est.pos) >= 0.03) {
             None => {
                 // no move: back off along the trail (where the robot has been is free, and
                 // its disc turns in place anywhere); a few times in a row, it is trapped

@@ -375,3 +375,34 @@ fn sonar_other_seeds_never_collide() {
         assert_eq!(runs.len(), 5, "{n}");
     }
 }
+
+/// Worlds nobody drew: seeded random worlds (`randworld`: two barriers whose gaps are sized
+/// for T, d or L, down to 0.57 m, and clutter), seeds 0-9, in sonar mode with the realistic
+/// preset. Every run is audited and every one arrives (on seeds 0-89, 80 of 90 arrive and
+/// one grazes a wall by 0.3 cm, seed 43; see README).
+#[test]
+fn sonar_random_worlds_arrive_and_never_collide() {
+    use shapeshift::randworld::{generate, RandomSpec};
+    for seed in 0..10 {
+        let sc = generate(&RandomSpec::default(), seed, "random").unwrap().scenario;
+        let rec = run_sonar(&sc, &RunOptions { seed, ..Default::default() }, &SensorNoise::realistic());
+        let v = verify(&sc, &rec);
+        assert!(v.is_empty(), "random seed {seed}: {} violations, first: {}", v.len(), v[0]);
+        assert_eq!(rec.outcome, Outcome::Reached, "random seed {seed}");
+    }
+}
+
+/// Random world 80: standing in L at a narrow gap, the planner wanted d and a step of 1 cm;
+/// the robot kept L (it widens only some way on from a change), tracked the 1 cm step as a
+/// turn toward an arbitrary heading, and planned again on the spot, twice a tick for two
+/// minutes, out of the trap detector's sight, until the step budget ran out. A step of less
+/// than 3 cm is now no move; the run arrives.
+#[test]
+fn a_step_on_the_spot_is_no_move() {
+    let sc = shapeshift::randworld::generate(&Default::default(), 80, "random").unwrap().scenario;
+    let rec = run_sonar(&sc, &RunOptions { seed: 80, ..Default::default() }, &SensorNoise::realistic());
+    let v = verify(&sc, &rec);
+    assert!(v.is_empty(), "{} violations, first: {}", v.len(), v[0]);
+    assert_eq!(rec.outcome, Outcome::Reached);
+    assert!(rec.steps.len() < 2000, "{} steps", rec.steps.len());
+}
