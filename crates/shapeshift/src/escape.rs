@@ -404,19 +404,43 @@ impl DistanceField {
 /// assert_eq!(segments_off_path(&segs, &path, 0.13), vec![segs[1]]);
 /// ```
 pub fn segments_off_path(segments: &[(Vec2, Vec2)], path: &[Vec2], r: f64) -> Vec<(Vec2, Vec2)> {
-    let r2 = r * r;
-    let legs: Vec<(Vec2, Vec2, Aabb)> = path
+    segments_off_path_radii(segments, path, &vec![r; path.len()])
+}
+
+/// [`segments_off_path`] for a body whose radius changed along the way: `radii[i]` at
+/// `path[i]`, and the smaller of its two ends along each leg (a robot that changes shape:
+/// where it went as T, nothing was within T's half-width).
+///
+/// ```
+/// use shapeshift::escape::segments_off_path_radii;
+/// use shapeshift::geometry::Vec2;
+/// let v = Vec2::new;
+/// let path = [v(0.0, 0.0), v(10.0, 0.0), v(20.0, 0.0)];
+/// // 0.3 m beside the first leg (passed with radius 0.4) and beside the second (0.2)
+/// let segs = [(v(2.0, 0.3), v(3.0, 0.3)), (v(12.0, 0.3), v(13.0, 0.3))];
+/// assert_eq!(segments_off_path_radii(&segs, &path, &[0.4, 0.4, 0.2]), vec![segs[1]]);
+/// ```
+pub fn segments_off_path_radii(segments: &[(Vec2, Vec2)], path: &[Vec2], radii: &[f64]) -> Vec<(Vec2, Vec2)> {
+    debug_assert_eq!(path.len(), radii.len());
+    let legs: Vec<(Vec2, Vec2, f64, Aabb)> = path
         .windows(2)
-        .map(|w| (w[0], w[1], Aabb::of_points(&[w[0], w[1]]).inflated(r)))
-        .chain((path.len() == 1).then(|| (path[0], path[0], Aabb::of_points(&path[..1]).inflated(r))))
+        .zip(radii.windows(2))
+        .map(|(w, r)| {
+            let r = r[0].min(r[1]).max(0.0);
+            (w[0], w[1], r * r, Aabb::of_points(&[w[0], w[1]]).inflated(r))
+        })
+        .chain((path.len() == 1).then(|| {
+            let r = radii[0].max(0.0);
+            (path[0], path[0], r * r, Aabb::of_points(&path[..1]).inflated(r))
+        }))
         .collect();
     segments
         .iter()
         .filter(|&&(p, q)| {
             let bb = Aabb::of_points(&[p, q]);
-            !legs
-                .iter()
-                .any(|(a, b, lb)| lb.overlaps(&bb) && crate::geometry::distance2_segment_segment(p, q, *a, *b) < r2)
+            !legs.iter().any(|(a, b, r2, lb)| {
+                lb.overlaps(&bb) && crate::geometry::distance2_segment_segment(p, q, *a, *b) < *r2
+            })
         })
         .copied()
         .collect()

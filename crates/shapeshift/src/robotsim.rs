@@ -481,6 +481,8 @@ pub struct MainControl<'w> {
     escapes: usize,
     visits: Memory,
     trail: Vec<Vec2>,
+    /// The half-width of the configuration the robot had at each trail point.
+    trail_hw: Vec<f64>,
     /// Back-offs along the trail since the last planned move.
     backoffs: usize,
     rng: ChaCha8Rng,
@@ -581,6 +583,7 @@ impl<'w> MainControl<'w> {
             escapes: 0,
             visits: Memory::new(params.escape.visit_cell),
             trail: Vec::new(),
+            trail_hw: Vec::new(),
             backoffs: 0,
             rng: ChaCha8Rng::seed_from_u64(opts.seed),
             best: scenario.start.dist(scenario.goal),
@@ -643,9 +646,9 @@ impl<'w> MainControl<'w> {
 
     /// The obstacles the escape plans on at time `now`: the memory's within the escape's
     /// `memory_radius` of the estimate, recalled over `recall_lifetime`, as segments in
-    /// world coordinates; less those that come within the narrowest configuration's
-    /// half-width (less 5 cm) of the trail: the robot's body has been there, so they are
-    /// phantoms (arcs laid across a corridor after the robot went down it would otherwise
+    /// world coordinates; less those that come within the half-width (less 5 cm) of the
+    /// configuration the robot had along each leg of the trail: its body has been there, so
+    /// they are phantoms (arcs laid across a corridor after the robot went down it would otherwise
     /// make every way back out look blocked, and a way through a wall no dearer).
     pub fn escape_obstacles(&mut self, now: f64) -> Vec<(Vec2, Vec2)> {
         self.escape_inputs(now).0
@@ -657,10 +660,11 @@ impl<'w> MainControl<'w> {
         self.gather(now, Some(self.params.escape.memory_radius));
         let offset = self.est.pose().pos - self.local.pos;
         let trail: Vec<Vec2> = self.trail.iter().map(|&p| p + offset).collect();
-        let narrowest = self.allowed.iter().map(|c| c.half_width).fold(f64::INFINITY, f64::min);
-        let r = (narrowest - 0.05).max(0.0);
+        // what the robot's body went through is not an obstacle: within the half-width of
+        // the configuration it had there, less 5 cm for the odometry's drift
+        let radii: Vec<f64> = self.trail_hw.iter().map(|&hw| (hw - 0.05).max(0.0)).collect();
         let segs: Vec<(Vec2, Vec2)> = self.segs.iter().map(|s| (s.1, s.2)).collect();
-        (crate::escape::segments_off_path(&segs, &trail, r), trail)
+        (crate::escape::segments_off_path_radii(&segs, &trail, &radii), trail)
     }
 
     /// What the planner is given at time `now`: its coefficients (sonar mode's), the pose
@@ -1104,8 +1108,11 @@ impl<'w> MainControl<'w> {
         let n = self.trail.len();
         if let Some(k) = self.trail[..n.saturating_sub(2)].iter().position(|p| p.dist(pos) < SPACING) {
             self.trail.truncate(k + 1);
+            self.trail_hw.truncate(k + 1);
         }
         self.trail.push(pos);
+        self.trail_hw.push(self.allowed[self.config].half_width);
+        debug_assert_eq!(self.trail.len(), self.trail_hw.len());
     }
 
     fn finish(&mut self, outcome: Outcome) {
