@@ -374,8 +374,8 @@ fn sonar_other_seeds_never_collide() {
 
 /// Worlds nobody drew: seeded random worlds (`randworld`: two barriers whose gaps are sized
 /// for T, d or L, down to 0.57 m, and clutter), seeds 0-9, in sonar mode with the realistic
-/// preset. Every run is audited and every one arrives (on seeds 0-89, 80 of 90 arrive and
-/// one grazes a wall by 0.3 cm, seed 43; see README).
+/// preset. Every run is audited and every one arrives (on seeds 0-89, 79 of 90 arrive and
+/// none collides; see README).
 #[test]
 fn sonar_random_worlds_arrive_and_never_collide() {
     use shapeshift::randworld::{generate, RandomSpec};
