@@ -647,9 +647,10 @@ impl<'w> MainControl<'w> {
     /// The obstacles the escape plans on at time `now`: the memory's within the escape's
     /// `memory_radius` of the estimate, recalled over `recall_lifetime`, as segments in
     /// world coordinates; less those that come within the half-width (less 5 cm) of the
-    /// configuration the robot had along each leg of the trail: its body has been there, so
-    /// they are phantoms (arcs laid across a corridor after the robot went down it would otherwise
-    /// make every way back out look blocked, and a way through a wall no dearer).
+    /// configuration the robot had along each leg of the trail: its body has been there,
+    /// so they are phantoms (arcs laid across a corridor after the robot went down it
+    /// would otherwise make every way back out look blocked, and a way through a wall no
+    /// dearer).
     pub fn escape_obstacles(&mut self, now: f64) -> Vec<(Vec2, Vec2)> {
         self.escape_inputs(now).0
     }
