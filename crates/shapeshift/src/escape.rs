@@ -390,9 +390,11 @@ impl DistanceField {
     }
 }
 
-/// The segments of `segments` that come no nearer than `r` to the polyline `path` (a single
-/// point when it has one; nothing is dropped when it is empty): what a body of radius `r`
-/// that went along `path` did not pass through.
+/// The segments of `segments` that come no nearer to the polyline `path` than its radius
+/// there (`radii[i]` at `path[i]`, the smaller of its two ends along each leg; a single
+/// point when `path` has one; nothing is dropped when it is empty): what a body that went
+/// along `path` did not pass through. A robot that changes shape: where it went as T,
+/// nothing was within T's half-width.
 ///
 /// ```
 /// use shapeshift::escape::segments_off_path;
@@ -401,26 +403,13 @@ impl DistanceField {
 /// let path = [v(0.0, 0.0), v(10.0, 0.0)];
 /// // one across the path (a phantom), one beside it at 0.5 m, one at 0.1 m
 /// let segs = [(v(5.0, -1.0), v(5.0, 1.0)), (v(0.0, 0.5), v(10.0, 0.5)), (v(2.0, 0.1), v(3.0, 0.1))];
-/// assert_eq!(segments_off_path(&segs, &path, 0.13), vec![segs[1]]);
-/// ```
-pub fn segments_off_path(segments: &[(Vec2, Vec2)], path: &[Vec2], r: f64) -> Vec<(Vec2, Vec2)> {
-    segments_off_path_radii(segments, path, &vec![r; path.len()])
-}
-
-/// [`segments_off_path`] for a body whose radius changed along the way: `radii[i]` at
-/// `path[i]`, and the smaller of its two ends along each leg (a robot that changes shape:
-/// where it went as T, nothing was within T's half-width).
-///
-/// ```
-/// use shapeshift::escape::segments_off_path_radii;
-/// use shapeshift::geometry::Vec2;
-/// let v = Vec2::new;
+/// assert_eq!(segments_off_path(&segs, &path, &[0.13, 0.13]), vec![segs[1]]);
+/// // 0.3 m beside a leg passed with radius 0.4, and beside one passed with 0.2
 /// let path = [v(0.0, 0.0), v(10.0, 0.0), v(20.0, 0.0)];
-/// // 0.3 m beside the first leg (passed with radius 0.4) and beside the second (0.2)
 /// let segs = [(v(2.0, 0.3), v(3.0, 0.3)), (v(12.0, 0.3), v(13.0, 0.3))];
-/// assert_eq!(segments_off_path_radii(&segs, &path, &[0.4, 0.4, 0.2]), vec![segs[1]]);
+/// assert_eq!(segments_off_path(&segs, &path, &[0.4, 0.4, 0.2]), vec![segs[1]]);
 /// ```
-pub fn segments_off_path_radii(segments: &[(Vec2, Vec2)], path: &[Vec2], radii: &[f64]) -> Vec<(Vec2, Vec2)> {
+pub fn segments_off_path(segments: &[(Vec2, Vec2)], path: &[Vec2], radii: &[f64]) -> Vec<(Vec2, Vec2)> {
     debug_assert_eq!(path.len(), radii.len());
     let legs: Vec<(Vec2, Vec2, f64, Aabb)> = path
         .windows(2)

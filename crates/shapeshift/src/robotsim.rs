@@ -480,9 +480,9 @@ pub struct MainControl<'w> {
     follow: Option<EscapeFollow>,
     escapes: usize,
     visits: Memory,
-    trail: Vec<Vec2>,
-    /// The half-width of the configuration the robot had at each trail point.
-    trail_hw: Vec<f64>,
+    /// Where the robot has been (odometry frame), with the half-width of the configuration
+    /// it had there.
+    trail: Vec<(Vec2, f64)>,
     /// Back-offs along the trail since the last planned move.
     backoffs: usize,
     rng: ChaCha8Rng,
@@ -583,7 +583,6 @@ impl<'w> MainControl<'w> {
             escapes: 0,
             visits: Memory::new(params.escape.visit_cell),
             trail: Vec::new(),
-            trail_hw: Vec::new(),
             backoffs: 0,
             rng: ChaCha8Rng::seed_from_u64(opts.seed),
             best: scenario.start.dist(scenario.goal),
@@ -660,12 +659,12 @@ impl<'w> MainControl<'w> {
     fn escape_inputs(&mut self, now: f64) -> (Vec<(Vec2, Vec2)>, Vec<Vec2>) {
         self.gather(now, Some(self.params.escape.memory_radius));
         let offset = self.est.pose().pos - self.local.pos;
-        let trail: Vec<Vec2> = self.trail.iter().map(|&p| p + offset).collect();
+        let trail: Vec<Vec2> = self.trail.iter().map(|&(p, _)| p + offset).collect();
         // what the robot's body went through is not an obstacle: within the half-width of
         // the configuration it had there, less 5 cm for the odometry's drift
-        let radii: Vec<f64> = self.trail_hw.iter().map(|&hw| (hw - 0.05).max(0.0)).collect();
+        let radii: Vec<f64> = self.trail.iter().map(|&(_, hw)| (hw - 0.05).max(0.0)).collect();
         let segs: Vec<(Vec2, Vec2)> = self.segs.iter().map(|s| (s.1, s.2)).collect();
-        (crate::escape::segments_off_path_radii(&segs, &trail, &radii), trail)
+        (crate::escape::segments_off_path(&segs, &trail, &radii), trail)
     }
 
     /// What the planner is given at time `now`: its coefficients (sonar mode's), the pose
@@ -1095,7 +1094,7 @@ impl<'w> MainControl<'w> {
 
     /// The last point of the trail (odometry frame) at least 0.3 m from `pos`.
     fn back_off_point(&self, pos: Vec2) -> Option<Vec2> {
-        self.trail.iter().rev().find(|p| p.dist(pos) >= 0.3).copied()
+        self.trail.iter().rev().map(|&(p, _)| p).find(|p| p.dist(pos) >= 0.3)
     }
 
     /// Keeps the trail a path without loops, its points at least 0.5 m apart: the GA
@@ -1103,17 +1102,14 @@ impl<'w> MainControl<'w> {
     /// same ground many times.
     fn extend_trail(&mut self, pos: Vec2) {
         const SPACING: f64 = 0.5;
-        if self.trail.last().is_some_and(|l| l.dist(pos) < SPACING) {
+        if self.trail.last().is_some_and(|l| l.0.dist(pos) < SPACING) {
             return;
         }
         let n = self.trail.len();
-        if let Some(k) = self.trail[..n.saturating_sub(2)].iter().position(|p| p.dist(pos) < SPACING) {
+        if let Some(k) = self.trail[..n.saturating_sub(2)].iter().position(|p| p.0.dist(pos) < SPACING) {
             self.trail.truncate(k + 1);
-            self.trail_hw.truncate(k + 1);
         }
-        self.trail.push(pos);
-        self.trail_hw.push(self.allowed[self.config].half_width);
-        debug_assert_eq!(self.trail.len(), self.trail_hw.len());
+        self.trail.push((pos, self.allowed[self.config].half_width));
     }
 
     fn finish(&mut self, outcome: Outcome) {
