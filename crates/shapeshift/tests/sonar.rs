@@ -378,14 +378,20 @@ fn sonar_other_seeds_never_collide() {
 /// none collides; see README).
 #[test]
 fn sonar_random_worlds_arrive_and_never_collide() {
-    use shapeshift::randworld::{generate, RandomSpec};
     for seed in 0..10 {
-        let sc = generate(&RandomSpec::default(), seed, "random").unwrap().scenario;
-        let rec = run_sonar(&sc, &RunOptions { seed, ..Default::default() }, &SensorNoise::realistic());
-        let v = verify(&sc, &rec);
-        assert!(v.is_empty(), "random seed {seed}: {} violations, first: {}", v.len(), v[0]);
+        let rec = random_world_run(seed);
         assert_eq!(rec.outcome, Outcome::Reached, "random seed {seed}");
     }
+}
+
+/// Random world `seed` in sonar mode with the realistic preset (the run's seed too),
+/// audited.
+fn random_world_run(seed: u64) -> RunRecord {
+    let sc = shapeshift::randworld::generate(&Default::default(), seed, "random").unwrap().scenario;
+    let rec = run_sonar(&sc, &RunOptions { seed, ..Default::default() }, &SensorNoise::realistic());
+    let v = verify(&sc, &rec);
+    assert!(v.is_empty(), "random seed {seed}: {} violations, first: {}", v.len(), v[0]);
+    rec
 }
 
 /// Random world 80: standing in L at a narrow gap, the planner wanted d and a step of 1 cm;
@@ -395,10 +401,7 @@ fn sonar_random_worlds_arrive_and_never_collide() {
 /// than 3 cm is now no move; the run arrives.
 #[test]
 fn a_step_on_the_spot_is_no_move() {
-    let sc = shapeshift::randworld::generate(&Default::default(), 80, "random").unwrap().scenario;
-    let rec = run_sonar(&sc, &RunOptions { seed: 80, ..Default::default() }, &SensorNoise::realistic());
-    let v = verify(&sc, &rec);
-    assert!(v.is_empty(), "{} violations, first: {}", v.len(), v[0]);
+    let rec = random_world_run(80);
     assert_eq!(rec.outcome, Outcome::Reached);
     assert!(rec.steps.len() < 2000, "{} steps", rec.steps.len());
 }
