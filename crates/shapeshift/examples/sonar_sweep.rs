@@ -36,6 +36,9 @@ fn main() {
             if let Some(f) = std::env::var("CELL").ok().and_then(|s| s.parse().ok()) {
                 so.memory.cell = f;
             }
+            if let Some(f) = std::env::var("RECALL").ok().and_then(|s| s.parse().ok()) {
+                so.memory.recall_lifetime = f;
+            }
             if let Some(f) = std::env::var("FREE").ok().and_then(|s| s.parse().ok()) {
                 so.memory.free_range = f;
             }

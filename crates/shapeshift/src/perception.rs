@@ -56,7 +56,12 @@ pub struct MemoryParams {
     /// last seen, for the planner. Default 30.
     pub hit_lifetime: f64,
     /// Seconds such a hit is recalled for the escape ([`SonarMemory::segments`] with
-    /// `recall`): a trap's walls seen long ago still matter. Default 600.
+    /// `recall`): a trap's walls seen long ago still matter. A robot that escapes a V
+    /// many times comes back to its arms after more than 600 s; with 600 s it had forgotten
+    /// them and each escape planned through an arm again. Over the built-in scenarios
+    /// (realistic noise) 3600 s lets 772 of 780 runs arrive on seeds 0-59 (769 with 600 s)
+    /// and 770 on seeds 60-119 (765); no hit older than an hour made a difference
+    /// there. Default 3600.
     pub recall_lifetime: f64,
     /// Seconds a hit seen again from elsewhere only once is remembered (arcs of two
     /// returns cross by chance; real surfaces are seen again and again). Default 3.
@@ -102,7 +107,7 @@ impl Default for MemoryParams {
         MemoryParams {
             cell: 0.07,
             hit_lifetime: 30.0,
-            recall_lifetime: 600.0,
+            recall_lifetime: 3600.0,
             tentative_lifetime: 0.6,
             once_lifetime: 3.0,
             confirm_baseline: 0.03,

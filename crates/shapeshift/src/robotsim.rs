@@ -608,6 +608,11 @@ impl<'w> MainControl<'w> {
         self.est.pose()
     }
 
+    /// The odometry pose the memory is kept in (see the module docs).
+    pub fn local_pose(&self) -> Pose {
+        self.local
+    }
+
     /// The configuration in use (index into the allowed list).
     pub fn config(&self) -> usize {
         self.config
