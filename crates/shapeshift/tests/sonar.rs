@@ -366,3 +366,33 @@ fn a_step_on_the_spot_is_no_move() {
     assert_eq!(rec.outcome, Outcome::Reached);
     assert!(rec.steps.len() < 2000, "{} steps", rec.steps.len());
 }
+
+/// A 20 x 10 m world with one 0.6 m-thick wall across it and a single gap `width` wide,
+/// `offset` metres off the straight line from start to target (as
+/// `examples/sonar_gap_width.rs` builds it).
+fn one_gap_world(width: f64, offset: f64) -> shapeshift::scenario::Scenario {
+    let (lo, hi) = (5.0 + offset - width / 2.0, 5.0 + offset + width / 2.0);
+    let text = format!(
+        "name = \"one-gap\"\nbounds = [0.0, 0.0, 20.0, 10.0]\nstart = [2.0, 5.0]\ngoal = [18.0, 5.0]\n\
+         [[obstacles]]\npoints = [[10.0, 0.0], [10.6, 0.0], [10.6, {lo}], [10.0, {lo}]]\n\
+         [[obstacles]]\npoints = [[10.0, {hi}], [10.6, {hi}], [10.6, 10.0], [10.0, 10.0]]\n"
+    );
+    shapeshift::scenario::Scenario::from_toml(&text, "<one-gap>").unwrap()
+}
+
+/// How narrow a gap the sonar robot finds (README, "How narrow a gap"): a gap 0.39 m
+/// wider than L (0.75 m), on the line or 2.5 m off it, and one d fits with 0.3 m to spare
+/// (0.9 m, off the line) are found on every seed, without touching the wall. Narrower ones
+/// are found on some seeds only (0.65 m: 19 of 20 on the line, 14 off it).
+#[test]
+fn sonar_finds_a_gap_0_4_m_wider_than_its_narrowest_shape() {
+    for (width, offset) in [(0.75, 0.0), (0.75, 2.5), (0.9, 2.5)] {
+        let sc = one_gap_world(width, offset);
+        for seed in 0..8 {
+            let rec = run_sonar(&sc, &RunOptions { seed, ..Default::default() }, &SensorNoise::realistic());
+            let v = verify(&sc, &rec);
+            assert!(v.is_empty(), "gap {width} off {offset} seed {seed}: {}", v[0]);
+            assert_eq!(rec.outcome, Outcome::Reached, "gap {width} off {offset} seed {seed}");
+        }
+    }
+}
