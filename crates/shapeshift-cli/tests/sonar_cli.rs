@@ -47,3 +47,84 @@ fn sonar_flags_are_checked() {
     let o = run(&["plan", "two-gaps", "--perception", "radar"]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
 }
+
+/// `--sonar FILE`: a file that spells out the ideal noise plans the same record, byte for
+/// byte, as `--noise ideal`; bad files exit 2 naming the file, the line and the problem,
+/// and leave the old output in place.
+#[test]
+fn sonar_options_come_from_a_file_and_bad_ones_exit_2() {
+    let dir = common::tmp("sonar-cli-options", "x");
+    let dir = dir.parent().unwrap();
+    let file = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let ideal = file(
+        "ideal.toml",
+        "# every noise level zero\n[sensors.noise]\nsonar_sigma_rel = 0.0\nsonar_sigma_abs = 0.0\n\
+         sonar_dropout = 0.0\ncompass_sigma_deg = 0.0\ngps_sigma = 0.0\ninclinometer_sigma_deg = 0.0\n\
+         odometry_scale_sigma = 0.0\nodometry_sigma_rel = 0.0\n",
+    );
+    let (a, b) = (dir.join("a.json"), dir.join("b.json"));
+    let o = run(&["plan", "two-gaps", "--perception", "sonar", "--noise", "ideal", "--out", a.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let o = run(&[
+        "plan",
+        "two-gaps",
+        "--perception",
+        "sonar",
+        "--sonar",
+        ideal.to_str().unwrap(),
+        "--out",
+        b.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert!(text(&o).contains("ideal.toml's noise"), "{}", text(&o));
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    // and the file's values change the run: a larger margin
+    let wide = file("wide.toml", "safety_margin = 0.2\n");
+    let o = run(&[
+        "plan",
+        "two-gaps",
+        "--perception",
+        "sonar",
+        "--sonar",
+        wide.to_str().unwrap(),
+        "--out",
+        b.to_str().unwrap(),
+    ]);
+    assert!(matches!(o.status.code(), Some(0 | 1)), "{}", text(&o));
+    assert_ne!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    let before = std::fs::read(&b).unwrap();
+    for (name, body, want) in [
+        ("typo.toml", "[memory]\ncell = 0.07\ncel = 3\n", "typo.toml:3: unknown field `cel`"),
+        ("type.toml", "tick = \"fast\"\n", "type.toml:1: invalid type: string \"fast\""),
+        (
+            "range.toml",
+            "[sensors.noise]\nsonar_dropout = 1.5\n",
+            "range.toml: noise.sonar_dropout must be in [0, 1], got 1.5",
+        ),
+    ] {
+        let f = file(name, body);
+        let o = run(&[
+            "plan",
+            "two-gaps",
+            "--perception",
+            "sonar",
+            "--sonar",
+            f.to_str().unwrap(),
+            "--out",
+            b.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{name}: {}", text(&o));
+        assert!(text(&o).contains(want), "{name}: {}", text(&o));
+        assert_eq!(std::fs::read(&b).unwrap(), before, "{name}: the old record is kept");
+    }
+    let o = run(&["plan", "two-gaps", "--perception", "sonar", "--sonar", dir.join("none.toml").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("none.toml: cannot read"), "{}", text(&o));
+    let o = run(&["plan", "two-gaps", "--sonar", ideal.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let _ = std::fs::remove_dir_all(dir);
+}

@@ -283,6 +283,46 @@ impl SonarOptions {
         o
     }
 
+    /// Reads sonar options from TOML text (`file` names it in errors): any field of
+    /// [`SonarOptions`], at any depth, the rest at their defaults. Unknown keys, values of
+    /// the wrong type and out-of-range values are errors naming the file and, where it is
+    /// known, the line.
+    ///
+    /// ```
+    /// use shapeshift::robotsim::SonarOptions;
+    /// let text = "safety_margin = 0.12\n[sensors.noise]\nsonar_dropout = 0.05\n[memory]\ncell = 0.05\n";
+    /// let so = SonarOptions::from_toml(text, "sonar.toml").unwrap();
+    /// assert_eq!((so.safety_margin, so.sensors.noise.sonar_dropout, so.memory.cell), (0.12, 0.05, 0.05));
+    /// assert_eq!(so.tick, SonarOptions::default().tick);
+    /// let err = SonarOptions::from_toml("[memory]\ncel = 0.05\n", "sonar.toml").unwrap_err();
+    /// assert!(err.to_string().starts_with("sonar.toml:2: unknown field `cel`"), "{err}");
+    /// ```
+    pub fn from_toml(text: &str, file: &str) -> Result<SonarOptions, crate::scenario::ScenarioError> {
+        use crate::scenario::{Lines, Problem, ScenarioError};
+        let invalid = |problems| ScenarioError::Invalid { file: file.to_string(), problems };
+        let so: SonarOptions = toml::from_str(text).map_err(|e| {
+            let line = e.span().and_then(|s| Lines(text).line(s));
+            invalid(vec![Problem { line, message: e.message().trim().to_string() }])
+        })?;
+        let problems = so.problems();
+        if !problems.is_empty() {
+            return Err(invalid(problems.into_iter().map(|message| Problem { line: None, message }).collect()));
+        }
+        Ok(so)
+    }
+
+    /// [`SonarOptions::from_toml`] on the file at `path`.
+    pub fn from_file(path: &std::path::Path) -> Result<SonarOptions, crate::scenario::ScenarioError> {
+        use crate::scenario::{Problem, ScenarioError};
+        let file = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|cause| ScenarioError::Io { file: file.clone(), cause })?;
+        let text = String::from_utf8(bytes).map_err(|e| ScenarioError::Invalid {
+            file: file.clone(),
+            problems: vec![Problem { line: None, message: format!("not UTF-8 text: {e}") }],
+        })?;
+        SonarOptions::from_toml(&text, &file)
+    }
+
     /// Problems with the values, one message each (empty when all is well).
     pub fn problems(&self) -> Vec<String> {
         let mut out = self.sensors.problems();

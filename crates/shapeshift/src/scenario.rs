@@ -18,16 +18,17 @@ pub struct Problem {
     pub message: String,
 }
 
-/// Why a scenario could not be loaded.
+/// Why a scenario, or another TOML input (sonar options), could not be loaded.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
     /// The file could not be read.
-    #[error("{file}: cannot read: {source}")]
+    #[error("{file}: cannot read: {cause}")]
     Io {
         /// The file.
         file: String,
-        /// The cause.
-        source: std::io::Error,
+        /// The cause (in the message, so not also the error's source: printed with its
+        /// chain, the reason would come twice).
+        cause: std::io::Error,
     },
     /// The file was read but is not a valid scenario.
     #[error("{}", format_problems(.file, .problems))]
@@ -42,7 +43,7 @@ pub enum ScenarioError {
     Unknown(String),
 }
 
-fn format_problems(file: &str, problems: &[Problem]) -> String {
+pub(crate) fn format_problems(file: &str, problems: &[Problem]) -> String {
     let mut s = String::new();
     for (i, p) in problems.iter().enumerate() {
         if i > 0 {
@@ -126,9 +127,9 @@ struct RawScenario {
     planner: Option<Spanned<toml::Table>>,
 }
 
-struct Lines<'a>(&'a str);
+pub(crate) struct Lines<'a>(pub(crate) &'a str);
 impl Lines<'_> {
-    fn line(&self, span: Range<usize>) -> Option<usize> {
+    pub(crate) fn line(&self, span: Range<usize>) -> Option<usize> {
         let end = span.start.min(self.0.len());
         Some(self.0.as_bytes()[..end].iter().filter(|&&b| b == b'\n').count() + 1)
     }
@@ -138,7 +139,7 @@ impl Scenario {
     /// Reads and validates a scenario file.
     pub fn from_file(path: &std::path::Path) -> Result<Scenario, ScenarioError> {
         let file = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|source| ScenarioError::Io { file: file.clone(), source })?;
+        let bytes = std::fs::read(path).map_err(|cause| ScenarioError::Io { file: file.clone(), cause })?;
         let text = String::from_utf8(bytes).map_err(|e| ScenarioError::Invalid {
             file: file.clone(),
             problems: vec![Problem { line: None, message: format!("not UTF-8 text: {e}") }],

@@ -49,6 +49,11 @@ pub struct Args {
     /// Sonar mode: put the sensor readings and pose estimates of every step in the record.
     #[arg(long)]
     record_sensors: bool,
+    /// Sonar mode: the sensors, their noise, the memory, the drive, the bus and the rest
+    /// of the sonar run's options from this TOML file (any field of `SonarOptions`, the
+    /// others at their defaults; `--noise` still replaces the noise).
+    #[arg(long)]
+    sonar: Option<std::path::PathBuf>,
 }
 
 /// `--perception` values.
@@ -142,8 +147,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         },
     };
     let sonar = a.perception == PerceptionArg::Sonar;
-    if !sonar && (a.noise.is_some() || a.record_sensors) {
-        anyhow::bail!("--noise and --record-sensors apply to --perception sonar only");
+    if !sonar && (a.noise.is_some() || a.record_sensors || a.sonar.is_some()) {
+        anyhow::bail!("--noise, --record-sensors and --sonar apply to --perception sonar only");
     }
     if sonar && kind != PlannerKind::Paper {
         anyhow::bail!("--perception sonar applies to --planner paper only");
@@ -151,12 +156,16 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let t0 = std::time::Instant::now();
     let mut sonar_run = None;
     let rec = if sonar {
-        let noise = match a.noise {
-            Some(NoiseArg::Ideal) => shapeshift::sensors::SensorNoise::ideal(),
-            _ => shapeshift::sensors::SensorNoise::realistic(),
+        let mut so = match &a.sonar {
+            Some(path) => shapeshift::robotsim::SonarOptions::from_file(path)?,
+            None => shapeshift::robotsim::SonarOptions::default(),
         };
-        let mut so = shapeshift::robotsim::SonarOptions::with_noise(noise);
-        so.record_sensors = a.record_sensors;
+        match a.noise {
+            Some(NoiseArg::Ideal) => so.sensors.noise = shapeshift::sensors::SensorNoise::ideal(),
+            Some(NoiseArg::Realistic) => so.sensors.noise = shapeshift::sensors::SensorNoise::realistic(),
+            None => {}
+        }
+        so.record_sensors |= a.record_sensors;
         let ro = shapeshift::sim::RunOptions {
             seed: a.seed,
             max_steps: a.max_steps,
@@ -184,7 +193,11 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     println!("escapes        {}", rec.escapes.len());
     println!("planning time  {:.3} ms", dt.as_secs_f64() * 1e3);
     if let Some(run) = &sonar_run {
-        let noise = if a.noise == Some(NoiseArg::Ideal) { "ideal" } else { "realistic" };
+        let noise = match (a.noise, &a.sonar) {
+            (Some(NoiseArg::Ideal), _) => "ideal".to_string(),
+            (Some(NoiseArg::Realistic), _) | (None, None) => "realistic".to_string(),
+            (None, Some(path)) => format!("{}'s", path.display()),
+        };
         println!("perception     sonar, {noise} noise");
         println!("plans          {}", run.plans);
         println!("bus            {} frames, load {:.1} %", run.frame_count, 100.0 * run.bus_load);
