@@ -195,3 +195,17 @@ fn bench_configs_and_planners_select_the_runs() {
     assert!(rows.iter().all(|r| r.contains(",T,") || r.contains(",\"T,L\",")));
     assert!(!rows.iter().any(|r| r.contains(",classic,") || r.contains(",fixed,")));
 }
+
+/// `paper-sonar` benchmarks the paper's method on its sonar memory beside the oracle: every
+/// run audited (a violation would make the bench exit 1), reaching the paper worlds.
+#[test]
+fn bench_runs_the_sonar_robot_beside_the_oracle() {
+    let (o, d) = bench("sonar", "2", &["--suite", "paper", "--seeds", "1", "--planners", "paper,paper-sonar"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let a = std::fs::read_to_string(d.join("results.csv")).unwrap();
+    let sonar: Vec<&str> = a.lines().filter(|r| r.contains(",paper-sonar,")).collect();
+    assert_eq!(sonar.len(), 8, "{a}");
+    assert!(sonar.iter().all(|r| r.contains(",reached,")), "{a}");
+    let summary = std::fs::read_to_string(d.join("summary.md")).unwrap();
+    assert!(summary.contains("| paper | paper-sonar | 8 | 8/8 (100%) |"), "{summary}");
+}

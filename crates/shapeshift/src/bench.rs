@@ -31,12 +31,16 @@ pub enum PlannerKind {
     Classic,
     /// The length- or time-optimal reference planner ([`crate::reference`]).
     Reference,
+    /// The paper's method on the robot's own sonar memory, realistic sensor noise
+    /// ([`crate::robotsim::run_sonar`]; its records say planner `paper`, perception
+    /// `sonar`). Not in the default benchmark: a run takes about a thousand times longer.
+    Sonar,
 }
 
 impl PlannerKind {
     /// Every planner, in the benchmark's order.
-    pub const ALL: [PlannerKind; 4] =
-        [PlannerKind::Paper, PlannerKind::Fixed, PlannerKind::Classic, PlannerKind::Reference];
+    pub const ALL: [PlannerKind; 5] =
+        [PlannerKind::Paper, PlannerKind::Fixed, PlannerKind::Classic, PlannerKind::Reference, PlannerKind::Sonar];
 
     /// The name used on the command line and in records.
     pub fn name(self) -> &'static str {
@@ -45,6 +49,7 @@ impl PlannerKind {
             PlannerKind::Fixed => "fixed",
             PlannerKind::Classic => "classic",
             PlannerKind::Reference => "reference",
+            PlannerKind::Sonar => "paper-sonar",
         }
     }
 
@@ -100,6 +105,9 @@ pub fn run_planner(kind: PlannerKind, scenario: &Scenario, o: &PlanOptions) -> R
                 plan_reference(scenario, &ReferenceOptions { objective: o.objective, ..ReferenceOptions::default() });
             rec.seed = o.seed;
             rec
+        }
+        PlannerKind::Sonar => {
+            crate::robotsim::run_sonar(scenario, &sim_opts("paper"), &crate::sensors::SensorNoise::realistic())
         }
     }
 }
@@ -730,6 +738,12 @@ pub fn ompl_log(rows: &[&Row], meta: &LogMeta, instance: &Instance) -> String {
                 vec![("k_att", c.k_att.to_string()), ("eta", c.eta.to_string()), ("rho0", c.rho0.to_string())]
             }
             PlannerKind::Reference => vec![("objective", "length".into())],
+            PlannerKind::Sonar => vec![
+                ("configuration switching", "Table1".into()),
+                ("escape", "adaptive_GA".into()),
+                ("perception", "sonar".into()),
+                ("noise", "realistic".into()),
+            ],
         };
         writeln!(s, "{} common properties", common.len()).unwrap();
         for (k, v) in common {
@@ -818,7 +832,11 @@ mod tests {
         let sc = crate::builtin::get("paper-fig4").unwrap();
         for p in PlannerKind::ALL {
             let rec = run_planner(p, &sc, &PlanOptions::default());
-            assert_eq!(rec.planner, p.name());
+            if p == PlannerKind::Sonar {
+                assert_eq!((rec.planner.as_str(), rec.perception.as_deref()), ("paper", Some("sonar")));
+            } else {
+                assert_eq!(rec.planner, p.name());
+            }
             assert_eq!(rec.configurations, sc.configurations);
             let v = crate::verify::verify(&sc, &rec);
             assert!(v.is_empty(), "{}: {v:?}", p.name());

@@ -20,7 +20,9 @@ pub struct Args {
     /// Seeds 0..N per world (the random suite draws one world per seed).
     #[arg(long, default_value_t = DEFAULT_SEEDS)]
     seeds: u64,
-    /// The planners, comma-separated, in the order of the tables.
+    /// The planners, comma-separated, in the order of the tables: paper, fixed, classic,
+    /// reference, and paper-sonar (the paper's method on its own sonar memory, realistic
+    /// noise; slow, so not in the default).
     #[arg(long, default_value = "paper,fixed,classic,reference")]
     planners: String,
     /// A configuration set (e.g. T,d,L) to use on every world instead of the suite's own;
@@ -79,8 +81,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     }
     let mut planners = Vec::new();
     for p in a.planners.split(',') {
-        let k = PlannerKind::parse(p)
-            .with_context(|| format!("--planners: unknown planner '{p}' (paper, fixed, classic, reference)"))?;
+        let k = PlannerKind::parse(p).with_context(|| {
+            format!("--planners: unknown planner '{p}' (paper, fixed, classic, reference, paper-sonar)")
+        })?;
         if !planners.contains(&k) {
             planners.push(k);
         }
