@@ -396,3 +396,19 @@ fn sonar_finds_a_gap_0_4_m_wider_than_its_narrowest_shape() {
         }
     }
 }
+
+/// paper-fig2 with T only (route l3; the built-in runs T,d,L): seeds 4 and 18 graze obstacle
+/// 2's convex corner by 1.7 and 0.3 cm (README, "In the benchmark": its tip is "explained"
+/// away by the face below it). Known to fail; kept so the failure stays in sight.
+#[test]
+#[ignore = "seeds 4 and 18 graze a corner (README); run with --ignored"]
+fn sonar_paper_fig2_with_t_only_never_collides() {
+    let sc = builtin::get("paper-fig2").unwrap().with_configurations(&["T".to_string()]).unwrap();
+    let hit: Vec<u64> = (0..SEEDS)
+        .filter(|&seed| {
+            let rec = run_sonar(&sc, &RunOptions { seed, ..Default::default() }, &SensorNoise::realistic());
+            !verify(&sc, &rec).is_empty()
+        })
+        .collect();
+    assert!(hit.is_empty(), "seeds that touch an obstacle: {hit:?}");
+}
