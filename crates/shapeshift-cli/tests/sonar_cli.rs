@@ -67,33 +67,28 @@ fn sonar_options_come_from_a_file_and_bad_ones_exit_2() {
          odometry_scale_sigma = 0.0\nodometry_sigma_rel = 0.0\n",
     );
     let (a, b) = (dir.join("a.json"), dir.join("b.json"));
+    // plan two-gaps in sonar mode with the options file `f` into `b`
+    let with = |f: &std::path::Path| {
+        run(&[
+            "plan",
+            "two-gaps",
+            "--perception",
+            "sonar",
+            "--sonar",
+            f.to_str().unwrap(),
+            "--out",
+            b.to_str().unwrap(),
+        ])
+    };
     let o = run(&["plan", "two-gaps", "--perception", "sonar", "--noise", "ideal", "--out", a.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
-    let o = run(&[
-        "plan",
-        "two-gaps",
-        "--perception",
-        "sonar",
-        "--sonar",
-        ideal.to_str().unwrap(),
-        "--out",
-        b.to_str().unwrap(),
-    ]);
+    let o = with(&ideal);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     assert!(text(&o).contains("ideal.toml's noise"), "{}", text(&o));
     assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
     // and the file's values change the run: a larger margin
     let wide = file("wide.toml", "safety_margin = 0.2\n");
-    let o = run(&[
-        "plan",
-        "two-gaps",
-        "--perception",
-        "sonar",
-        "--sonar",
-        wide.to_str().unwrap(),
-        "--out",
-        b.to_str().unwrap(),
-    ]);
+    let o = with(&wide);
     assert!(matches!(o.status.code(), Some(0 | 1)), "{}", text(&o));
     assert_ne!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
     let before = std::fs::read(&b).unwrap();
@@ -107,16 +102,7 @@ fn sonar_options_come_from_a_file_and_bad_ones_exit_2() {
         ),
     ] {
         let f = file(name, body);
-        let o = run(&[
-            "plan",
-            "two-gaps",
-            "--perception",
-            "sonar",
-            "--sonar",
-            f.to_str().unwrap(),
-            "--out",
-            b.to_str().unwrap(),
-        ]);
+        let o = with(&f);
         assert_eq!(o.status.code(), Some(2), "{name}: {}", text(&o));
         assert!(text(&o).contains(want), "{name}: {}", text(&o));
         assert_eq!(std::fs::read(&b).unwrap(), before, "{name}: the old record is kept");

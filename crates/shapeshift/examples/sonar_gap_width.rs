@@ -7,6 +7,7 @@
 //! The default robot: T 0.9 m wide, d 0.6 m, L 0.36 m; sonar mode keeps 0.09 m from what it
 //! has sensed, so L needs a gap that its memory shows at least 0.54 m wide.
 
+use shapeshift::bench::median;
 use shapeshift::record::Outcome;
 use shapeshift::robotsim::{run_sonar_with, SonarOptions};
 use shapeshift::scenario::Scenario;
@@ -25,19 +26,6 @@ fn world(width: f64, offset: f64) -> Scenario {
          [[obstacles]]\npoints = [[10.0, {hi}], [10.6, {hi}], [10.6, 10.0], [10.0, 10.0]]\n"
     );
     Scenario::from_toml(&text, "<gap-width>").expect("a valid scenario")
-}
-
-fn median(mut xs: Vec<f64>) -> f64 {
-    if xs.is_empty() {
-        return f64::NAN;
-    }
-    xs.sort_by(f64::total_cmp);
-    let n = xs.len();
-    if n % 2 == 1 {
-        xs[n / 2]
-    } else {
-        0.5 * (xs[n / 2 - 1] + xs[n / 2])
-    }
 }
 
 fn main() {
@@ -74,8 +62,8 @@ fn main() {
             oracle.outcome.as_str(),
             if oracle_clean { "" } else { " (collides)" },
             oracle.path_length,
-            median(lens),
-            median(times)
+            median(&lens).unwrap_or(f64::NAN),
+            median(&times).unwrap_or(f64::NAN)
         );
     }
 }

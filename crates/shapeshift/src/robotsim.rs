@@ -313,13 +313,7 @@ impl SonarOptions {
 
     /// [`SonarOptions::from_toml`] on the file at `path`.
     pub fn from_file(path: &std::path::Path) -> Result<SonarOptions, crate::scenario::ScenarioError> {
-        use crate::scenario::{Problem, ScenarioError};
-        let file = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|cause| ScenarioError::Io { file: file.clone(), cause })?;
-        let text = String::from_utf8(bytes).map_err(|e| ScenarioError::Invalid {
-            file: file.clone(),
-            problems: vec![Problem { line: None, message: format!("not UTF-8 text: {e}") }],
-        })?;
+        let (text, file) = crate::scenario::read_text(path)?;
         SonarOptions::from_toml(&text, &file)
     }
 

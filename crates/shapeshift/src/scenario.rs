@@ -127,6 +127,17 @@ struct RawScenario {
     planner: Option<Spanned<toml::Table>>,
 }
 
+/// The text of the file at `path` and its name for messages.
+pub(crate) fn read_text(path: &std::path::Path) -> Result<(String, String), ScenarioError> {
+    let file = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|cause| ScenarioError::Io { file: file.clone(), cause })?;
+    let text = String::from_utf8(bytes).map_err(|e| ScenarioError::Invalid {
+        file: file.clone(),
+        problems: vec![Problem { line: None, message: format!("not UTF-8 text: {e}") }],
+    })?;
+    Ok((text, file))
+}
+
 pub(crate) struct Lines<'a>(pub(crate) &'a str);
 impl Lines<'_> {
     pub(crate) fn line(&self, span: Range<usize>) -> Option<usize> {
@@ -138,12 +149,7 @@ impl Lines<'_> {
 impl Scenario {
     /// Reads and validates a scenario file.
     pub fn from_file(path: &std::path::Path) -> Result<Scenario, ScenarioError> {
-        let file = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|cause| ScenarioError::Io { file: file.clone(), cause })?;
-        let text = String::from_utf8(bytes).map_err(|e| ScenarioError::Invalid {
-            file: file.clone(),
-            problems: vec![Problem { line: None, message: format!("not UTF-8 text: {e}") }],
-        })?;
+        let (text, file) = read_text(path)?;
         Scenario::from_toml(&text, &file)
     }
 
