@@ -27,6 +27,8 @@ enum Command {
     GaCompare(cmd::ga_compare::Args),
     /// Benchmark the planners on the paper, trap and random suites.
     Bench(cmd::bench::Args),
+    /// Print the sonar run's options at their defaults, as TOML for `plan --sonar`.
+    SonarOptions(cmd::sonar_options::Args),
 }
 
 /// Exit code 2: bad input or usage.
@@ -58,5 +60,6 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Verify(a) => cmd::verify::run(a),
         Command::GaCompare(a) => cmd::ga_compare::run(a),
         Command::Bench(a) => cmd::bench::run(a),
+        Command::SonarOptions(a) => cmd::sonar_options::run(a),
     }
 }

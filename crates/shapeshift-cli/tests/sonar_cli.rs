@@ -84,11 +84,12 @@ fn sonar_options_come_from_a_file_and_bad_ones_exit_2() {
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     let o = with(&ideal);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
-    assert!(text(&o).contains("ideal.toml's noise"), "{}", text(&o));
+    assert!(text(&o).contains("perception     sonar, ideal noise"), "{}", text(&o));
     assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
     // and the file's values change the run: a larger margin
-    let wide = file("wide.toml", "safety_margin = 0.2\n");
+    let wide = file("wide.toml", "safety_margin = 0.2\n[sensors.noise]\ngps_sigma = 0.5\n");
     let o = with(&wide);
+    assert!(text(&o).contains("perception     sonar, custom noise"), "{}", text(&o));
     assert!(matches!(o.status.code(), Some(0 | 1)), "{}", text(&o));
     assert_ne!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
     let before = std::fs::read(&b).unwrap();
@@ -113,4 +114,32 @@ fn sonar_options_come_from_a_file_and_bad_ones_exit_2() {
     let o = run(&["plan", "two-gaps", "--sonar", ideal.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     let _ = std::fs::remove_dir_all(dir);
+}
+
+/// `sonar-options` prints every option at its default, and that file, given back to
+/// `plan --sonar`, plans the same bytes as no file at all.
+#[test]
+fn sonar_options_prints_the_defaults_as_a_file_plan_reads_back() {
+    let o = run(&["sonar-options"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let defaults = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(defaults.contains("[sensors.noise]") && defaults.contains("recall_lifetime = 3600.0"), "{defaults}");
+    let f = common::tmp("sonar-cli-defaults", "defaults.toml");
+    std::fs::write(&f, &defaults).unwrap();
+    let (a, b) = (f.with_file_name("a.json"), f.with_file_name("b.json"));
+    let o = run(&["plan", "two-gaps", "--perception", "sonar", "--out", a.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let o = run(&[
+        "plan",
+        "two-gaps",
+        "--perception",
+        "sonar",
+        "--sonar",
+        f.to_str().unwrap(),
+        "--out",
+        b.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    let _ = std::fs::remove_dir_all(f.parent().unwrap());
 }

@@ -311,6 +311,20 @@ impl SonarOptions {
         Ok(so)
     }
 
+    /// Every option as TOML text that [`SonarOptions::from_toml`] reads back to the same
+    /// options (options that are `None` are left out: absent means `None` for them).
+    ///
+    /// ```
+    /// use shapeshift::robotsim::SonarOptions;
+    /// let so = SonarOptions::default();
+    /// let text = so.to_toml();
+    /// assert!(text.contains("recall_lifetime = 3600.0"));
+    /// assert_eq!(SonarOptions::from_toml(&text, "defaults.toml").unwrap(), so);
+    /// ```
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).expect("sonar options serialise to TOML")
+    }
+
     /// [`SonarOptions::from_toml`] on the file at `path`.
     pub fn from_file(path: &std::path::Path) -> Result<SonarOptions, crate::scenario::ScenarioError> {
         let (text, file) = crate::scenario::read_text(path)?;

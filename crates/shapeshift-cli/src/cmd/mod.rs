@@ -5,6 +5,7 @@ pub mod check;
 pub mod ga_compare;
 pub mod plan;
 pub mod scenarios;
+pub mod sonar_options;
 pub mod verify;
 
 use std::path::Path;

@@ -175,7 +175,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         };
         let run = shapeshift::robotsim::run_sonar_with(&sc, &ro, &so);
         let rec = run.record.clone();
-        sonar_run = Some(run);
+        sonar_run = Some((run, shapeshift::robotsim::noise_name(&so.sensors.noise)));
         rec
     } else {
         shapeshift::bench::run_planner(kind, &sc, &opts)
@@ -192,12 +192,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     println!("transforms     {}", if tr.is_empty() { "none".into() } else { tr.join(" ") });
     println!("escapes        {}", rec.escapes.len());
     println!("planning time  {:.3} ms", dt.as_secs_f64() * 1e3);
-    if let Some(run) = &sonar_run {
-        let noise = match (a.noise, &a.sonar) {
-            (Some(NoiseArg::Ideal), _) => "ideal".to_string(),
-            (Some(NoiseArg::Realistic), _) | (None, None) => "realistic".to_string(),
-            (None, Some(path)) => format!("{}'s", path.display()),
-        };
+    if let Some((run, noise)) = &sonar_run {
         println!("perception     sonar, {noise} noise");
         println!("plans          {}", run.plans);
         println!("bus            {} frames, load {:.1} %", run.frame_count, 100.0 * run.bus_load);
