@@ -82,7 +82,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let mut planners = Vec::new();
     for p in a.planners.split(',') {
         let k = PlannerKind::parse(p).with_context(|| {
-            format!("--planners: unknown planner '{p}' (paper, fixed, classic, reference, paper-sonar)")
+            let known: Vec<&str> = PlannerKind::ALL.iter().map(|k| k.name()).collect();
+            format!("--planners: unknown planner '{p}' ({})", known.join(", "))
         })?;
         if !planners.contains(&k) {
             planners.push(k);
