@@ -96,6 +96,9 @@ fn sonar_options_come_from_a_file_and_bad_ones_exit_2() {
     for (name, body, want) in [
         ("typo.toml", "[memory]\ncell = 0.07\ncel = 3\n", "typo.toml:3: unknown field `cel`"),
         ("type.toml", "tick = \"fast\"\n", "type.toml:1: invalid type: string \"fast\""),
+        ("time.toml", "max_time = -5.0\n", "time.toml: max_time must be in (0, 36000] s, got -5"),
+        ("tick.toml", "tick = 0.000001\n", "tick.toml: tick must be in [0.001, 0.5] s, got 0.000001"),
+        ("bus.toml", "[bus]\nbitrate = 10.0\n", "bus.toml: bus.bitrate must be in [20000, 1000000] bit/s, got 10"),
         (
             "range.toml",
             "[sensors.noise]\nsonar_dropout = 1.5\n",

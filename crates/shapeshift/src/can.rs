@@ -421,7 +421,8 @@ pub trait CanBus {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct BusParams {
-    /// Bit rate, bits per second. Default 1e6 (1 Mbit/s, CAN's highest classical rate).
+    /// Bit rate, bits per second, from [`MIN_BITRATE`] to 1e6. Default 1e6 (1 Mbit/s, CAN's
+    /// highest classical rate).
     pub bitrate: f64,
     /// Delay added to every frame after its transmission ends, seconds: controller
     /// buffering and interrupt handling. Default 1e-4.
@@ -434,12 +435,17 @@ impl Default for BusParams {
     }
 }
 
+/// The slowest bus [`BusParams::problems`] accepts, bits per second.
+pub const MIN_BITRATE: f64 = 20_000.0;
+
 impl BusParams {
     /// Problems with the values, one message each (empty when all is well).
     pub fn problems(&self) -> Vec<String> {
         let mut out = Vec::new();
-        if !(self.bitrate.is_finite() && self.bitrate > 0.0) {
-            out.push(format!("bus.bitrate must be a positive finite number, got {}", self.bitrate));
+        // below about 12 kbit/s the modules' traffic (1.2 % of 1 Mbit/s) fills the bus and the
+        // queue grows without end; at 20 kbit/s it is 62 % busy
+        if !(MIN_BITRATE..=1e6).contains(&self.bitrate) {
+            out.push(format!("bus.bitrate must be in [{MIN_BITRATE}, 1000000] bit/s, got {}", self.bitrate));
         }
         if !(self.fixed_latency.is_finite() && self.fixed_latency >= 0.0) {
             out.push(format!("bus.fixed_latency must be a non-negative finite number, got {}", self.fixed_latency));
@@ -797,5 +803,8 @@ mod tests {
         assert_relative_eq!(t, 5.0 + bus.frame_time(1), epsilon = 1e-12);
         assert!(BusParams::default().problems().is_empty());
         assert_eq!(BusParams { bitrate: 0.0, ..BusParams::default() }.problems().len(), 1);
+        assert_eq!(BusParams { bitrate: 10.0, ..BusParams::default() }.problems().len(), 1);
+        assert_eq!(BusParams { bitrate: 2e6, ..BusParams::default() }.problems().len(), 1);
+        assert!(BusParams { bitrate: 125e3, ..BusParams::default() }.problems().is_empty());
     }
 }

@@ -128,6 +128,10 @@ pub mod node {
     pub const NAV: u8 = 3;
 }
 
+/// The longest simulated time [`SonarOptions::max_time`] may ask for, seconds (ten hours;
+/// a robot that cannot move simulates that in about 6 s).
+pub const MAX_TIME_LIMIT: f64 = 36_000.0;
+
 /// How the robot perceives the world.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -156,7 +160,7 @@ pub struct SonarOptions {
     pub bus: BusParams,
     /// The sonar memory. Default [`MemoryParams::default`].
     pub memory: MemoryParams,
-    /// Simulation tick, seconds (the rangers' slot). Default 0.05.
+    /// Simulation tick, seconds (the rangers' slot), 0.001 to 0.5. Default 0.05.
     pub tick: f64,
     /// The planner's `safety_margin` is raised to at least this, metres. Default 0.09
     /// (with the memory's 0.07 m cells; 0.08 with 0.1 m cells: see [`MemoryParams::cell`]).
@@ -226,7 +230,8 @@ pub struct SonarOptions {
     pub probe_range: Option<f64>,
     /// See [`SonarOptions::probe_range`], degrees. Default 60.
     pub probe_front_deg: f64,
-    /// Upper bound on simulated time, seconds (`None`: 4 * max_steps * dt). Default `None`.
+    /// Upper bound on simulated time, seconds, at most [`MAX_TIME_LIMIT`] (`None`: 4 *
+    /// max_steps * dt, capped so too). Default `None`.
     pub max_time: Option<f64>,
     /// Take two readings in a row without echo from one ranger as a free sector
     /// ([`SonarMemory::insert_no_echo`]): how the robot learns that a corridor or a gap
@@ -339,7 +344,17 @@ impl SonarOptions {
         out.extend(self.transform_times.problems());
         out.extend(self.bus.problems());
         out.extend(self.memory.problems());
-        crate::params::require_positive(&mut out, "", &[("tick", self.tick), ("look_time", self.look_time)]);
+        crate::params::require_positive(&mut out, "", &[("look_time", self.look_time)]);
+        // a tick of a microsecond would make a run of an hour take billions of ticks
+        if !(0.001..=0.5).contains(&self.tick) {
+            out.push(format!("tick must be in [0.001, 0.5] s, got {}", self.tick));
+        }
+        // a robot that cannot move never plans: the run then lasts until max_time
+        if let Some(t) = self.max_time {
+            if !(t > 0.0 && t <= MAX_TIME_LIMIT) {
+                out.push(format!("max_time must be in (0, {MAX_TIME_LIMIT}] s, got {t}"));
+            }
+        }
         crate::params::require_non_negative(
             &mut out,
             "",
@@ -1375,7 +1390,7 @@ impl<'a> SonarSim<'a> {
         };
         let main = MainControl::new(scenario, opts, so);
         let names: Vec<String> = allowed.iter().map(|c| c.name.clone()).collect();
-        let max_time = so.max_time.unwrap_or(4.0 * main.max_steps as f64 * scenario.params.dt);
+        let max_time = so.max_time.unwrap_or(4.0 * main.max_steps as f64 * scenario.params.dt).min(MAX_TIME_LIMIT);
         let step0 =
             Step { t: 0.0, x: start.pos.x, y: start.pos.y, heading: start.heading, configuration: names[0].clone() };
         SonarSim {
