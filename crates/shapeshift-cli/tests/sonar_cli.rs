@@ -3,6 +3,22 @@
 mod common;
 
 use common::{run, text};
+use std::path::Path;
+use std::process::Output;
+
+/// `plan two-gaps` in sonar mode with the options file `options`, the record into `out`.
+fn plan_with_options(options: &Path, out: &Path) -> Output {
+    run(&[
+        "plan",
+        "two-gaps",
+        "--perception",
+        "sonar",
+        "--sonar",
+        options.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
 
 #[test]
 fn sonar_plan_writes_an_audited_record_with_sensors_and_rays() {
@@ -67,19 +83,7 @@ fn sonar_options_come_from_a_file_and_bad_ones_exit_2() {
          odometry_scale_sigma = 0.0\nodometry_sigma_rel = 0.0\n",
     );
     let (a, b) = (dir.join("a.json"), dir.join("b.json"));
-    // plan two-gaps in sonar mode with the options file `f` into `b`
-    let with = |f: &std::path::Path| {
-        run(&[
-            "plan",
-            "two-gaps",
-            "--perception",
-            "sonar",
-            "--sonar",
-            f.to_str().unwrap(),
-            "--out",
-            b.to_str().unwrap(),
-        ])
-    };
+    let with = |f: &Path| plan_with_options(f, &b);
     let o = run(&["plan", "two-gaps", "--perception", "sonar", "--noise", "ideal", "--out", a.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     let o = with(&ideal);
@@ -132,16 +136,7 @@ fn sonar_options_prints_the_defaults_as_a_file_plan_reads_back() {
     let (a, b) = (f.with_file_name("a.json"), f.with_file_name("b.json"));
     let o = run(&["plan", "two-gaps", "--perception", "sonar", "--out", a.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
-    let o = run(&[
-        "plan",
-        "two-gaps",
-        "--perception",
-        "sonar",
-        "--sonar",
-        f.to_str().unwrap(),
-        "--out",
-        b.to_str().unwrap(),
-    ]);
+    let o = plan_with_options(&f, &b);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
     let _ = std::fs::remove_dir_all(f.parent().unwrap());

@@ -43,7 +43,7 @@ pub enum ScenarioError {
     Unknown(String),
 }
 
-pub(crate) fn format_problems(file: &str, problems: &[Problem]) -> String {
+fn format_problems(file: &str, problems: &[Problem]) -> String {
     let mut s = String::new();
     for (i, p) in problems.iter().enumerate() {
         if i > 0 {
@@ -127,6 +127,11 @@ struct RawScenario {
     planner: Option<Spanned<toml::Table>>,
 }
 
+/// A TOML syntax or type error in `text` as a problem on its line.
+pub(crate) fn toml_problem(text: &str, e: &toml::de::Error) -> Problem {
+    Problem { line: e.span().and_then(|s| Lines(text).line(s)), message: e.message().trim().to_string() }
+}
+
 /// The text of the file at `path` and its name for messages.
 pub(crate) fn read_text(path: &std::path::Path) -> Result<(String, String), ScenarioError> {
     let file = path.display().to_string();
@@ -138,9 +143,9 @@ pub(crate) fn read_text(path: &std::path::Path) -> Result<(String, String), Scen
     Ok((text, file))
 }
 
-pub(crate) struct Lines<'a>(pub(crate) &'a str);
+struct Lines<'a>(&'a str);
 impl Lines<'_> {
-    pub(crate) fn line(&self, span: Range<usize>) -> Option<usize> {
+    fn line(&self, span: Range<usize>) -> Option<usize> {
         let end = span.start.min(self.0.len());
         Some(self.0.as_bytes()[..end].iter().filter(|&&b| b == b'\n').count() + 1)
     }
@@ -157,10 +162,7 @@ impl Scenario {
     pub fn from_toml(text: &str, file: &str) -> Result<Scenario, ScenarioError> {
         let lines = Lines(text);
         let invalid = |problems| ScenarioError::Invalid { file: file.to_string(), problems };
-        let raw: RawScenario = toml::from_str(text).map_err(|e| {
-            let line = e.span().and_then(|s| lines.line(s));
-            invalid(vec![Problem { line, message: e.message().trim().to_string() }])
-        })?;
+        let raw: RawScenario = toml::from_str(text).map_err(|e| invalid(vec![toml_problem(text, &e)]))?;
         let mut problems = Vec::new();
         let mut bad = |span: Range<usize>, message: String| {
             problems.push(Problem { line: lines.line(span), message });
