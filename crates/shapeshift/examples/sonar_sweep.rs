@@ -1,6 +1,8 @@
 //! Sonar-mode runs over scenarios and seeds: outcome, auditor, path length, time.
 //!
 //! `cargo run --release -p shapeshift --example sonar_sweep -- [ideal|realistic] [SEEDS] [NAME...]`
+//! (a NAME is a built-in scenario, `NAME@T,d` one with only those configurations, or
+//! `random:SEED` a random world; settings from the environment, see the code)
 
 use shapeshift::robotsim::{run_sonar_with, SonarOptions};
 use shapeshift::sensors::SensorNoise;
@@ -19,7 +21,15 @@ fn main() {
         shapeshift::builtin::names().into_iter().map(String::from).collect()
     };
     for n in &names {
-        let sc = shapeshift::builtin::get(n).unwrap();
+        // NAME, NAME@T,d (only those configurations) or random:SEED
+        let sc = if let Some(k) = n.strip_prefix("random:") {
+            shapeshift::randworld::generate(&Default::default(), k.parse().unwrap(), "random").unwrap().scenario
+        } else if let Some((name, c)) = n.split_once('@') {
+            let names: Vec<String> = c.split(',').map(String::from).collect();
+            shapeshift::builtin::get(name).unwrap().with_configurations(&names).unwrap()
+        } else {
+            shapeshift::builtin::get(n).unwrap()
+        };
         let mut lens = Vec::new();
         let (mut ok, mut bad) = (0, 0);
         let t0 = std::time::Instant::now();
