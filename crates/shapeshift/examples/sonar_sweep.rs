@@ -36,7 +36,12 @@ fn main() {
         let mut sim = 0.0;
         let first: u64 = std::env::var("FIRST").ok().and_then(|s| s.parse().ok()).unwrap_or(0);
         for seed in first..first + seeds {
-            let mut so = SonarOptions::with_noise(noise.clone());
+            // OPTS: sonar options as TOML (newlines as ';'), over the defaults
+            let mut so = match std::env::var("OPTS") {
+                Ok(t) => SonarOptions::from_toml(&t.replace(';', "\n"), "OPTS").unwrap(),
+                Err(_) => SonarOptions::default(),
+            };
+            so.sensors.noise = noise.clone();
             if let Some(m) = std::env::var("MARGIN").ok().and_then(|s| s.parse().ok()) {
                 so.safety_margin = m;
             }
