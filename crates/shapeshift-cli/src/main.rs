@@ -1,5 +1,17 @@
 //! The `shapeshift` command-line tool: a thin layer over the `shapeshift` library.
 
+/// `println!` for the subcommands' reports: a closed pipe (`shapeshift scenarios | head
+/// -1`) is not an error, the rest of the work (writing the record) goes on; any other
+/// failure to write is (`?`: the subcommand returns it).
+macro_rules! outln {
+    ($($arg:tt)*) => { $crate::write_stdout(format_args!("{}\n", format_args!($($arg)*)))? };
+}
+
+/// `print!` as [`outln!`] does it.
+macro_rules! out {
+    ($($arg:tt)*) => { $crate::write_stdout(format_args!($($arg)*))? };
+}
+
 mod cmd;
 
 use clap::{Parser, Subcommand};
@@ -49,6 +61,17 @@ fn main() -> ExitCode {
             eprintln!("error: {e:#}");
             ExitCode::from(EXIT_BAD_INPUT)
         }
+    }
+}
+
+/// Writes to standard output; a closed pipe is ignored.
+pub fn write_stdout(args: std::fmt::Arguments) -> anyhow::Result<()> {
+    use std::io::Write;
+    match std::io::stdout().lock().write_fmt(args) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(anyhow::anyhow!("cannot write to standard output: {e}"))
+        }
+        _ => Ok(()),
     }
 }
 

@@ -210,3 +210,23 @@ fn bad_usage_exits_2_and_a_failed_write_keeps_the_old_file() {
     assert!(now == "old" || now.starts_with('{'), "never half-written");
     assert!(!Path::new("/no/such/dir/x.svg").exists());
 }
+
+#[test]
+fn a_closed_output_pipe_is_no_panic_and_the_record_is_still_written() {
+    // as `shapeshift ... | head -1`: the reader is gone before the first line
+    let closed = || {
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        std::process::Stdio::from(writer)
+    };
+    let o = common::bin().arg("scenarios").stdout(closed()).output().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert!(o.stderr.is_empty(), "{}", text(&o));
+    let out = tmp("closed-pipe.json");
+    let o =
+        common::bin().args(["plan", "paper-fig2", "--out", out.to_str().unwrap()]).stdout(closed()).output().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert!(o.stderr.is_empty(), "{}", text(&o));
+    let v = run(&["verify", "paper-fig2", out.to_str().unwrap()]);
+    assert_eq!(v.status.code(), Some(0), "verify: {}", text(&v));
+}

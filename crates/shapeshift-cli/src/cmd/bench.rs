@@ -197,9 +197,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         .take_while(|l| !l.starts_with("## Per world"))
         .collect::<Vec<_>>()
         .join("\n");
-    println!("{}", head.trim_end());
+    outln!("{}", head.trim_end());
     let unclean = rows.iter().filter(|r| r.violations > 0).count();
-    println!(
+    outln!(
         "\n{} runs on {} worlds in {:.1} s with {} threads; wrote {}/results.csv, summary.md, ompl/ ({} logs)",
         rows.len(),
         instances.len(),
@@ -209,7 +209,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         logs
     );
     if unclean > 0 {
-        println!("{unclean} run(s) failed the auditor: see the violations column of results.csv");
+        outln!("{unclean} run(s) failed the auditor: see the violations column of results.csv");
         return Ok(ExitCode::from(1));
     }
     Ok(ExitCode::SUCCESS)

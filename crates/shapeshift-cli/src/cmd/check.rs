@@ -12,7 +12,7 @@ pub struct Args {
 /// Runs `check`: prints every problem, exit 2 when there is any.
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let sc = shapeshift::builtin::load(&a.scenario)?;
-    println!(
+    outln!(
         "{}: ok: '{}', {} obstacles, configurations {}",
         a.scenario,
         sc.name,

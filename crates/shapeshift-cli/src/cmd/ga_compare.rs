@@ -19,6 +19,6 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         anyhow::bail!("--runs must be 1 to 10000");
     }
     let rows = shapeshift::gacompare::ga_compare(a.runs, a.seed);
-    print!("{}", shapeshift::gacompare::table(&rows));
+    out!("{}", shapeshift::gacompare::table(&rows));
     Ok(ExitCode::SUCCESS)
 }

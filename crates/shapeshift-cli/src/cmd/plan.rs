@@ -182,21 +182,21 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     };
     let dt = t0.elapsed();
     let tr: Vec<String> = rec.transformations.iter().map(|t| format!("{}->{}@{}", t.from, t.to, t.step)).collect();
-    println!("scenario       {}", sc.name);
-    println!("planner        {}", rec.planner);
-    println!("configurations {}", sc.configurations.join(","));
-    println!("outcome        {}", rec.outcome.as_str());
-    println!("path length    {:.3} m", rec.path_length);
-    println!("travel time    {:.1} s", rec.travel_time);
-    println!("steps          {}", rec.steps.len());
-    println!("transforms     {}", if tr.is_empty() { "none".into() } else { tr.join(" ") });
-    println!("escapes        {}", rec.escapes.len());
-    println!("planning time  {:.3} ms", dt.as_secs_f64() * 1e3);
+    outln!("scenario       {}", sc.name);
+    outln!("planner        {}", rec.planner);
+    outln!("configurations {}", sc.configurations.join(","));
+    outln!("outcome        {}", rec.outcome.as_str());
+    outln!("path length    {:.3} m", rec.path_length);
+    outln!("travel time    {:.1} s", rec.travel_time);
+    outln!("steps          {}", rec.steps.len());
+    outln!("transforms     {}", if tr.is_empty() { "none".into() } else { tr.join(" ") });
+    outln!("escapes        {}", rec.escapes.len());
+    outln!("planning time  {:.3} ms", dt.as_secs_f64() * 1e3);
     if let Some((run, noise)) = &sonar_run {
-        println!("perception     sonar, {noise} noise");
-        println!("plans          {}", run.plans);
-        println!("bus            {} frames, load {:.1} %", run.frame_count, 100.0 * run.bus_load);
-        println!("estimate error {:.3} m at worst (at a plan)", run.worst_estimate_error);
+        outln!("perception     sonar, {noise} noise");
+        outln!("plans          {}", run.plans);
+        outln!("bus            {} frames, load {:.1} %", run.frame_count, 100.0 * run.bus_load);
+        outln!("estimate error {:.3} m at worst (at a plan)", run.worst_estimate_error);
     }
     if let Some(out) = &a.out {
         super::write_atomic(out, rec.to_json().as_bytes())?;

@@ -15,12 +15,12 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     if let Some(name) = a.export {
         let sc = shapeshift::builtin::get(&name)
             .ok_or_else(|| anyhow::anyhow!("no built-in scenario named '{name}' (see `shapeshift scenarios`)"))?;
-        print!("{}", sc.to_toml());
+        out!("{}", sc.to_toml());
         return Ok(ExitCode::SUCCESS);
     }
     for n in shapeshift::builtin::names() {
         let sc = shapeshift::builtin::get(n).expect("listed");
-        println!("{n:<18} [{}] {}", sc.configurations.join(","), sc.description);
+        outln!("{n:<18} [{}] {}", sc.configurations.join(","), sc.description);
     }
     Ok(ExitCode::SUCCESS)
 }

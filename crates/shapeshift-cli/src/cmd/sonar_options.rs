@@ -9,9 +9,9 @@ pub struct Args {}
 /// Runs `sonar-options`: every option of a sonar run at its default (the realistic noise),
 /// as a TOML file to copy, edit and give to `plan --sonar`.
 pub fn run(_: Args) -> anyhow::Result<ExitCode> {
-    println!("# shapeshift sonar options: every field at its default; see SonarOptions for each");
-    println!("# field's meaning. Give the edited file to `shapeshift plan --perception sonar --sonar FILE`;");
-    println!("# fields left out keep their defaults.");
-    print!("{}", shapeshift::robotsim::SonarOptions::default().to_toml());
+    outln!("# shapeshift sonar options: every field at its default; see SonarOptions for each");
+    outln!("# field's meaning. Give the edited file to `shapeshift plan --perception sonar --sonar FILE`;");
+    outln!("# fields left out keep their defaults.");
+    out!("{}", shapeshift::robotsim::SonarOptions::default().to_toml());
     Ok(ExitCode::SUCCESS)
 }

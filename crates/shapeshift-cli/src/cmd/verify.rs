@@ -25,7 +25,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let sc = super::load_scenario(&a.scenario, Some(&configs))?;
     let v = shapeshift::verify::verify(&sc, &record);
     if v.is_empty() {
-        println!(
+        outln!(
             "{}: clean: {} steps, {} m, outcome {}",
             a.record.display(),
             record.steps.len(),
@@ -35,9 +35,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         Ok(ExitCode::SUCCESS)
     } else {
         for x in &v {
-            println!("{}: {x}", a.record.display());
+            outln!("{}: {x}", a.record.display());
         }
-        println!("{}: {} violation(s)", a.record.display(), v.len());
+        outln!("{}: {} violation(s)", a.record.display(), v.len());
         Ok(ExitCode::from(1))
     }
 }
