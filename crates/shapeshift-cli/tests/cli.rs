@@ -206,9 +206,32 @@ fn bad_usage_exits_2_and_a_failed_write_keeps_the_old_file() {
     std::fs::write(&keep, "old").unwrap();
     let o = run(&["plan", "paper-fig5", "--out", keep.to_str().unwrap(), "--svg", "/no/such/dir/x.svg"]);
     assert_eq!(o.status.code(), Some(2));
-    let now = std::fs::read_to_string(&keep).unwrap();
-    assert!(now == "old" || now.starts_with('{'), "never half-written");
+    // both outputs or neither: the record is not written when the picture cannot be
+    assert_eq!(std::fs::read_to_string(&keep).unwrap(), "old");
     assert!(!Path::new("/no/such/dir/x.svg").exists());
+    let left: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(left.len(), 1, "no temporary file left: {left:?}");
+    // a directory is refused
+    let o = run(&["plan", "paper-fig5", "--out", dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).contains("a directory"), "{}", text(&o));
+}
+
+#[cfg(unix)]
+#[test]
+fn an_output_through_a_link_writes_the_file_it_names_and_keeps_the_link() {
+    let dir = tmp("link");
+    std::fs::create_dir_all(&dir).unwrap();
+    let target = dir.join("target.json");
+    std::fs::write(&target, "old").unwrap();
+    let link = dir.join("link.json");
+    let _ = std::fs::remove_file(&link);
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let o = run(&["plan", "paper-fig2", "--out", link.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink(), "the link stays a link");
+    let v = run(&["verify", "paper-fig2", target.to_str().unwrap()]);
+    assert_eq!(v.status.code(), Some(0), "the record went to the link's target: {}", text(&v));
 }
 
 #[test]

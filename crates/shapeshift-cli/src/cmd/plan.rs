@@ -198,12 +198,16 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         outln!("bus            {} frames, load {:.1} %", run.frame_count, 100.0 * run.bus_load);
         outln!("estimate error {:.3} m at worst (at a plan)", run.worst_estimate_error);
     }
-    if let Some(out) = &a.out {
-        super::write_atomic(out, rec.to_json().as_bytes())?;
+    // both outputs or neither: a bad --svg path must not cost the old --out file
+    let json = a.out.as_ref().map(|_| rec.to_json());
+    let pic = a.svg.as_ref().map(|_| shapeshift::render::svg(&sc, Some(&rec), &sc.params, &Default::default()));
+    let mut files: Vec<(&std::path::Path, &[u8])> = Vec::new();
+    if let (Some(out), Some(json)) = (&a.out, &json) {
+        files.push((out, json.as_bytes()));
     }
-    if let Some(svg) = &a.svg {
-        let pic = shapeshift::render::svg(&sc, Some(&rec), &sc.params, &Default::default());
-        super::write_atomic(svg, pic.as_bytes())?;
+    if let (Some(svg), Some(pic)) = (&a.svg, &pic) {
+        files.push((svg, pic.as_bytes()));
     }
+    super::write_files_atomic(&files)?;
     Ok(if rec.outcome == Outcome::Reached { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }
