@@ -58,7 +58,14 @@ fn plan_writes_a_record_and_svg_and_exits_0_when_reached() {
     let (o, rec) = plan_and_verify("paper-fig4", &["--svg", svg.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     let s = String::from_utf8_lossy(&o.stdout);
-    for k in ["outcome        reached", "path length", "travel time", "transforms     T->d", "planning time"] {
+    for k in [
+        "outcome        reached",
+        "path length",
+        "travel time",
+        "transforms     T->d",
+        "planning time",
+        "auditor        clean",
+    ] {
         assert!(s.contains(k), "{k} missing in {s}");
     }
     let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(rec).unwrap()).unwrap();
@@ -193,6 +200,14 @@ fn bad_usage_exits_2_and_a_failed_write_keeps_the_old_file() {
     assert_eq!(run(&["plan", "no-such-scenario"]).status.code(), Some(2));
     assert_eq!(run(&["plan", "paper-fig5", "--configs", "T,X"]).status.code(), Some(2));
     assert_eq!(run(&["plan", "paper-fig5", "--configs", "T,T"]).status.code(), Some(2));
+    // as a file's planner.max_steps: a trillion steps would run for days
+    let o = run(&["plan", "paper-fig5", "--max-steps", "1000000000000"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).contains("--max-steps must be 1 to 10000000"), "{}", text(&o));
+    // an endless input is refused after a bound, not read into memory
+    let o = run(&["check", "/dev/zero"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).contains("/dev/zero: cannot read: larger than 64 MiB"), "{}", text(&o));
     assert_eq!(run(&["verify", "paper-fig5", "/no/such/run.json"]).status.code(), Some(2));
     let junk = tmp("junk.json");
     std::fs::write(&junk, "{not json").unwrap();

@@ -108,6 +108,20 @@ fn sonar_options_come_from_a_file_and_bad_ones_exit_2() {
             "[sensors.noise]\nsonar_dropout = 1.5\n",
             "range.toml: noise.sonar_dropout must be in [0, 1], got 1.5",
         ),
+        // each of these panicked, hung or planned into walls before it was bounded
+        ("margin.toml", "safety_margin = 10.0\n", "margin.toml: safety_margin must be at most 1 m, got 10"),
+        (
+            "rate.toml",
+            "[sensors]\ncompass_rate = 1e9\n",
+            "rate.toml: sensors.compass_rate must be at most 1000 per second",
+        ),
+        (
+            "odo.toml",
+            "[sensors.noise]\nodometry_sigma_rel = 1e9\n",
+            "odo.toml: noise.odometry_sigma_rel must be at most 1, got 1000000000",
+        ),
+        ("field.toml", "field = nan\n", "field.toml: field must be in [2, 100] m, got NaN"),
+        ("cell.toml", "[memory]\ncell = 100.0\n", "cell.toml: memory.cell must be in [0.02, 0.25] m, got 100"),
     ] {
         let f = file(name, body);
         let o = with(&f);
@@ -120,6 +134,18 @@ fn sonar_options_come_from_a_file_and_bad_ones_exit_2() {
     assert!(text(&o).contains("none.toml: cannot read"), "{}", text(&o));
     let o = run(&["plan", "two-gaps", "--sonar", ideal.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    // an arena whose memory grid would need gigabytes is refused before anything is allocated
+    let huge = file(
+        "huge.toml",
+        "name = \"huge\"\nbounds = [0.0, 0.0, 3000.0, 3000.0]\nstart = [10.0, 10.0]\ngoal = [30.0, 10.0]\n",
+    );
+    let o = run(&["plan", huge.to_str().unwrap(), "--perception", "sonar"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("huge.toml: the arena (3000 m x 3000 m) is too large for the sonar memory"),
+        "{}",
+        text(&o)
+    );
     let _ = std::fs::remove_dir_all(dir);
 }
 

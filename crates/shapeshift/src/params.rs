@@ -191,6 +191,16 @@ pub(crate) fn require_positive(out: &mut Vec<String>, prefix: &str, values: &[(&
 }
 
 /// Appends "`prefix``name` must be a non-negative finite number" for each value that is not.
+/// Pushes a message for each finite value above its bound: `(name, value, bound, unit)`
+/// (values that would make a run endless or meaningless).
+pub(crate) fn require_at_most(out: &mut Vec<String>, prefix: &str, values: &[(&str, f64, f64, &str)]) {
+    for &(k, v, max, unit) in values {
+        if v.is_finite() && v > max {
+            out.push(format!("{prefix}{k} must be at most {max}{unit}, got {v}"));
+        }
+    }
+}
+
 pub(crate) fn require_non_negative(out: &mut Vec<String>, prefix: &str, values: &[(&str, f64)]) {
     for &(k, v) in values {
         if !(v.is_finite() && v >= 0.0) {

@@ -160,8 +160,10 @@ impl MemoryParams {
                 ("simplify", self.simplify),
             ],
         );
-        if self.cell.is_finite() && self.cell < 0.02 {
-            out.push(format!("memory.cell must be at least 0.02 m, got {}", self.cell));
+        // cells a hit stands for: coarser than the safety margin, the robot meets walls
+        // its memory put a cell away
+        if self.cell.is_finite() && !(0.02..=0.25).contains(&self.cell) {
+            out.push(format!("memory.cell must be in [0.02, 0.25] m, got {}", self.cell));
         }
         out
     }

@@ -132,6 +132,10 @@ pub mod node {
 /// a robot that cannot move simulates that in about 6 s).
 pub const MAX_TIME_LIMIT: f64 = 36_000.0;
 
+/// The most cells a sonar memory may have (32 bytes each: 1 GiB; an arena of about 390 m
+/// square with the default 0.07 m cells). [`SonarOptions::problems_on`] refuses more.
+pub const MAX_MEMORY_CELLS: usize = 1 << 25;
+
 /// How the robot perceives the world.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -333,6 +337,25 @@ impl SonarOptions {
         SonarOptions::from_toml(&text, &file)
     }
 
+    /// Problems with running on `scenario` with these options: its world's memory grid
+    /// must stay within [`MAX_MEMORY_CELLS`] (the memory covers the arena's bounds and 4 m
+    /// around them in cells of `memory.cell`).
+    pub fn problems_on(&self, scenario: &Scenario) -> Vec<String> {
+        let b = scenario.world.bounds.inflated(4.0);
+        let cells = ((b.max.x - b.min.x) / self.memory.cell).ceil() * ((b.max.y - b.min.y) / self.memory.cell).ceil();
+        if cells.is_finite() && cells <= MAX_MEMORY_CELLS as f64 {
+            return Vec::new();
+        }
+        let size = |v: f64| if v < 1e7 { format!("{v:.0}") } else { format!("{v:.3e}") };
+        let w = &scenario.world.bounds;
+        vec![format!(
+            "the arena ({} m x {} m) is too large for the sonar memory: {cells:.3e} cells of {} m, at most {MAX_MEMORY_CELLS}",
+            size(w.max.x - w.min.x),
+            size(w.max.y - w.min.y),
+            self.memory.cell
+        )]
+    }
+
     /// Problems with the values, one message each (empty when all is well).
     pub fn problems(&self) -> Vec<String> {
         let mut out = self.sensors.problems();
@@ -368,6 +391,30 @@ impl SonarOptions {
                 ("scan_look", self.scan_look),
             ],
         );
+        crate::params::require_at_most(
+            &mut out,
+            "",
+            &[
+                ("safety_margin", self.safety_margin, 1.0, " m"),
+                ("recovery_margin", self.recovery_margin, 1.0, " m"),
+                ("widen_margin", self.widen_margin, 2.0, " m"),
+            ],
+        );
+        // the square the robot plans in, and the ranges of its looks: a field of 0 or NaN
+        // let the robot plan on nothing and drive into walls
+        let ranged = [
+            ("field", self.field, 2.0, 100.0),
+            ("scan_range", self.scan_range, 0.0, 10.0),
+            ("probe_range", self.probe_range, 0.0, 10.0),
+            ("footprint_margin", self.footprint_margin, 0.0, 1.0),
+        ];
+        for (k, v, lo, hi) in ranged {
+            if let Some(v) = v {
+                if !(v.is_finite() && v >= lo && v <= hi) {
+                    out.push(format!("{k} must be in [{lo}, {hi}] m, got {v}"));
+                }
+            }
+        }
         out
     }
 }

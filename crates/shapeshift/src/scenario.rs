@@ -135,12 +135,28 @@ pub(crate) fn toml_problem(text: &str, e: &toml::de::Error) -> Problem {
 /// The text of the file at `path` and its name for messages.
 pub(crate) fn read_text(path: &std::path::Path) -> Result<(String, String), ScenarioError> {
     let file = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|cause| ScenarioError::Io { file: file.clone(), cause })?;
+    let bytes = read_at_most(path, MAX_INPUT_BYTES).map_err(|cause| ScenarioError::Io { file: file.clone(), cause })?;
     let text = String::from_utf8(bytes).map_err(|e| ScenarioError::Invalid {
         file: file.clone(),
         problems: vec![Problem { line: None, message: format!("not UTF-8 text: {e}") }],
     })?;
     Ok((text, file))
+}
+
+/// The largest scenario or options file read, bytes (64 MiB: a polygon of a million
+/// vertices is about 30 MiB).
+pub const MAX_INPUT_BYTES: u64 = 64 << 20;
+
+/// Reads a file of at most `limit` bytes; a larger one (or an endless one, `/dev/zero`) is
+/// an error, not an allocation of everything it holds.
+pub fn read_at_most(path: &std::path::Path, limit: u64) -> std::io::Result<Vec<u8>> {
+    use std::io::Read;
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)?.take(limit + 1).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > limit {
+        return Err(std::io::Error::other(format!("larger than {} MiB", limit >> 20)));
+    }
+    Ok(bytes)
 }
 
 struct Lines<'a>(&'a str);

@@ -261,6 +261,21 @@ impl SensorNoise {
                 ("odometry_sigma_rel", self.odometry_sigma_rel),
             ],
         );
+        // beyond these a sensor tells nothing, and the estimate's arithmetic runs away
+        crate::params::require_at_most(
+            &mut out,
+            "noise.",
+            &[
+                ("sonar_sigma_rel", self.sonar_sigma_rel, 1.0, ""),
+                ("sonar_sigma_abs", self.sonar_sigma_abs, 5.0, " m"),
+                ("compass_sigma_deg", self.compass_sigma_deg, 180.0, " degrees"),
+                ("gps_sigma", self.gps_sigma, 100.0, " m"),
+                ("gps_correlation_time", self.gps_correlation_time, 3600.0, " s"),
+                ("inclinometer_sigma_deg", self.inclinometer_sigma_deg, 90.0, " degrees"),
+                ("odometry_scale_sigma", self.odometry_scale_sigma, 0.5, ""),
+                ("odometry_sigma_rel", self.odometry_sigma_rel, 1.0, ""),
+            ],
+        );
         if !(0.0..=1.0).contains(&self.sonar_dropout) {
             out.push(format!("noise.sonar_dropout must be in [0, 1], got {}", self.sonar_dropout));
         }
@@ -308,6 +323,16 @@ impl SensorParams {
                 ("compass_rate", self.compass_rate),
                 ("gps_rate", self.gps_rate),
                 ("inclinometer_rate", self.inclinometer_rate),
+            ],
+        );
+        // a compass read a billion times a second made a run endless
+        crate::params::require_at_most(
+            &mut out,
+            "sensors.",
+            &[
+                ("compass_rate", self.compass_rate, 1000.0, " per second"),
+                ("gps_rate", self.gps_rate, 1000.0, " per second"),
+                ("inclinometer_rate", self.inclinometer_rate, 1000.0, " per second"),
             ],
         );
         out

@@ -117,11 +117,13 @@ impl From<GaArg> for shapeshift::aga::GaMode {
     }
 }
 
-/// Runs `plan`: exit 0 when the target is reached, 1 when not.
+/// Runs `plan`: exit 0 when the target is reached and the auditor finds the run clean, 1
+/// when not.
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let sc = super::load_scenario(&a.scenario, a.configs.as_deref())?;
-    if a.max_steps == Some(0) {
-        anyhow::bail!("--max-steps must be at least 1");
+    if let Some(n) = a.max_steps {
+        // the same bound as a scenario file's planner.max_steps
+        anyhow::ensure!((1..=10_000_000).contains(&n), "--max-steps must be 1 to 10000000, got {n}");
     }
     use shapeshift::bench::PlannerKind;
     let kind = match a.planner {
@@ -166,6 +168,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             None => {}
         }
         so.record_sensors |= a.record_sensors;
+        let problems = so.problems_on(&sc);
+        anyhow::ensure!(problems.is_empty(), "{}: {}", a.scenario, problems.join("; "));
         let ro = shapeshift::sim::RunOptions {
             seed: a.seed,
             max_steps: a.max_steps,
@@ -209,5 +213,11 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         files.push((svg, pic.as_bytes()));
     }
     super::write_files_atomic(&files)?;
-    Ok(if rec.outcome == Outcome::Reached { ExitCode::SUCCESS } else { ExitCode::from(1) })
+    // the run audited, as `verify` would: a path that touches an obstacle is no success
+    let violations = shapeshift::verify::verify(&sc, &rec);
+    match violations.first() {
+        None => outln!("auditor        clean"),
+        Some(first) => outln!("auditor        {} violation(s), first: {first}", violations.len()),
+    }
+    Ok(if rec.outcome == Outcome::Reached && violations.is_empty() { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }

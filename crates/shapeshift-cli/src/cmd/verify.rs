@@ -18,7 +18,10 @@ pub struct Args {
 
 /// Runs `verify`: exit 0 when clean, 1 with every violation listed.
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
-    let text = std::fs::read_to_string(&a.record).with_context(|| format!("{}: cannot read", a.record.display()))?;
+    // a record of ten million steps is about 1.3 GiB
+    let bytes = shapeshift::scenario::read_at_most(&a.record, 2 << 30)
+        .with_context(|| format!("{}: cannot read", a.record.display()))?;
+    let text = String::from_utf8(bytes).map_err(|e| anyhow::anyhow!("{}: not UTF-8 text: {e}", a.record.display()))?;
     let record: shapeshift::record::RunRecord = serde_json::from_str(&text)
         .map_err(|e| anyhow::anyhow!("{}:{}: not a run record: {e}", a.record.display(), e.line()))?;
     let configs = a.configs.unwrap_or_else(|| record.configurations.join(","));
