@@ -128,6 +128,32 @@ fn expect_bad(name: &str, toml: &str, want: &[&str]) {
 const HEAD: &str = "name = \"x\"\nbounds = [0.0, 0.0, 10.0, 10.0]\n";
 
 #[test]
+fn unknown_keys_are_errors_on_their_line_at_every_depth() {
+    let task = format!("{HEAD}start = [1.0, 1.0]\ngoal = [9.0, 9.0]\n");
+    expect_bad("typo.toml", &format!("{task}goal_tolerence = 0.5\n"), &["typo.toml:5: unknown field `goal_tolerence`"]);
+    expect_bad(
+        "obstacle-key.toml",
+        &format!("{task}[[obstacles]]\npoints = [[4.0, 4.0], [5.0, 4.0], [5.0, 5.0]]\ncolour = \"red\"\n"),
+        &["obstacle-key.toml:7: unknown field `colour`"],
+    );
+    expect_bad(
+        "config-key.toml",
+        &format!("{task}[[robot.configuration]]\nname = \"T\"\nhalf_width = 0.4\nhalf_length = 0.4\nsped = 1.0\nspeed = 1.0\n"),
+        &["config-key.toml:9: unknown field `sped`"],
+    );
+    expect_bad(
+        "ga-key.toml",
+        &format!("{task}[planner.escape.ga]\ngenerations = 1000000000\n"),
+        &["ga-key.toml:6: [planner]: unknown field `generations`"],
+    );
+    // a table whose parent's header is only implied is fine
+    let f = tmp("implied.toml");
+    std::fs::write(&f, format!("{task}[planner.escape.ga]\nmax_generations = 10\n")).unwrap();
+    let o = run(&["check", f.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+}
+
+#[test]
 fn bad_scenarios_name_file_line_and_problem_and_exit_2() {
     expect_bad("malformed.toml", "name = \"x\"\nbounds = [0.0, 0.0, 10.0\n", &["malformed.toml:3:"]);
     expect_bad("missing.toml", &format!("{HEAD}start = [1.0, 1.0]\n"), &["missing.toml:", "missing field `goal`"]);

@@ -22,7 +22,7 @@ pub enum GaMode {
 
 /// Parameters of the genetic algorithm. Missing fields deserialize to their defaults.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct GaParams {
     /// How Pc and Pm are chosen. Default: [`GaMode::Adaptive`].
     pub mode: GaMode,

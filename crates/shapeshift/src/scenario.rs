@@ -92,6 +92,7 @@ pub struct Scenario {
 pub const DEFAULT_GOAL_TOLERANCE: f64 = 0.3;
 
 #[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
 struct RawConfiguration {
     name: Spanned<String>,
     half_width: Spanned<f64>,
@@ -100,17 +101,20 @@ struct RawConfiguration {
 }
 
 #[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
 struct RawRobot {
     #[serde(default)]
     configuration: Option<Spanned<Vec<Spanned<RawConfiguration>>>>,
 }
 
 #[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
 struct RawObstacle {
     points: Spanned<Vec<Spanned<Vec<f64>>>>,
 }
 
 #[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
 struct RawScenario {
     name: Spanned<String>,
     #[serde(default)]
@@ -123,8 +127,18 @@ struct RawScenario {
     goal_tolerance: Option<Spanned<f64>>,
     #[serde(default)]
     obstacles: Vec<Spanned<RawObstacle>>,
-    robot: Option<Spanned<RawRobot>>,
-    planner: Option<Spanned<toml::Table>>,
+    /// Not `Spanned`, as `planner`: `[[robot.configuration]]` may come with no `[robot]`.
+    robot: Option<RawRobot>,
+    /// Not `Spanned`: the `toml` crate cannot give a span to a table whose header is only
+    /// implied (`[planner.escape]` with no `[planner]`).
+    planner: Option<toml::Table>,
+}
+
+/// The file's `[planner]` again, read straight into [`PlannerParams`] so that an unknown
+/// key or a bad value deep in it is reported on its own line.
+#[derive(Deserialize)]
+struct RawPlanner {
+    planner: Option<PlannerParams>,
 }
 
 /// A TOML syntax or type error in `text` as a problem on its line.
@@ -255,7 +269,7 @@ impl Scenario {
         // robot
         let mut robot = Robot::default();
         if let Some(r) = &raw.robot {
-            if let Some(list) = &r.get_ref().configuration {
+            if let Some(list) = &r.configuration {
                 let mut confs = Vec::new();
                 if list.get_ref().is_empty() {
                     bad(list.span(), "robot.configuration must list at least one configuration".into());
@@ -320,16 +334,20 @@ impl Scenario {
 
         // planner
         let mut params = PlannerParams::default();
-        let planner_overrides = raw.planner.as_ref().map(|p| p.get_ref().clone());
-        if let Some(p) = &raw.planner {
-            match p.get_ref().clone().try_into::<PlannerParams>() {
-                Ok(pp) => {
+        let planner_overrides = raw.planner.clone();
+        if raw.planner.is_some() {
+            // the first line of the planner's tables stands for them
+            let at = text.lines().take_while(|l| !l.trim_start().starts_with("[planner")).map(|l| l.len() + 1).sum();
+            let at: Range<usize> = at..at;
+            match toml::from_str::<RawPlanner>(text) {
+                Ok(RawPlanner { planner: Some(pp) }) => {
                     for m in pp.problems() {
-                        bad(p.span(), m);
+                        bad(at.clone(), m);
                     }
                     params = pp;
                 }
-                Err(e) => bad(p.span(), format!("[planner]: {}", e.message().trim())),
+                Ok(RawPlanner { planner: None }) => {}
+                Err(e) => bad(e.span().unwrap_or(at), format!("[planner]: {}", e.message().trim())),
             }
         }
 
