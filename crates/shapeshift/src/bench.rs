@@ -101,8 +101,12 @@ pub fn run_planner(kind: PlannerKind, scenario: &Scenario, o: &PlanOptions) -> R
         }
         PlannerKind::Classic => run_classic(scenario, &ClassicParams::default(), o.seed, o.max_steps),
         PlannerKind::Reference => {
-            let mut rec =
-                plan_reference(scenario, &ReferenceOptions { objective: o.objective, ..ReferenceOptions::default() });
+            // the step budget of the planners it is compared with
+            let max_steps = Some(o.max_steps.unwrap_or(scenario.params.max_steps));
+            let mut rec = plan_reference(
+                scenario,
+                &ReferenceOptions { objective: o.objective, max_steps, ..ReferenceOptions::default() },
+            );
             rec.seed = o.seed;
             rec
         }

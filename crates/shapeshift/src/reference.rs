@@ -129,6 +129,10 @@ pub struct ReferenceOptions {
     /// straight parts of a wider configuration's free-space boundary, metres; 0 for none
     /// (corner nodes and the start only). Default 0.25.
     pub transfer_spacing: f64,
+    /// At most this many steps in the record: a longer path is cut there, with outcome
+    /// `timeout` (as a planner's run out of steps; a path across a 10 000 km arena made a
+    /// record of 5 GB). `None`: every step. Default none.
+    pub max_steps: Option<usize>,
 }
 
 impl Default for ReferenceOptions {
@@ -139,6 +143,7 @@ impl Default for ReferenceOptions {
             transform_time: 2.0,
             max_step: 0.45,
             transfer_spacing: 0.25,
+            max_steps: None,
         }
     }
 }
@@ -1006,7 +1011,9 @@ pub fn plan_reference(scenario: &Scenario, opts: &ReferenceOptions) -> RunRecord
     let mut steps = vec![step(0.0, scenario.start, &first)];
     let mut t = 0.0;
     let mut cur = 0usize;
-    for (i, &c) in path.configs.iter().enumerate() {
+    let limit = opts.max_steps.unwrap_or(usize::MAX).max(1);
+    let mut outcome = Outcome::Reached;
+    'legs: for (i, &c) in path.configs.iter().enumerate() {
         let (a, b) = (path.points[i], path.points[i + 1]);
         if c != cur {
             t += ttime;
@@ -1017,6 +1024,10 @@ pub fn plan_reference(scenario: &Scenario, opts: &ReferenceOptions) -> RunRecord
         let n = (len / max_step).ceil().max(1.0) as usize;
         let dt = len / n as f64 / allowed[c].speed;
         for k in 1..=n {
+            if steps.len() > limit {
+                outcome = Outcome::Timeout;
+                break 'legs;
+            }
             let p = if k == n { b } else { a + (b - a) * (k as f64 / n as f64) };
             t += dt;
             steps.push(step(t, p, &names[c]));
@@ -1039,7 +1050,7 @@ pub fn plan_reference(scenario: &Scenario, opts: &ReferenceOptions) -> RunRecord
     if let (Some(h), Some(s)) = (last_dir, steps.last_mut()) {
         s.heading = h;
     }
-    RunRecord::from_steps(&scenario.name, "reference", names.clone(), 0, Outcome::Reached, steps, Vec::new())
+    RunRecord::from_steps(&scenario.name, "reference", names.clone(), 0, outcome, steps, Vec::new())
 }
 
 #[cfg(test)]

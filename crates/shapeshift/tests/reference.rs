@@ -619,3 +619,17 @@ fn start_and_goal_on_the_grown_boundary() {
         }
     }
 }
+
+/// A path longer than the step budget is cut there, with outcome `timeout` (a path across
+/// a 10 000 km arena made a 5 GB record).
+#[test]
+fn a_record_past_its_step_budget_is_cut_with_a_timeout() {
+    let sc = scenario([0.0, 0.0, 2000.0, 20.0], v(5.0, 10.0), v(1995.0, 10.0), &[], &["T"]);
+    let full = plan_reference(&sc, &ReferenceOptions::default());
+    assert_eq!(full.outcome, Outcome::Reached);
+    assert!(full.steps.len() > 4000, "{}", full.steps.len());
+    let cut = plan_reference(&sc, &ReferenceOptions { max_steps: Some(100), ..ReferenceOptions::default() });
+    assert_eq!(cut.outcome, Outcome::Timeout);
+    assert_eq!(cut.steps.len(), 101);
+    assert_eq!(cut.steps[..], full.steps[..101]);
+}
