@@ -240,6 +240,16 @@ fn bad_usage_exits_2_and_a_failed_write_keeps_the_old_file() {
     let o = run(&["verify", "paper-fig5", junk.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o).contains("junk.json:1"), "{}", text(&o));
+    // a record naming a configuration the robot lacks: the record is at fault, no flag
+    let (_, rec) = plan_and_verify("paper-fig2", &[]);
+    let mut j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&rec).unwrap()).unwrap();
+    j["configurations"] = serde_json::json!(["T", "Q"]);
+    let odd = tmp("odd-configs.json");
+    std::fs::write(&odd, j.to_string()).unwrap();
+    let o = run(&["verify", "paper-fig2", odd.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).contains("odd-configs.json: configurations"), "{}", text(&o));
+    assert!(!text(&o).contains("--configs"), "{}", text(&o));
     // an existing output stays whole when the run cannot write beside it
     let dir = tmp("ro");
     std::fs::create_dir_all(&dir).unwrap();

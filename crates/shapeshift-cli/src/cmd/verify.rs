@@ -24,8 +24,13 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let text = String::from_utf8(bytes).map_err(|e| anyhow::anyhow!("{}: not UTF-8 text: {e}", a.record.display()))?;
     let record: shapeshift::record::RunRecord = serde_json::from_str(&text)
         .map_err(|e| anyhow::anyhow!("{}:{}: not a run record: {e}", a.record.display(), e.line()))?;
-    let configs = a.configs.unwrap_or_else(|| record.configurations.join(","));
-    let sc = super::load_scenario(&a.scenario, Some(&configs))?;
+    let sc = match &a.configs {
+        Some(list) => super::load_scenario(&a.scenario, Some(list))?,
+        // the record's own list: a bad one is the record's fault, not a flag's
+        None => super::load_scenario(&a.scenario, None)?
+            .with_configurations(&record.configurations)
+            .map_err(|e| anyhow::anyhow!("{}: configurations {:?}: {e}", a.record.display(), record.configurations))?,
+    };
     let v = shapeshift::verify::verify(&sc, &record);
     if v.is_empty() {
         outln!(
