@@ -100,28 +100,28 @@ fn sonar_options_come_from_a_file_and_bad_ones_exit_2() {
     for (name, body, want) in [
         ("typo.toml", "[memory]\ncell = 0.07\ncel = 3\n", "typo.toml:3: unknown field `cel`"),
         ("type.toml", "tick = \"fast\"\n", "type.toml:1: invalid type: string \"fast\""),
-        ("time.toml", "max_time = -5.0\n", "time.toml: max_time must be in (0, 36000] s, got -5"),
-        ("tick.toml", "tick = 0.000001\n", "tick.toml: tick must be in [0.001, 0.5] s, got 0.000001"),
-        ("bus.toml", "[bus]\nbitrate = 10.0\n", "bus.toml: bus.bitrate must be in [20000, 1000000] bit/s, got 10"),
+        ("time.toml", "max_time = -5.0\n", "time.toml:1: max_time must be in (0, 36000] s, got -5"),
+        ("tick.toml", "tick = 0.000001\n", "tick.toml:1: tick must be in [0.001, 0.5] s, got 0.000001"),
+        ("bus.toml", "[bus]\nbitrate = 10.0\n", "bus.toml:2: bus.bitrate must be in [20000, 1000000] bit/s, got 10"),
         (
             "range.toml",
             "[sensors.noise]\nsonar_dropout = 1.5\n",
-            "range.toml: noise.sonar_dropout must be in [0, 1], got 1.5",
+            "range.toml:2: noise.sonar_dropout must be in [0, 1], got 1.5",
         ),
         // each of these panicked, hung or planned into walls before it was bounded
-        ("margin.toml", "safety_margin = 10.0\n", "margin.toml: safety_margin must be at most 1 m, got 10"),
+        ("margin.toml", "safety_margin = 10.0\n", "margin.toml:1: safety_margin must be at most 1 m, got 10"),
         (
             "rate.toml",
             "[sensors]\ncompass_rate = 1e9\n",
-            "rate.toml: sensors.compass_rate must be at most 1000 per second",
+            "rate.toml:2: sensors.compass_rate must be at most 1000 per second",
         ),
         (
             "odo.toml",
             "[sensors.noise]\nodometry_sigma_rel = 1e9\n",
-            "odo.toml: noise.odometry_sigma_rel must be at most 1, got 1000000000",
+            "odo.toml:2: noise.odometry_sigma_rel must be at most 1, got 1000000000",
         ),
-        ("field.toml", "field = nan\n", "field.toml: field must be in [2, 100] m, got NaN"),
-        ("cell.toml", "[memory]\ncell = 100.0\n", "cell.toml: memory.cell must be in [0.02, 0.25] m, got 100"),
+        ("field.toml", "field = nan\n", "field.toml:1: field must be in [2, 100] m, got NaN"),
+        ("cell.toml", "[memory]\ncell = 100.0\n", "cell.toml:2: memory.cell must be in [0.02, 0.25] m, got 100"),
     ] {
         let f = file(name, body);
         let o = with(&f);

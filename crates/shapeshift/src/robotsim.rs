@@ -307,12 +307,14 @@ impl SonarOptions {
     /// assert!(err.to_string().starts_with("sonar.toml:2: unknown field `cel`"), "{err}");
     /// ```
     pub fn from_toml(text: &str, file: &str) -> Result<SonarOptions, crate::scenario::ScenarioError> {
-        use crate::scenario::{toml_problem, Problem, ScenarioError};
+        use crate::scenario::{key_line, toml_problem, Problem, ScenarioError};
         let invalid = |problems| ScenarioError::Invalid { file: file.to_string(), problems };
         let so: SonarOptions = toml::from_str(text).map_err(|e| invalid(vec![toml_problem(text, &e)]))?;
         let problems = so.problems();
         if !problems.is_empty() {
-            return Err(invalid(problems.into_iter().map(|message| Problem { line: None, message }).collect()));
+            return Err(invalid(
+                problems.into_iter().map(|message| Problem { line: key_line(text, &message), message }).collect(),
+            ));
         }
         Ok(so)
     }

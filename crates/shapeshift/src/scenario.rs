@@ -173,6 +173,32 @@ pub fn read_at_most(path: &std::path::Path, limit: u64) -> std::io::Result<Vec<u
     Ok(bytes)
 }
 
+/// The line of the key a problem message begins with (`bus.bitrate must be ...`) in the
+/// TOML `text`: a `key = value` line whose table and key, joined with dots, are the key or
+/// end with it (`noise.sonar_dropout` under `[sensors.noise]`). `None` when the message does
+/// not begin with a key or the text does not set it (a default was out of range).
+pub(crate) fn key_line(text: &str, message: &str) -> Option<usize> {
+    let key = message.split_whitespace().next()?;
+    if !key.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_' || c == '.') {
+        return None;
+    }
+    let mut table = String::new();
+    for (n, line) in text.lines().enumerate() {
+        let l = line.split('#').next().unwrap_or("").trim();
+        if l.starts_with('[') {
+            table = l.trim_matches(|c| c == '[' || c == ']').replace([' ', '"'], "");
+            continue;
+        }
+        let Some((k, _)) = l.split_once('=') else { continue };
+        let k = k.trim().replace([' ', '"'], "");
+        let full = if table.is_empty() { k } else { format!("{table}.{k}") };
+        if full == key || full.ends_with(&format!(".{key}")) {
+            return Some(n + 1);
+        }
+    }
+    None
+}
+
 struct Lines<'a>(&'a str);
 impl Lines<'_> {
     fn line(&self, span: Range<usize>) -> Option<usize> {
@@ -342,7 +368,15 @@ impl Scenario {
             match toml::from_str::<RawPlanner>(text) {
                 Ok(RawPlanner { planner: Some(pp) }) => {
                     for m in pp.problems() {
-                        bad(at.clone(), m);
+                        // the key's own line, else the planner's first
+                        let span = match key_line(text, &m) {
+                            Some(line) => {
+                                let o = text.lines().take(line - 1).map(|l| l.len() + 1).sum::<usize>();
+                                o..o
+                            }
+                            None => at.clone(),
+                        };
+                        bad(span, m);
                     }
                     params = pp;
                 }
