@@ -226,6 +226,7 @@ fn bad_usage_exits_2_and_a_failed_write_keeps_the_old_file() {
     assert_eq!(run(&["plan", "no-such-scenario"]).status.code(), Some(2));
     assert_eq!(run(&["plan", "paper-fig5", "--configs", "T,X"]).status.code(), Some(2));
     assert_eq!(run(&["plan", "paper-fig5", "--configs", "T,T"]).status.code(), Some(2));
+    assert_eq!(run(&["plan", "paper-fig5", "--out", "same.x", "--svg", "same.x"]).status.code(), Some(2));
     // as a file's planner.max_steps: a trillion steps would run for days
     let o = run(&["plan", "paper-fig5", "--max-steps", "1000000000000"]);
     assert_eq!(o.status.code(), Some(2));

@@ -125,6 +125,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         // the same bound as a scenario file's planner.max_steps
         anyhow::ensure!((1..=10_000_000).contains(&n), "--max-steps must be 1 to 10000000, got {n}");
     }
+    if let (Some(o), Some(s)) = (&a.out, &a.svg) {
+        anyhow::ensure!(o != s, "--out and --svg both name {}", o.display());
+    }
     use shapeshift::bench::PlannerKind;
     let kind = match a.planner {
         PlannerArg::Paper => PlannerKind::Paper,
