@@ -215,7 +215,7 @@ fn bad_scenarios_name_file_line_and_problem_and_exit_2() {
     expect_bad(
         "planner.toml",
         &format!("{HEAD}start = [2.0, 5.0]\ngoal = [8.0, 5.0]\n[planner]\nw1 = -1.0\n"),
-        &["planner.toml:5:", "planner.w1"],
+        &["planner.toml:6: planner.w1"],
     );
     expect_bad("binary.toml", "\u{0}\u{1}garbage", &["binary.toml"]);
 }
