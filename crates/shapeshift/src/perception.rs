@@ -98,7 +98,14 @@ pub struct MemoryParams {
     /// Simplification tolerance of the obstacles' chains, metres. Default 0.02.
     pub simplify: f64,
     /// A return whose arc passes a hit seen again from elsewhere at least this often is
-    /// explained by that surface: the rest of its arc is not added (0: never). Default 5.
+    /// explained by that surface: the rest of its arc adds no new hits, though it still
+    /// refreshes (and may confirm) the hits it passes, tentative ones included (0: never
+    /// explained). Refreshing only hits already seen again left a convex corner's tip,
+    /// kept once tentatively, to expire while the returns through it were explained by the
+    /// walls beside it (paper-fig4 seed 106 grazed so); with tentative ones refreshed too,
+    /// over the built-in scenarios (realistic noise) 772 and 773 of 780 runs arrive on
+    /// seeds 0-59 and 60-119 (772 and 770 before), paper-fig2 with T only no longer
+    /// grazes on seeds 0-19, and 82 of 90 random worlds arrive (80). Default 5.
     pub explained_by: u8,
 }
 
@@ -567,8 +574,10 @@ impl SonarMemory {
             }
             // a remembered hit close by (this cell or a neighbour) is seen again
             let found = self.nearest_hit(i, j, q, merge2, sn);
-            if explained && found.is_none_or(|(c, s, _)| self.cells[c].hits[s].seen == 0) {
-                // explained: only surfaces already seen again are refreshed
+            if explained && found.is_none() {
+                // explained: no new hits, but what is remembered is seen again (a convex
+                // corner's tip, kept once tentatively, is confirmed by the returns that
+                // also pass the walls beside it)
                 continue;
             }
             self.stats.samples += 1;
@@ -1003,6 +1012,39 @@ mod tests {
         let mut m2 = SonarMemory::new(Aabb { min: v(-10.0, -10.0), max: v(10.0, 10.0) }, p);
         m2.insert(0.0, apex, (post - apex).normalized(), H, Some(apex.dist(post)));
         assert!(m2.hits(0.0).len() > 10);
+    }
+
+    #[test]
+    fn an_explained_return_still_confirms_a_tentative_hit_it_passes() {
+        // a post at (2, 0) seen from the left, from many directions: confirmed
+        let post = v(2.0, 0.0);
+        let mut m = mem();
+        let mut t = 0.0;
+        for k in 0..9 {
+            let apex = post + Vec2::from_angle((160.0 + 5.0 * k as f64).to_radians()) * 1.5;
+            m.insert(t, apex, (post - apex).normalized(), H, Some(1.5));
+            t += 0.05;
+        }
+        // a corner's tip at (2.3, 0), seen once from the right: a tentative hit
+        let tip = v(2.3, 0.0);
+        m.insert(t, v(3.3, 0.0), v(-1.0, 0.0), H, Some(1.0));
+        let seen_at = |m: &SonarMemory, t: f64| m.hits_near(t, tip, 0.045).iter().map(|h| h.1).max();
+        assert_eq!(seen_at(&m, t), Some(0));
+        // returns from above whose arcs pass both the post and the tip are explained by
+        // the post: they add no new hits ...
+        let before = m.hits(t).len();
+        let explained = m.stats().explained;
+        for apex in [v(2.15, 1.5), v(2.15, 1.6)] {
+            t += 0.05;
+            m.insert(t, apex, v(0.0, -1.0), H, Some(apex.dist(tip)));
+        }
+        assert_eq!(m.stats().explained, explained + 2);
+        assert!(m.hits(t).len() <= before, "no new hits");
+        // ... but the tip's hit is seen again from elsewhere: confirmed, it outlives a
+        // tentative one
+        assert!(seen_at(&m, t).is_some_and(|s| s >= 1), "{:?}", seen_at(&m, t));
+        let later = t + 2.0 * m.params().tentative_lifetime;
+        assert!(seen_at(&m, later).is_some(), "still remembered at {later}");
     }
 
     #[test]
