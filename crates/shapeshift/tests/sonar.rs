@@ -95,7 +95,7 @@ fn paper_medians() -> (f64, f64, f64) {
 
 /// The paper's headline in sonar mode: every seed arrives, and the more configurations,
 /// the shorter the path (medians over the 20 seeds; single seeds vary). The margins are
-/// small (40.87 > 40.00 > 38.69 m; on seeds 20-59 41.01 > 40.45 > 39.51 m): the medians
+/// small (40.90 > 40.23 > 38.09 m; on seeds 20-59 41.18 > 40.60 > 38.72 m): the medians
 /// are decided by how many seeds detour at a narrow gap. Without the looks at suspected
 /// gaps (`SonarOptions::probe_range`) fig5 was the longer of fig4 and fig5.
 #[test]
