@@ -146,6 +146,12 @@ fn unknown_keys_are_errors_on_their_line_at_every_depth() {
         &format!("{task}[planner.escape.ga]\ngenerations = 1000000000\n"),
         &["ga-key.toml:6: [planner]: unknown field `generations`"],
     );
+    // a name is printed and written into records: no terminal escapes
+    expect_bad(
+        "escape.toml",
+        "name = \"x\\u001b[31mred\"\nbounds = [0.0, 0.0, 10.0, 10.0]\nstart = [1.0, 1.0]\ngoal = [9.0, 9.0]\n",
+        &["escape.toml:1: name must not hold control characters"],
+    );
     // a table whose parent's header is only implied is fine
     let f = tmp("implied.toml");
     std::fs::write(&f, format!("{task}[planner.escape.ga]\nmax_generations = 10\n")).unwrap();

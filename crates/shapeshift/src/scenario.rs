@@ -228,6 +228,10 @@ impl Scenario {
         if name.is_empty() {
             bad(raw.name.span(), "name must not be empty".into());
         }
+        // it is printed and written into records and pictures: no terminal escapes
+        if name.chars().any(char::is_control) {
+            bad(raw.name.span(), format!("name must not hold control characters, got {name:?}"));
+        }
 
         // bounds
         let bvals = raw.bounds.get_ref();
@@ -303,10 +307,10 @@ impl Scenario {
                 for c in list.get_ref() {
                     let c = c.get_ref();
                     let n = c.name.get_ref().trim().to_string();
-                    if n.is_empty() || n.contains(',') || n.chars().any(char::is_whitespace) {
+                    if n.is_empty() || n.contains(',') || n.chars().any(|ch| ch.is_whitespace() || ch.is_control()) {
                         bad(
                             c.name.span(),
-                            format!("configuration name '{n}' must be non-empty, without spaces or commas"),
+                            format!("configuration name {n:?} must be non-empty, without spaces, commas or control characters"),
                         );
                     }
                     if confs.iter().any(|x: &Configuration| x.name == n) {
