@@ -199,6 +199,16 @@ pub(crate) fn key_line(text: &str, message: &str) -> Option<usize> {
     None
 }
 
+/// A number for a message: in full up to a billion, else in exponent form (`1e308` would
+/// otherwise print 309 digits).
+pub(crate) fn num(v: f64) -> String {
+    if v.is_finite() && v.abs() >= 1e9 {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 struct Lines<'a>(&'a str);
 impl Lines<'_> {
     fn line(&self, span: Range<usize>) -> Option<usize> {
@@ -323,7 +333,7 @@ impl Scenario {
                         if !(x.is_finite() && x > 0.0) {
                             bad(
                                 v.span(),
-                                format!("configuration '{n}': {what} must be a positive finite number, got {x}"),
+                                format!("configuration '{n}': {what} must be a positive finite number, got {}", num(x)),
                             );
                         }
                     }
@@ -393,7 +403,7 @@ impl Scenario {
             Some(t) => {
                 let v = *t.get_ref();
                 if !(v.is_finite() && v > 0.0) {
-                    bad(t.span(), format!("goal_tolerance must be a positive finite number, got {v}"));
+                    bad(t.span(), format!("goal_tolerance must be a positive finite number, got {}", num(v)));
                 }
                 v
             }
@@ -432,13 +442,13 @@ impl Scenario {
         if bounds_ok {
             let pose_problem = |which: &str, p: Vec2, sp: Range<usize>, bad: &mut dyn FnMut(Range<usize>, String)| {
                 if !sc.world.bounds.contains(p) || sc.world.bounds.inner_distance(p) <= 0.0 {
-                    bad(sp, format!("{which} ({}, {}) is outside the bounds", p.x, p.y));
+                    bad(sp, format!("{which} ({}, {}) is outside the bounds", num(p.x), num(p.y)));
                     return;
                 }
                 for (k, (osp, o)) in obstacles.iter().enumerate() {
                     if crate::geometry::point_in_polygon(p, &o.points) {
                         let _ = osp;
-                        bad(sp.clone(), format!("{which} ({}, {}) is inside obstacle {}", p.x, p.y, k + 1));
+                        bad(sp.clone(), format!("{which} ({}, {}) is inside obstacle {}", num(p.x), num(p.y), k + 1));
                     }
                 }
             };
