@@ -106,7 +106,7 @@ fn sonar_options_come_from_a_file_and_bad_ones_exit_2() {
         (
             "range.toml",
             "[sensors.noise]\nsonar_dropout = 1.5\n",
-            "range.toml:2: noise.sonar_dropout must be in [0, 1], got 1.5",
+            "range.toml:2: sensors.noise.sonar_dropout must be in [0, 1], got 1.5",
         ),
         // each of these panicked, hung or planned into walls before it was bounded
         ("margin.toml", "safety_margin = 10.0\n", "margin.toml:1: safety_margin must be at most 1 m, got 10"),
@@ -118,7 +118,7 @@ fn sonar_options_come_from_a_file_and_bad_ones_exit_2() {
         (
             "odo.toml",
             "[sensors.noise]\nodometry_sigma_rel = 1e9\n",
-            "odo.toml:2: noise.odometry_sigma_rel must be at most 1, got 1000000000",
+            "odo.toml:2: sensors.noise.odometry_sigma_rel must be at most 1, got 1000000000",
         ),
         ("field.toml", "field = nan\n", "field.toml:1: field must be in [2, 100] m, got NaN"),
         ("cell.toml", "[memory]\ncell = 100.0\n", "cell.toml:2: memory.cell must be in [0.02, 0.25] m, got 100"),

@@ -249,7 +249,7 @@ impl SensorNoise {
         let mut out = Vec::new();
         crate::params::require_non_negative(
             &mut out,
-            "noise.",
+            "sensors.noise.",
             &[
                 ("sonar_sigma_rel", self.sonar_sigma_rel),
                 ("sonar_sigma_abs", self.sonar_sigma_abs),
@@ -264,7 +264,7 @@ impl SensorNoise {
         // beyond these a sensor tells nothing, and the estimate's arithmetic runs away
         crate::params::require_at_most(
             &mut out,
-            "noise.",
+            "sensors.noise.",
             &[
                 ("sonar_sigma_rel", self.sonar_sigma_rel, 1.0, ""),
                 ("sonar_sigma_abs", self.sonar_sigma_abs, 5.0, " m"),
@@ -277,7 +277,7 @@ impl SensorNoise {
             ],
         );
         if !(0.0..=1.0).contains(&self.sonar_dropout) {
-            out.push(format!("noise.sonar_dropout must be in [0, 1], got {}", self.sonar_dropout));
+            out.push(format!("sensors.noise.sonar_dropout must be in [0, 1], got {}", self.sonar_dropout));
         }
         out
     }
