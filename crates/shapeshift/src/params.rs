@@ -190,7 +190,6 @@ pub(crate) fn require_positive(out: &mut Vec<String>, prefix: &str, values: &[(&
     }
 }
 
-/// Appends "`prefix``name` must be a non-negative finite number" for each value that is not.
 /// Pushes a message for each finite value above its bound: `(name, value, bound, unit)`
 /// (values that would make a run endless or meaningless).
 pub(crate) fn require_at_most(out: &mut Vec<String>, prefix: &str, values: &[(&str, f64, f64, &str)]) {
@@ -201,6 +200,7 @@ pub(crate) fn require_at_most(out: &mut Vec<String>, prefix: &str, values: &[(&s
     }
 }
 
+/// Appends "`prefix``name` must be a non-negative finite number" for each value that is not.
 pub(crate) fn require_non_negative(out: &mut Vec<String>, prefix: &str, values: &[(&str, f64)]) {
     for &(k, v) in values {
         if !(v.is_finite() && v >= 0.0) {

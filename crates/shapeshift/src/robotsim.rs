@@ -348,12 +348,11 @@ impl SonarOptions {
         if cells.is_finite() && cells <= MAX_MEMORY_CELLS as f64 {
             return Vec::new();
         }
-        let size = |v: f64| if v < 1e7 { format!("{v:.0}") } else { format!("{v:.3e}") };
         let w = &scenario.world.bounds;
         vec![format!(
             "the arena ({} m x {} m) is too large for the sonar memory: {cells:.3e} cells of {} m, at most {MAX_MEMORY_CELLS}",
-            size(w.max.x - w.min.x),
-            size(w.max.y - w.min.y),
+            crate::scenario::num(w.max.x - w.min.x),
+            crate::scenario::num(w.max.y - w.min.y),
             self.memory.cell
         )]
     }

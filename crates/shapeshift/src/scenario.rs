@@ -376,26 +376,21 @@ impl Scenario {
         let mut params = PlannerParams::default();
         let planner_overrides = raw.planner.clone();
         if raw.planner.is_some() {
-            // the first line of the planner's tables stands for them
-            let at = text.lines().take_while(|l| !l.trim_start().starts_with("[planner")).map(|l| l.len() + 1).sum();
-            let at: Range<usize> = at..at;
+            // where line `n` starts; a problem goes on its key's line, else on the
+            // planner's first
+            let start = |n: usize| -> usize { text.lines().take(n - 1).map(|l| l.len() + 1).sum() };
+            let first = text.lines().position(|l| l.trim_start().starts_with("[planner")).map_or(usize::MAX, |n| n + 1);
+            let at = start(first);
             match toml::from_str::<RawPlanner>(text) {
                 Ok(RawPlanner { planner: Some(pp) }) => {
                     for m in pp.problems() {
-                        // the key's own line, else the planner's first
-                        let span = match key_line(text, &m) {
-                            Some(line) => {
-                                let o = text.lines().take(line - 1).map(|l| l.len() + 1).sum::<usize>();
-                                o..o
-                            }
-                            None => at.clone(),
-                        };
-                        bad(span, m);
+                        let o = key_line(text, &m).map_or(at, start);
+                        bad(o..o, m);
                     }
                     params = pp;
                 }
                 Ok(RawPlanner { planner: None }) => {}
-                Err(e) => bad(e.span().unwrap_or(at), format!("[planner]: {}", e.message().trim())),
+                Err(e) => bad(e.span().unwrap_or(at..at), format!("[planner]: {}", e.message().trim())),
             }
         }
 

@@ -206,15 +206,10 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         outln!("estimate error {:.3} m at worst (at a plan)", run.worst_estimate_error);
     }
     // both outputs or neither: a bad --svg path must not cost the old --out file
-    let json = a.out.as_ref().map(|_| rec.to_json());
-    let pic = a.svg.as_ref().map(|_| shapeshift::render::svg(&sc, Some(&rec), &sc.params, &Default::default()));
-    let mut files: Vec<(&std::path::Path, &[u8])> = Vec::new();
-    if let (Some(out), Some(json)) = (&a.out, &json) {
-        files.push((out, json.as_bytes()));
-    }
-    if let (Some(svg), Some(pic)) = (&a.svg, &pic) {
-        files.push((svg, pic.as_bytes()));
-    }
+    let json = a.out.as_ref().map(|p| (p, rec.to_json()));
+    let pic = a.svg.as_ref().map(|p| (p, shapeshift::render::svg(&sc, Some(&rec), &sc.params, &Default::default())));
+    let files: Vec<(&std::path::Path, &[u8])> =
+        json.iter().chain(pic.iter()).map(|(p, text)| (p.as_path(), text.as_bytes())).collect();
     super::write_files_atomic(&files)?;
     // the run audited, as `verify` would: a path that touches an obstacle is no success
     let violations = shapeshift::verify::verify(&sc, &rec);
