@@ -108,6 +108,8 @@ pub struct Planner<'w> {
     recovery: Option<f64>,
     /// See [`Planner::set_turn_weight`].
     turn_weight: f64,
+    /// See [`Planner::set_gap_allowance`].
+    gap_allowance: f64,
 }
 
 impl<'w> Planner<'w> {
@@ -138,6 +140,7 @@ impl<'w> Planner<'w> {
             unit,
             recovery: None,
             turn_weight: 0.0,
+            gap_allowance: 0.0,
         }
     }
 
@@ -158,8 +161,24 @@ impl<'w> Planner<'w> {
         self.recovery = min_margin;
     }
 
+    /// Routes through a gap, and keeps it open, when the narrowest configuration fits it
+    /// measured `allowance` metres wider (Table 1's choice of configuration at the gap stays
+    /// on the measured width). For sensed obstacles that narrow every gap: a sonar memory's
+    /// arcs keep a few centimetres of "spill" beside each edge of a gap, where no cone can
+    /// prove the space free (see [`crate::perception`]). 0 (the default) is the paper's rule.
+    pub fn set_gap_allowance(&mut self, allowance: f64) {
+        self.gap_allowance = allowance;
+    }
+
+    /// Whether the narrowest configuration fits a gap `width` wide (with the allowance):
+    /// the gap stays open for routing.
+    fn routable(&self, width: f64) -> bool {
+        fits_gap(width + self.gap_allowance, self.narrowest(), &self.params)
+    }
+
     /// After a step: the gaps found among the nearest obstacles that some allowed
-    /// configuration fits (Table 1), as their two closest points.
+    /// configuration fits (Table 1 on the measured width, without the gap allowance), as
+    /// their two closest points.
     pub fn open_gaps(&self) -> impl Iterator<Item = (Vec2, Vec2)> + '_ {
         let narrow = self.narrowest();
         self.gaps.iter().filter(move |g| fits_gap(g.width, narrow, &self.params)).map(|g| (g.p, g.q))
@@ -333,7 +352,6 @@ impl<'w> Planner<'w> {
         let widest = self.configs[self.by_width[0]].half_width;
         // gaps wider than this are wide open for every configuration: they change nothing
         let relevant = 2.0 * (widest + p.delta_d2) + 1e-9;
-        let narrow = self.narrowest();
         let n = self.near.len();
         for x in 0..n {
             for y in (x + 1)..n {
@@ -398,7 +416,7 @@ impl<'w> Planner<'w> {
         // close the gaps that the narrowest allowed configuration does not fit
         for g in 0..self.gaps.len() {
             let gap = self.gaps[g];
-            if !fits_gap(gap.width, narrow, p) {
+            if !self.routable(gap.width) {
                 let start = self.edges.len();
                 self.edges.push(Edge { a: gap.p, b: gap.q, key: VIRTUAL_KEY });
                 self.views.push(View {
@@ -497,7 +515,7 @@ impl<'w> Planner<'w> {
         }
         // the middles of the open gaps nearby (Corollary 1: pass through the centre)
         for g in &self.gaps {
-            if fits_gap(g.width, self.narrowest(), p) {
+            if self.routable(g.width) {
                 let m = (g.p + g.q) * 0.5;
                 let mut cost = pos.dist(m) + m.dist(self.goal);
                 if self.side != 0.0 && to_goal.cross(m - pos) * self.side < 0.0 {

@@ -191,3 +191,39 @@ fn gap_ladder_uses_the_widest_configuration_that_fits_each_gap() {
         assert_eq!(mid.configuration, "T", "back to T after the gap at x {x}");
     }
 }
+
+/// A wall 3 m long across the line with one gap `width` wide in its middle, the robot 1 m
+/// before it (the way round the wall's ends is in view).
+fn one_gap(width: f64) -> Scenario {
+    let (lo, hi) = (5.0 - width / 2.0, 5.0 + width / 2.0);
+    let text = format!(
+        "name = \"gap\"\nbounds = [0.0, 0.0, 20.0, 10.0]\nstart = [9.0, 5.0]\ngoal = [18.0, 5.0]\n\
+         [[obstacles]]\npoints = [[10.0, 3.5], [10.6, 3.5], [10.6, {lo}], [10.0, {lo}]]\n\
+         [[obstacles]]\npoints = [[10.0, {hi}], [10.6, {hi}], [10.6, 6.5], [10.0, 6.5]]\n"
+    );
+    Scenario::from_toml(&text, "<gap>").unwrap()
+}
+
+/// Where the planner aims from the start of `one_gap(width)` with gap allowance `allowance`.
+fn aim_through(width: f64, allowance: f64) -> shapeshift::geometry::Vec2 {
+    let sc = one_gap(width);
+    let allowed: Vec<_> = sc.allowed().into_iter().cloned().collect();
+    let mut pl = shapeshift::planner::Planner::new(&sc.world, &sc.params, &allowed, sc.goal);
+    pl.set_gap_allowance(allowance);
+    // the route is searched every `route_period` steps (the first steps follow the field)
+    let pose = shapeshift::planner::Pose { pos: sc.start, heading: 0.0 };
+    (0..=sc.params.route_period).map(|_| pl.step(&pose, 0).aim).last().unwrap()
+}
+
+/// Table 1 wants 0.563 m for L. A 0.53 m gap is closed (the route aims elsewhere) unless
+/// the planner is told that gaps are measured up to 0.06 m narrow; a 0.45 m gap stays
+/// closed even then, and the allowance changes nothing at a gap L fits as measured.
+#[test]
+fn the_gap_allowance_opens_only_gaps_within_it_of_table_1() {
+    let goal = one_gap(0.53).goal;
+    assert_ne!(aim_through(0.53, 0.0), goal);
+    assert_eq!(aim_through(0.53, 0.06), goal);
+    assert_ne!(aim_through(0.45, 0.06), goal);
+    assert_eq!(aim_through(0.60, 0.0), goal);
+    assert_eq!(aim_through(0.60, 0.06), goal);
+}
