@@ -1236,8 +1236,9 @@ impl<'w> MainControl<'w> {
     /// Where the robot planned from before it came to `pos` (odometry frame), taken off
     /// [`MainControl::path_back`]: the straight way back to it is the step the robot took
     /// from there, which its body swept. (A point of the trail 0.3 m or more back, as
-    /// before, is joined to `pos` by a chord that can cut a corner the robot drove round:
-    /// gap-ladder seed 43 in L left the 0.65 m channel so, across its corner.)
+    /// before, is joined to `pos` by a chord that can cut a corner the robot drove round: in
+    /// a trial run, gap-ladder seed 43 in L left the 0.65 m channel so, 4.5 cm into the
+    /// corner of its mouth.)
     fn back_off_point(&mut self, pos: Vec2) -> Option<Vec2> {
         while self.path_back.last().is_some_and(|p| p.dist(pos) < 0.05) {
             self.path_back.pop();
