@@ -107,6 +107,19 @@ pub struct MemoryParams {
     /// seeds 0-59 and 60-119 (772 and 770 before), paper-fig2 with T only no longer
     /// grazes on seeds 0-19, and 82 of 90 random worlds arrive (80). Default 5.
     pub explained_by: u8,
+    /// A reading without echo after one without echo ([`SonarMemory::insert_no_echo`])
+    /// keeps the hits seen again from elsewhere at least this often and last seen within
+    /// [`MemoryParams::no_echo_keeps_for`] (0: it removes every hit in its sector). Two
+    /// dropouts in a row (2 % each in the realistic preset) from a front ranger turning past
+    /// a funnel's tip carved hits seen 255 times 0.65 s before, and the robot drove 9 cm into
+    /// the tip (paper-fig3 seed 47, in a trial). Over the built-in scenarios (realistic
+    /// noise) 780 and 779 of 780 runs arrive on seeds 0-59 and 60-119 with 0 and 1 grazes
+    /// gap-ladder 80 of seeds 120-199 (79), paper-fig2
+    /// with T,d 60 of seeds 0-59 (59, one graze); without it 780 and 778, with 0 and 2
+    /// grazes. Default 5.
+    pub no_echo_keeps_seen: u8,
+    /// Seconds, see [`MemoryParams::no_echo_keeps_seen`]. Default 2.
+    pub no_echo_keeps_for: f64,
 }
 
 impl Default for MemoryParams {
@@ -130,6 +143,8 @@ impl Default for MemoryParams {
             merge_distance_rel: 0.03,
             simplify: 0.02,
             explained_by: 5,
+            no_echo_keeps_seen: 5,
+            no_echo_keeps_for: 2.0,
         }
     }
 }
@@ -165,6 +180,7 @@ impl MemoryParams {
                 ("merge_distance", self.merge_distance),
                 ("merge_distance_rel", self.merge_distance_rel),
                 ("simplify", self.simplify),
+                ("no_echo_keeps_for", self.no_echo_keeps_for),
             ],
         );
         // cells a hit stands for: coarser than the safety margin, the robot meets walls
@@ -375,9 +391,10 @@ impl SonarMemory {
     /// Takes in a reading without echo at time `t` from a ranger of range `max_range`
     /// whose previous reading had no echo either: nothing echoes inside its cone out to
     /// `max_range`, so the hits in the sector out to [`MemoryParams::free_range`] (less
-    /// the tolerances) are removed. A single reading without echo may be a dropout and
-    /// proves nothing; two in a row are rare, and even then the cells are not marked free:
-    /// a wall wrongly carved comes back whole with its next echo.
+    /// the tolerances) are removed, but for surfaces seen again and again just now
+    /// ([`MemoryParams::no_echo_keeps_seen`]). A single reading without echo may be a
+    /// dropout and proves nothing; two in a row are rare, and even then the cells are not
+    /// marked free: a wall wrongly carved comes back whole with its next echo.
     pub fn insert_no_echo(&mut self, t: f64, apex: Vec2, dir: Vec2, half_angle: f64, max_range: f64) {
         let u = dir.normalized();
         if !(max_range.is_finite() && max_range > 0.0 && apex.is_finite()) || u.norm2() == 0.0 {
@@ -421,9 +438,15 @@ impl SonarMemory {
     /// Removes the hits of cell `(i, j)` at the points `inside` takes, and counts them.
     #[inline]
     fn drop_hits(&mut self, i: usize, j: usize, inside: impl Fn(Vec2) -> bool) {
+        self.drop_hits_but(i, j, inside, |_| false)
+    }
+
+    /// [`SonarMemory::drop_hits`] keeping the hits `keep` takes.
+    #[inline]
+    fn drop_hits_but(&mut self, i: usize, j: usize, inside: impl Fn(Vec2) -> bool, keep: impl Fn(&Hit) -> bool) {
         let mut removed = 0u16;
         for h in self.cells[j * self.nx + i].hits.iter_mut() {
-            if h.t > f32::NEG_INFINITY && inside(Vec2::new(h.x as f64, h.y as f64)) {
+            if h.t > f32::NEG_INFINITY && inside(Vec2::new(h.x as f64, h.y as f64)) && !keep(h) {
                 *h = EMPTY;
                 removed += 1;
             }
@@ -451,6 +474,10 @@ impl SonarMemory {
         let m = p.free_lateral_margin;
         let full = m + c * std::f64::consts::FRAC_1_SQRT_2;
         let tf = t as f32;
+        // a reading without echo may be a dropout (two in a row happen): it keeps the
+        // surfaces seen again and again just now
+        let (keep_seen, keep_since) = (p.no_echo_keeps_seen, (t - p.no_echo_keeps_for) as f32);
+        let keep = move |h: &Hit| !mark && keep_seen > 0 && h.seen >= keep_seen && h.t >= keep_since;
         // the sector as a convex polygon holding it (apex and the arc's tangent polygon)
         let mut poly = [apex; 6];
         let k = 4;
@@ -498,9 +525,9 @@ impl SonarMemory {
                     if mark {
                         self.cells[idx].free = tf;
                     }
-                    self.drop_hits(i, j, |_| true);
+                    self.drop_hits_but(i, j, |_| true, keep);
                 } else {
-                    self.drop_hits(i, j, |p| w.inside(p, m));
+                    self.drop_hits_but(i, j, |p| w.inside(p, m), keep);
                 }
             }
         }
@@ -966,6 +993,41 @@ mod tests {
         assert_eq!(ahead(&m, 0.1, 1.5, 2.5), 0, "the phantom at 2 m is carved");
         assert!(ahead(&m, 0.1, 3.0, 4.0) > 0, "beyond the free range it stays");
         assert_eq!(m.stats().clear_readings, 1);
+    }
+
+    #[test]
+    fn readings_without_echo_keep_a_surface_seen_again_and_again_just_now() {
+        // a wall 2 m ahead, seen from many spots along it (its hits confirmed many times)
+        let mut m = mem();
+        let wall = |m: &SonarMemory, t: f64| {
+            m.hits(t).into_iter().filter(|p| (p.x - 2.0).abs() < 0.1 && p.y.abs() < 0.1).count()
+        };
+        for k in 0..40 {
+            let y = -0.2 + 0.01 * k as f64;
+            m.insert(0.01 * k as f64, v(0.0, y), v(1.0, 0.0), H, Some(2.0));
+        }
+        let seen = m.hits_near(0.4, v(2.0, 0.0), 0.1).iter().map(|h| h.1).max().unwrap();
+        assert!(seen >= 5, "seen {seen}");
+        let before = wall(&m, 0.4);
+        assert!(before > 0);
+        // two readings without echo (dropouts) just after: the wall stays
+        m.insert_no_echo(0.5, v(0.0, 0.0), v(1.0, 0.0), H, 5.0);
+        assert!(wall(&m, 0.5) > 0, "a surface seen again and again 0.1 s ago is kept");
+        // long after its last echo it is carved, and with the keeping off at once
+        let mut late = m.clone();
+        late.insert_no_echo(2.5, v(0.0, 0.0), v(1.0, 0.0), H, 5.0);
+        assert_eq!(wall(&late, 2.5), 0);
+        let mut off = SonarMemory::new(
+            Aabb { min: v(-10.0, -10.0), max: v(10.0, 10.0) },
+            MemoryParams { no_echo_keeps_seen: 0, ..MemoryParams::default() },
+        );
+        for k in 0..40 {
+            let y = -0.2 + 0.01 * k as f64;
+            off.insert(0.01 * k as f64, v(0.0, y), v(1.0, 0.0), H, Some(2.0));
+        }
+        assert!(wall(&off, 0.4) > 0);
+        off.insert_no_echo(0.5, v(0.0, 0.0), v(1.0, 0.0), H, 5.0);
+        assert_eq!(wall(&off, 0.5), 0);
     }
 
     #[test]
