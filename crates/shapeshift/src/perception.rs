@@ -113,10 +113,9 @@ pub struct MemoryParams {
     /// dropouts in a row (2 % each in the realistic preset) from a front ranger turning past
     /// a funnel's tip carved hits seen 255 times 0.65 s before, and the robot drove 9 cm into
     /// the tip (paper-fig3 seed 47, in a trial). Over the built-in scenarios (realistic
-    /// noise) 780 and 779 of 780 runs arrive on seeds 0-59 and 60-119 with 0 and 1 grazes
-    /// gap-ladder 80 of seeds 120-199 (79), paper-fig2
-    /// with T,d 60 of seeds 0-59 (59, one graze); without it 780 and 778, with 0 and 2
-    /// grazes. Default 5.
+    /// noise) 780 and 779 of 780 runs arrive on seeds 0-59 and 60-119, with 0 and 1 grazes
+    /// (780 and 778, with 0 and 2, without it); gap-ladder 80 of seeds 120-199 (79),
+    /// paper-fig2 with T,d 60 of seeds 0-59 (59, one graze). Default 5.
     pub no_echo_keeps_seen: u8,
     /// Seconds, see [`MemoryParams::no_echo_keeps_seen`]. Default 2.
     pub no_echo_keeps_for: f64,

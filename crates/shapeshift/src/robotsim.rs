@@ -199,7 +199,8 @@ pub struct SonarOptions {
     /// leave 3-6 cm of spill beside each edge of a gap, hits within the free sectors'
     /// tolerance of the edge's corner that no cone can prove free, so gap-ladder's 0.65 m
     /// channel measures at most about 0.55 m where Table 1 wants 0.56 m for L. Over the
-    /// built-in scenarios (realistic noise) 0.06 m lets 780 and 778 of 780 runs arrive on
+    /// built-in scenarios (realistic noise; before [`MemoryParams::no_echo_keeps_seen`])
+    /// 0.06 m lets 780 and 778 of 780 runs arrive on
     /// seeds 0-59 and 60-119 (774 and 766 without it), gap-ladder 60 and 60 (54 and 49),
     /// with 0 and 2 grazes (0 and 2). Table 1's choice of configuration stays on the
     /// measured width: with the allowance there too, T tried clutter's narrow passages and

@@ -155,8 +155,8 @@ fn sonar_trap_close_pair() {
 /// rangers cannot see the middle ahead of the robot, the memory's wall is in fragments
 /// whose holes look like gaps, and the memory's opening there is at most about 0.55 m
 /// where Table 1 wants 0.56 m for L. The gap allowance (`SonarOptions::gap_allowance`)
-/// keeps such a gap open for routing; with it 199 of seeds 0-199 arrive (README, "Sonar
-/// perception"), against 177 without.
+/// keeps such a gap open for routing; with it (and the seventh session's other changes)
+/// 200 of seeds 0-199 arrive (README, "Sonar perception"), against 177 before.
 #[test]
 fn sonar_gap_ladder() {
     all_reach("gap-ladder");
@@ -359,14 +359,11 @@ fn random_world_run(seed: u64) -> RunRecord {
 /// the robot kept L (it widens only some way on from a change), tracked the 1 cm step as a
 /// turn toward an arbitrary heading, and planned again on the spot, twice a tick for two
 /// minutes, out of the trap detector's sight, until the step budget ran out. A step of less
-/// than 3 cm is now no move: the trap detector sees the robot stand, and the run ends long
-/// before the budget. (It arrived until the seventh session; with the gap allowance it
-/// ends stuck after 30 escapes at a clutter passage the allowance opens for routing and
-/// the 0.09 m margin does not let L through; README, "Seventh session".)
+/// than 3 cm is now no move; the run arrives.
 #[test]
 fn a_step_on_the_spot_is_no_move() {
     let rec = random_world_run(80);
-    assert_ne!(rec.outcome, Outcome::Timeout);
+    assert_eq!(rec.outcome, Outcome::Reached);
     assert!(rec.steps.len() < 2000, "{} steps", rec.steps.len());
 }
 
