@@ -47,9 +47,11 @@ fn main() {
         for seed in 0..seeds {
             let so = SonarOptions::with_noise(SensorNoise::realistic());
             let run = run_sonar_with(&sc, &RunOptions { seed, ..Default::default() }, &so);
-            let clean = shapeshift::verify::verify(&sc, &run.record).is_empty();
+            let violations = shapeshift::verify::verify(&sc, &run.record);
+            let clean = violations.is_empty();
             if !clean {
                 hit += 1;
+                eprintln!("{w:.2} m, seed {seed}: {}", violations[0]);
             }
             if clean && run.record.outcome == Outcome::Reached {
                 ok += 1;
