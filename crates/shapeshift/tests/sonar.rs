@@ -383,7 +383,7 @@ fn one_gap_world(width: f64, offset: f64) -> shapeshift::scenario::Scenario {
 /// How narrow a gap the sonar robot finds (README, "How narrow a gap"): a gap 0.39 m
 /// wider than L (0.75 m), on the line or 2.5 m off it, and one d fits with 0.3 m to spare
 /// (0.9 m, off the line) are found on every seed, without touching the wall. Narrower ones
-/// are found on some seeds only (0.65 m: 19 of 20 on the line, 14 off it).
+/// are found on some seeds only (0.65 m: 19 of 20 on the line, 17 off it; seventh session).
 #[test]
 fn sonar_finds_a_gap_0_4_m_wider_than_its_narrowest_shape() {
     for (width, offset) in [(0.75, 0.0), (0.75, 2.5), (0.9, 2.5)] {
