@@ -158,8 +158,8 @@ impl PlannerParams {
         if self.gap_obstacles < 2 || self.gap_obstacles > 32 {
             out.push(format!("planner.gap_obstacles must be 2 to 32, got {}", self.gap_obstacles));
         }
-        if self.max_steps == 0 || self.max_steps > 10_000_000 {
-            out.push(format!("planner.max_steps must be 1 to 10000000, got {}", self.max_steps));
+        if self.max_steps == 0 || self.max_steps > MAX_STEPS_LIMIT {
+            out.push(format!("planner.max_steps must be 1 to {MAX_STEPS_LIMIT}, got {}", self.max_steps));
         }
         if self.route_period == 0 {
             out.push("planner.route_period must be at least 1".into());
@@ -189,6 +189,9 @@ pub(crate) fn require_positive(out: &mut Vec<String>, prefix: &str, values: &[(&
         }
     }
 }
+
+/// The most control steps a run may be given (`planner.max_steps`, `plan --max-steps`).
+pub const MAX_STEPS_LIMIT: usize = 10_000_000;
 
 /// Pushes a message for each finite value above its bound: `(name, value, bound, unit)`
 /// (values that would make a run endless or meaningless).

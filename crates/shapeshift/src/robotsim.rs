@@ -138,6 +138,10 @@ pub const MAX_TIME_LIMIT: f64 = 36_000.0;
 /// square with the default 0.07 m cells). [`SonarOptions::problems_on`] refuses more.
 pub const MAX_MEMORY_CELLS: usize = 1 << 25;
 
+/// The sonar memory covers the arena's bounds and this many metres around them (the local
+/// frame drifts from the world's).
+const MEMORY_MARGIN: f64 = 4.0;
+
 /// How the robot perceives the world.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -358,7 +362,7 @@ impl SonarOptions {
     /// must stay within [`MAX_MEMORY_CELLS`] (the memory covers the arena's bounds and 4 m
     /// around them in cells of `memory.cell`).
     pub fn problems_on(&self, scenario: &Scenario) -> Vec<String> {
-        let b = scenario.world.bounds.inflated(4.0);
+        let b = scenario.world.bounds.inflated(MEMORY_MARGIN);
         let cells = ((b.max.x - b.min.x) / self.memory.cell).ceil() * ((b.max.y - b.min.y) / self.memory.cell).ceil();
         if cells.is_finite() && cells <= MAX_MEMORY_CELLS as f64 {
             return Vec::new();
@@ -612,7 +616,7 @@ pub struct MainControl<'w> {
     backoffs: usize,
     /// Where the robot planned its last steps from (odometry frame), at least 3 cm apart:
     /// backing off retraces them, one step at a time.
-    path_back: Vec<Vec2>,
+    path_back: std::collections::VecDeque<Vec2>,
     rng: ChaCha8Rng,
     best: f64,
     since_best: usize,
@@ -669,7 +673,7 @@ impl<'w> MainControl<'w> {
         planner.set_gap_allowance(so.gap_allowance);
         planner.set_turn_weight(so.turn_weight);
         let start = Pose { pos: scenario.start, heading: scenario.start_heading };
-        let b = world.bounds.inflated(4.0);
+        let b = world.bounds.inflated(MEMORY_MARGIN);
         MainControl {
             world,
             goal: scenario.goal,
@@ -713,7 +717,7 @@ impl<'w> MainControl<'w> {
             visits: Memory::new(params.escape.visit_cell),
             trail: Vec::new(),
             backoffs: 0,
-            path_back: Vec::new(),
+            path_back: std::collections::VecDeque::with_capacity(PATH_BACK),
             rng: ChaCha8Rng::seed_from_u64(opts.seed),
             best: scenario.start.dist(scenario.goal),
             since_best: 0,
@@ -1043,11 +1047,11 @@ impl<'w> MainControl<'w> {
             self.memory.clear_disc(now, self.local.pos, self.allowed[self.config].half_width - m);
         }
         self.gather(now, None);
-        if self.path_back.last().is_none_or(|p| p.dist(self.local.pos) >= 0.03) {
+        if self.path_back.back().is_none_or(|p| p.dist(self.local.pos) >= 0.03) {
             if self.path_back.len() >= PATH_BACK {
-                self.path_back.remove(0);
+                self.path_back.pop_front();
             }
-            self.path_back.push(self.local.pos);
+            self.path_back.push_back(self.local.pos);
         }
         self.plans += 1;
         self.events.push(MainEvent::Planned { config: self.config, estimate: est });
@@ -1241,10 +1245,10 @@ impl<'w> MainControl<'w> {
     /// a trial run, gap-ladder seed 43 in L left the 0.65 m channel so, 4.5 cm into the
     /// corner of its mouth.)
     fn back_off_point(&mut self, pos: Vec2) -> Option<Vec2> {
-        while self.path_back.last().is_some_and(|p| p.dist(pos) < 0.05) {
-            self.path_back.pop();
+        while self.path_back.back().is_some_and(|p| p.dist(pos) < 0.05) {
+            self.path_back.pop_back();
         }
-        self.path_back.pop()
+        self.path_back.pop_back()
     }
 
     /// Keeps the trail a path without loops, its points at least 0.5 m apart: the GA

@@ -123,7 +123,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let sc = super::load_scenario(&a.scenario, a.configs.as_deref())?;
     if let Some(n) = a.max_steps {
         // the same bound as a scenario file's planner.max_steps
-        anyhow::ensure!((1..=10_000_000).contains(&n), "--max-steps must be 1 to 10000000, got {n}");
+        let most = shapeshift::params::MAX_STEPS_LIMIT;
+        anyhow::ensure!((1..=most).contains(&n), "--max-steps must be 1 to {most}, got {n}");
     }
     if let (Some(o), Some(s)) = (&a.out, &a.svg) {
         anyhow::ensure!(o != s, "--out and --svg both name {}", o.display());
