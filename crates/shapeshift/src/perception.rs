@@ -997,14 +997,16 @@ mod tests {
     #[test]
     fn readings_without_echo_keep_a_surface_seen_again_and_again_just_now() {
         // a wall 2 m ahead, seen from many spots along it (its hits confirmed many times)
-        let mut m = mem();
+        let see_wall = |m: &mut SonarMemory| {
+            for k in 0..40 {
+                m.insert(0.01 * k as f64, v(0.0, -0.2 + 0.01 * k as f64), v(1.0, 0.0), H, Some(2.0));
+            }
+        };
         let wall = |m: &SonarMemory, t: f64| {
             m.hits(t).into_iter().filter(|p| (p.x - 2.0).abs() < 0.1 && p.y.abs() < 0.1).count()
         };
-        for k in 0..40 {
-            let y = -0.2 + 0.01 * k as f64;
-            m.insert(0.01 * k as f64, v(0.0, y), v(1.0, 0.0), H, Some(2.0));
-        }
+        let mut m = mem();
+        see_wall(&mut m);
         let seen = m.hits_near(0.4, v(2.0, 0.0), 0.1).iter().map(|h| h.1).max().unwrap();
         assert!(seen >= 5, "seen {seen}");
         let before = wall(&m, 0.4);
@@ -1020,10 +1022,7 @@ mod tests {
             Aabb { min: v(-10.0, -10.0), max: v(10.0, 10.0) },
             MemoryParams { no_echo_keeps_seen: 0, ..MemoryParams::default() },
         );
-        for k in 0..40 {
-            let y = -0.2 + 0.01 * k as f64;
-            off.insert(0.01 * k as f64, v(0.0, y), v(1.0, 0.0), H, Some(2.0));
-        }
+        see_wall(&mut off);
         assert!(wall(&off, 0.4) > 0);
         off.insert_no_echo(0.5, v(0.0, 0.0), v(1.0, 0.0), H, 5.0);
         assert_eq!(wall(&off, 0.5), 0);
