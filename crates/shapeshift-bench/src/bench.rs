@@ -11,13 +11,13 @@
 //! `ompl::tools::Benchmark::saveResultsToFile`, for `ompl_benchmark_statistics` and Planner
 //! Arena).
 
-use crate::aga::GaMode;
-use crate::classic::{run_classic, ClassicParams};
-use crate::randworld::{generate, RandomSpec};
-use crate::record::{Outcome, RunRecord};
-use crate::reference::{plan_reference, shortest_path, Objective, ReferenceOptions};
-use crate::scenario::Scenario;
-use crate::sim::RunOptions;
+use shapeshift::aga::GaMode;
+use shapeshift::classic::{run_classic, ClassicParams};
+use shapeshift::randworld::{generate, RandomSpec};
+use shapeshift::record::{Outcome, RunRecord};
+use shapeshift::reference::{plan_reference, shortest_path, Objective, ReferenceOptions};
+use shapeshift::scenario::Scenario;
+use shapeshift::sim::RunOptions;
 use std::fmt::Write as _;
 
 /// The planners the project can run.
@@ -27,12 +27,12 @@ pub enum PlannerKind {
     Paper,
     /// The paper's method with configuration switching off: the first configuration only.
     Fixed,
-    /// Khatib's classic potential field ([`crate::classic`]).
+    /// Khatib's classic potential field ([`shapeshift::classic`]).
     Classic,
-    /// The length- or time-optimal reference planner ([`crate::reference`]).
+    /// The length- or time-optimal reference planner ([`shapeshift::reference`]).
     Reference,
     /// The paper's method on the robot's own sonar memory, realistic sensor noise
-    /// ([`crate::robotsim::run_sonar`]; its records say planner `paper`, perception
+    /// ([`shapeshift::robotsim::run_sonar`]; its records say planner `paper`, perception
     /// `sonar`). Not in the default benchmark: a run takes about a thousand times longer.
     Sonar,
 }
@@ -91,11 +91,11 @@ pub fn run_planner(kind: PlannerKind, scenario: &Scenario, o: &PlanOptions) -> R
         ga: o.ga,
     };
     match kind {
-        PlannerKind::Paper => crate::sim::run(scenario, &sim_opts("paper")),
+        PlannerKind::Paper => shapeshift::sim::run(scenario, &sim_opts("paper")),
         PlannerKind::Fixed => {
             let mut one = scenario.clone();
             one.configurations.truncate(1);
-            let mut rec = crate::sim::run(&one, &sim_opts("fixed"));
+            let mut rec = shapeshift::sim::run(&one, &sim_opts("fixed"));
             rec.configurations = scenario.configurations.clone();
             rec
         }
@@ -110,9 +110,11 @@ pub fn run_planner(kind: PlannerKind, scenario: &Scenario, o: &PlanOptions) -> R
             rec.seed = o.seed;
             rec
         }
-        PlannerKind::Sonar => {
-            crate::robotsim::run_sonar(scenario, &sim_opts("paper"), &crate::sensors::SensorNoise::realistic())
-        }
+        PlannerKind::Sonar => shapeshift::robotsim::run_sonar(
+            scenario,
+            &sim_opts("paper"),
+            &shapeshift::sensors::SensorNoise::realistic(),
+        ),
     }
 }
 
@@ -123,7 +125,7 @@ pub enum Suite {
     Paper,
     /// The trap scenarios.
     Traps,
-    /// Seeded random worlds ([`crate::randworld`]).
+    /// Seeded random worlds ([`shapeshift::randworld`]).
     Random,
 }
 
@@ -229,7 +231,7 @@ pub fn instances(suite: Suite, seeds: &[u64], config_sets: Option<&[Vec<String>]
             }
         },
         Suite::Traps => {
-            for w in crate::builtin::names().into_iter().filter(|n| n.starts_with("trap-")) {
+            for w in shapeshift::builtin::names().into_iter().filter(|n| n.starts_with("trap-")) {
                 match config_sets {
                     None => builtin(w, None),
                     Some(sets) => {
@@ -267,7 +269,7 @@ pub fn instances(suite: Suite, seeds: &[u64], config_sets: Option<&[Vec<String>]
 pub fn build(spec: &InstanceSpec) -> Result<Instance, String> {
     let (scenario, optimal_length) = match &spec.source {
         Source::Builtin(name, configs) => {
-            let sc = crate::builtin::get(name).ok_or_else(|| format!("no built-in scenario '{name}'"))?;
+            let sc = shapeshift::builtin::get(name).ok_or_else(|| format!("no built-in scenario '{name}'"))?;
             let sc = match configs {
                 Some(c) => sc.with_configurations(c).map_err(|e| format!("{name} with {}: {e}", c.join(",")))?,
                 None => sc,
@@ -342,7 +344,7 @@ pub struct Row {
     pub travel_time: f64,
     /// Distance from the last pose to the target, metres.
     pub goal_distance: f64,
-    /// Violations the auditor ([`crate::verify::verify`]) found (0 = clean).
+    /// Violations the auditor ([`shapeshift::verify::verify`]) found (0 = clean).
     pub violations: usize,
     /// Planning time, microseconds (the only column that differs between runs).
     pub time_us: u64,
@@ -355,7 +357,7 @@ pub fn run_job(instances: &[Instance], job: &Job) -> Row {
     let t0 = std::time::Instant::now();
     let rec = run_planner(job.planner, &inst.scenario, &opts);
     let time_us = t0.elapsed().as_micros() as u64;
-    let violations = crate::verify::verify(&inst.scenario, &rec).len();
+    let violations = shapeshift::verify::verify(&inst.scenario, &rec).len();
     let reached = rec.outcome == Outcome::Reached;
     let last = rec.steps.last().map(|s| s.pos()).unwrap_or(inst.scenario.start);
     Row {
@@ -833,7 +835,7 @@ mod tests {
 
     #[test]
     fn every_planner_passes_the_auditor_on_a_paper_scenario() {
-        let sc = crate::builtin::get("paper-fig4").unwrap();
+        let sc = shapeshift::builtin::get("paper-fig4").unwrap();
         for p in PlannerKind::ALL {
             let rec = run_planner(p, &sc, &PlanOptions::default());
             if p == PlannerKind::Sonar {
@@ -842,7 +844,7 @@ mod tests {
                 assert_eq!(rec.planner, p.name());
             }
             assert_eq!(rec.configurations, sc.configurations);
-            let v = crate::verify::verify(&sc, &rec);
+            let v = shapeshift::verify::verify(&sc, &rec);
             assert!(v.is_empty(), "{}: {v:?}", p.name());
         }
         let fixed = run_planner(PlannerKind::Fixed, &sc, &PlanOptions::default());

@@ -1,12 +1,12 @@
 //! The baselines (`fixed`, `classic`) and the reference planner as the benchmark runs them:
 //! every record passes the auditor, on the built-ins and on random worlds.
 
-use shapeshift::bench::{run_planner, PlanOptions, PlannerKind};
 use shapeshift::builtin;
 use shapeshift::randworld::{generate, RandomSpec};
 use shapeshift::record::{Outcome, RunRecord};
 use shapeshift::scenario::Scenario;
 use shapeshift::verify::verify;
+use shapeshift_bench::bench::{run_planner, PlanOptions, PlannerKind};
 
 fn audited(kind: PlannerKind, sc: &Scenario, seed: u64) -> RunRecord {
     let rec = run_planner(kind, sc, &PlanOptions { seed, ..PlanOptions::default() });

@@ -19,7 +19,7 @@
 //! other than property names carry no whitespace.) The real `ompl_benchmark_statistics`
 //! (Debian's ompl-demos) is not needed here; it was run once by hand (see the README).
 
-use shapeshift::bench::{self, LogMeta, PlannerKind, Suite, OMPL_PROPERTIES};
+use shapeshift_bench::bench::{self, LogMeta, PlannerKind, Suite, OMPL_PROPERTIES};
 
 #[derive(Debug, Default)]
 struct Log {

@@ -59,7 +59,7 @@ fn whole_runs(c: &mut Criterion) {
 /// One escape: the cost-to-go over memory plus the GA, at the first trap of each trap scenario.
 fn escapes(c: &mut Criterion) {
     let mut g = c.benchmark_group("escape");
-    for name in shapeshift::gacompare::TRAP_SCENARIOS {
+    for name in shapeshift::builtin::TRAP_SCENARIOS {
         let sc = shapeshift::builtin::get(name).unwrap();
         let mut snaps = Vec::new();
         shapeshift::sim::run_collecting(&sc, &Default::default(), Some(&mut snaps));

@@ -7,7 +7,6 @@
 //! The default robot: T 0.9 m wide, d 0.6 m, L 0.36 m; sonar mode keeps 0.09 m from what it
 //! has sensed, so L needs a gap that its memory shows at least 0.54 m wide.
 
-use shapeshift::bench::median;
 use shapeshift::record::Outcome;
 use shapeshift::robotsim::{run_sonar_with, SonarOptions};
 use shapeshift::scenario::Scenario;
@@ -68,4 +67,12 @@ fn main() {
             median(&times).unwrap_or(f64::NAN)
         );
     }
+}
+
+/// The median of `v`, `None` when empty.
+fn median(v: &[f64]) -> Option<f64> {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let n = s.len();
+    (n > 0).then(|| if n % 2 == 1 { s[n / 2] } else { (s[n / 2 - 1] + s[n / 2]) / 2.0 })
 }

@@ -4,29 +4,25 @@
 //! two nearest obstacles, switching configuration (T, d, L) by Table 1 to fit narrow gaps,
 //! after Li, Xia, Zhang and Liu, "A Path Planning Method Based on Adaptive Genetic
 //! Algorithm for a Shape-shifting Robot".
+//!
+//! The modules follow the pipeline, each using only those listed before it:
+//! [`geometry`], [`world`] (scenarios, robots, built-in and random worlds), [`sensing`]
+//! (rangers, drive, CAN bus), [`perception`] (the sonar memory), [`planning`] (the paper's
+//! field, Table 1, the escape GA), [`baselines`] (reference and classic planners), [`run`]
+//! (the run loops, the record and its auditor) and [`render`].
 #![deny(missing_docs)]
 
-pub mod aga;
-pub mod bench;
-pub mod builtin;
-pub mod can;
-pub mod classic;
-pub mod drive;
-pub mod escape;
-pub mod field;
-pub mod gacompare;
+pub mod baselines;
 pub mod geometry;
-pub mod params;
 pub mod perception;
-pub mod planner;
-pub mod randworld;
-pub mod record;
-pub mod reference;
+pub mod planning;
 pub mod render;
-pub mod robot;
-pub mod robotsim;
-pub mod scenario;
-pub mod sensors;
-pub mod sim;
-pub mod verify;
+pub mod run;
+pub mod sensing;
 pub mod world;
+
+pub use baselines::{classic, reference};
+pub use planning::{aga, escape, field, params, planner};
+pub use run::{oracle as sim, record, sonar as robotsim, verify};
+pub use sensing::{can, drive, sensors};
+pub use world::{builtin, randworld, robot, scenario};

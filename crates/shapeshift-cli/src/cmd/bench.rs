@@ -3,7 +3,7 @@
 
 use anyhow::Context;
 use rayon::prelude::*;
-use shapeshift::bench::{self, Instance, PlannerKind, Row, Suite};
+use shapeshift_bench::bench::{self, Instance, PlannerKind, Row, Suite};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;

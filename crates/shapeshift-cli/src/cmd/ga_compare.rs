@@ -18,7 +18,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     if a.runs == 0 || a.runs > 10_000 {
         anyhow::bail!("--runs must be 1 to 10000");
     }
-    let rows = shapeshift::gacompare::ga_compare(a.runs, a.seed);
-    out!("{}", shapeshift::gacompare::table(&rows));
+    let rows = shapeshift_bench::gacompare::ga_compare(a.runs, a.seed);
+    out!("{}", shapeshift_bench::gacompare::table(&rows));
     Ok(ExitCode::SUCCESS)
 }

@@ -129,7 +129,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     if let (Some(o), Some(s)) = (&a.out, &a.svg) {
         anyhow::ensure!(o != s, "--out and --svg both name {}", o.display());
     }
-    use shapeshift::bench::PlannerKind;
+    use shapeshift_bench::bench::PlannerKind;
     let kind = match a.planner {
         PlannerArg::Paper => PlannerKind::Paper,
         PlannerArg::Fixed => PlannerKind::Fixed,
@@ -142,7 +142,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     if (a.ga.is_some() || a.no_escape) && !matches!(kind, PlannerKind::Paper | PlannerKind::Fixed) {
         anyhow::bail!("--ga and --no-escape apply to --planner paper and fixed only");
     }
-    let opts = shapeshift::bench::PlanOptions {
+    let opts = shapeshift_bench::bench::PlanOptions {
         seed: a.seed,
         max_steps: a.max_steps,
         escape: a.no_escape.then_some(false),
@@ -186,7 +186,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         sonar_run = Some((run, shapeshift::robotsim::noise_name(&so.sensors.noise)));
         rec
     } else {
-        shapeshift::bench::run_planner(kind, &sc, &opts)
+        shapeshift_bench::bench::run_planner(kind, &sc, &opts)
     };
     let dt = t0.elapsed();
     let tr: Vec<String> = rec.transformations.iter().map(|t| format!("{}->{}@{}", t.from, t.to, t.step)).collect();

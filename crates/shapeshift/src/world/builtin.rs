@@ -2,22 +2,25 @@
 
 use crate::scenario::{Scenario, ScenarioError};
 
+/// The built-in trap scenarios.
+pub const TRAP_SCENARIOS: [&str; 5] = ["trap-cup", "trap-bay-wall", "trap-dead-end", "trap-close-pair", "trap-maze"];
+
 /// (name, TOML text, configurations override)
 const BUILTIN: &[(&str, &str, Option<&[&str]>)] = &[
-    ("paper-fig2", include_str!("../scenarios/paper-fig2.toml"), None),
-    ("paper-complex", include_str!("../scenarios/paper-complex.toml"), None),
-    ("paper-fig3", include_str!("../scenarios/paper-complex.toml"), Some(&["T"])),
-    ("paper-fig4", include_str!("../scenarios/paper-complex.toml"), Some(&["T", "d"])),
-    ("paper-fig5", include_str!("../scenarios/paper-complex.toml"), Some(&["T", "d", "L"])),
-    ("trap-cup", include_str!("../scenarios/trap-cup.toml"), None),
-    ("trap-bay-wall", include_str!("../scenarios/trap-bay-wall.toml"), None),
-    ("trap-dead-end", include_str!("../scenarios/trap-dead-end.toml"), None),
-    ("trap-close-pair", include_str!("../scenarios/trap-close-pair.toml"), None),
-    ("trap-maze", include_str!("../scenarios/trap-maze.toml"), None),
-    ("gap-ladder", include_str!("../scenarios/gap-ladder.toml"), None),
-    ("clutter", include_str!("../scenarios/clutter.toml"), None),
-    ("two-gaps", include_str!("../scenarios/two-gaps.toml"), None),
-    ("slalom", include_str!("../scenarios/slalom.toml"), None),
+    ("paper-fig2", include_str!("../../scenarios/paper-fig2.toml"), None),
+    ("paper-complex", include_str!("../../scenarios/paper-complex.toml"), None),
+    ("paper-fig3", include_str!("../../scenarios/paper-complex.toml"), Some(&["T"])),
+    ("paper-fig4", include_str!("../../scenarios/paper-complex.toml"), Some(&["T", "d"])),
+    ("paper-fig5", include_str!("../../scenarios/paper-complex.toml"), Some(&["T", "d", "L"])),
+    ("trap-cup", include_str!("../../scenarios/trap-cup.toml"), None),
+    ("trap-bay-wall", include_str!("../../scenarios/trap-bay-wall.toml"), None),
+    ("trap-dead-end", include_str!("../../scenarios/trap-dead-end.toml"), None),
+    ("trap-close-pair", include_str!("../../scenarios/trap-close-pair.toml"), None),
+    ("trap-maze", include_str!("../../scenarios/trap-maze.toml"), None),
+    ("gap-ladder", include_str!("../../scenarios/gap-ladder.toml"), None),
+    ("clutter", include_str!("../../scenarios/clutter.toml"), None),
+    ("two-gaps", include_str!("../../scenarios/two-gaps.toml"), None),
+    ("slalom", include_str!("../../scenarios/slalom.toml"), None),
 ];
 
 /// The names of the built-in scenarios, in listing order.

@@ -1,0 +1,5 @@
+//! Pictures of runs.
+
+pub mod svg;
+
+pub use svg::*;

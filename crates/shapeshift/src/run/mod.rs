@@ -1,0 +1,7 @@
+//! Runs: the oracle run loop, the sonar robot's control modules, the run record and its
+//! independent auditor.
+
+pub mod oracle;
+pub mod record;
+pub mod sonar;
+pub mod verify;

@@ -1,0 +1,9 @@
+//! The world: the arena and its obstacles, scenarios, robots, built-in and random worlds.
+
+mod arena;
+pub mod builtin;
+pub mod randworld;
+pub mod robot;
+pub mod scenario;
+
+pub use arena::*;
