@@ -53,6 +53,16 @@ impl PlannerKind {
         }
     }
 
+    /// How the auditor models the robot's body on this planner's runs: the reference
+    /// planner's discs give a lower bound on the real bodies' shortest path and are audited
+    /// as discs; every other planner drives the real bodies.
+    pub fn body_model(self) -> shapeshift::verify::BodyModel {
+        match self {
+            PlannerKind::Reference => shapeshift::verify::BodyModel::Disc,
+            _ => shapeshift::verify::BodyModel::Rectangle,
+        }
+    }
+
     /// The planner named `s`.
     pub fn parse(s: &str) -> Option<PlannerKind> {
         PlannerKind::ALL.into_iter().find(|p| p.name() == s.trim())
@@ -344,7 +354,8 @@ pub struct Row {
     pub travel_time: f64,
     /// Distance from the last pose to the target, metres.
     pub goal_distance: f64,
-    /// Violations the auditor ([`shapeshift::verify::verify`]) found (0 = clean).
+    /// Violations the auditor found (0 = clean), with the planner's body model
+    /// ([`PlannerKind::body_model`]).
     pub violations: usize,
     /// Planning time, microseconds (the only column that differs between runs).
     pub time_us: u64,
@@ -357,7 +368,7 @@ pub fn run_job(instances: &[Instance], job: &Job) -> Row {
     let t0 = std::time::Instant::now();
     let rec = run_planner(job.planner, &inst.scenario, &opts);
     let time_us = t0.elapsed().as_micros() as u64;
-    let violations = shapeshift::verify::verify(&inst.scenario, &rec).len();
+    let violations = shapeshift::verify::verify_with(&inst.scenario, &rec, job.planner.body_model()).len();
     let reached = rec.outcome == Outcome::Reached;
     let last = rec.steps.last().map(|s| s.pos()).unwrap_or(inst.scenario.start);
     Row {
@@ -844,7 +855,7 @@ mod tests {
                 assert_eq!(rec.planner, p.name());
             }
             assert_eq!(rec.configurations, sc.configurations);
-            let v = shapeshift::verify::verify(&sc, &rec);
+            let v = shapeshift::verify::verify_with(&sc, &rec, p.body_model());
             assert!(v.is_empty(), "{}: {v:?}", p.name());
         }
         let fixed = run_planner(PlannerKind::Fixed, &sc, &PlanOptions::default());

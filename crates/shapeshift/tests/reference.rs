@@ -180,7 +180,9 @@ fn empty_world_is_a_straight_line() {
         assert!(rec.transformations.is_empty(), "no needless transformation");
         assert_eq!(rec.steps.len(), (s.dist(g) / 0.45).ceil() as usize + 1);
         let h = (g - s).angle();
-        assert!(rec.steps.iter().all(|st| (st.heading - h).abs() < 1e-12));
+        // each pose has the heading it arrived with; the start's is the scenario's
+        assert_eq!(rec.steps[0].heading, sc.start_heading);
+        assert!(rec.steps[1..].iter().all(|st| (st.heading - h).abs() < 1e-12));
         let speed = sc.robot.get(configs[0]).unwrap().speed;
         assert_close(rec.travel_time, s.dist(g) / speed, 1e-12, "time");
         run(&sc, &time_opts());

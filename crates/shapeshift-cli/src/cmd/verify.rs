@@ -1,6 +1,7 @@
 //! `shapeshift verify`: audit a run record against its scenario.
 
 use anyhow::Context;
+use shapeshift::verify::BodyModel;
 use std::process::ExitCode;
 
 /// Arguments of `verify`.
@@ -14,6 +15,10 @@ pub struct Args {
     /// ones the record claims.
     #[arg(long)]
     configs: Option<String>,
+    /// Check each configuration as a disc of its half-width (the paper's model) instead of
+    /// its oriented rectangle.
+    #[arg(long)]
+    disc: bool,
 }
 
 /// Runs `verify`: exit 0 when clean, 1 with every violation listed.
@@ -31,7 +36,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             .with_configurations(&record.configurations)
             .map_err(|e| anyhow::anyhow!("{}: configurations {:?}: {e}", a.record.display(), record.configurations))?,
     };
-    let v = shapeshift::verify::verify(&sc, &record);
+    let body = if a.disc { BodyModel::Disc } else { BodyModel::Rectangle };
+    let v = shapeshift::verify::verify_with(&sc, &record, body);
     if v.is_empty() {
         outln!(
             "{}: clean: {} steps, {} m, outcome {}",

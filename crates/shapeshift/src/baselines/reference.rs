@@ -4,6 +4,12 @@
 //! The robot in configuration `c` is a disc of radius `half_width(c)`; a pose is free for
 //! `c` when its distance to every obstacle and wall is at least that radius.
 //!
+//! That disc lies inside the configuration's real body (its rectangle is at least
+//! `2 half_width` wide whatever its heading), so a path the real robot can drive keeps the
+//! disc clear too: this planner's length is a **lower bound** on the shortest path of the
+//! real bodies, not a path they can always drive (a long body swings its ends out on a
+//! turn). Its records pass the auditor's disc model ([`crate::verify::BodyModel::Disc`]).
+//!
 //! # Method
 //!
 //! **Free space per configuration.** Growing an obstacle by a radius `r` gives straight
@@ -85,8 +91,8 @@
 //!
 //! [`shortest_path`] gives the polyline and the configuration of each segment;
 //! [`plan_reference`] gives an ordinary [`RunRecord`] (planner `reference`): the path cut
-//! into steps of at most [`ReferenceOptions::max_step`], headings along the direction of
-//! travel, time from each segment's length and speed. A transformation is recorded as two
+//! into steps of at most [`ReferenceOptions::max_step`], each with the heading it arrived
+//! with (the start's is the scenario's), time from each segment's length and speed. A transformation is recorded as two
 //! steps at the same position, the second in the new configuration (for Time its `t` is
 //! later by the transform time); that pose is clear for both. When no allowed
 //! configuration sequence reaches the goal the record's outcome is
@@ -1033,22 +1039,11 @@ pub fn plan_reference(scenario: &Scenario, opts: &ReferenceOptions) -> RunRecord
             steps.push(step(t, p, &names[c]));
         }
     }
-    // headings: along the next movement, or the last one at the end
-    let mut next: Option<f64> = None;
-    for i in (0..steps.len()).rev() {
-        if i + 1 < steps.len() {
-            let d = steps[i + 1].pos() - steps[i].pos();
-            if d.norm2() > 0.0 {
-                next = Some(d.angle());
-            }
-        }
-        if let Some(h) = next {
-            steps[i].heading = h;
-        }
-    }
-    let last_dir = steps.windows(2).rev().map(|w| w[1].pos() - w[0].pos()).find(|d| d.norm2() > 0.0).map(|d| d.angle());
-    if let (Some(h), Some(s)) = (last_dir, steps.last_mut()) {
-        s.heading = h;
+    // headings: the one the robot arrived with, as in the planners' records (it turns in
+    // place to the next movement's direction, then drives)
+    for i in 1..steps.len() {
+        let d = steps[i].pos() - steps[i - 1].pos();
+        steps[i].heading = if d.norm2() > 0.0 { d.angle() } else { steps[i - 1].heading };
     }
     RunRecord::from_steps(&scenario.name, "reference", names.clone(), 0, outcome, steps, Vec::new())
 }

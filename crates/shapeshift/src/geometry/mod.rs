@@ -3,6 +3,10 @@
 //! Small free functions named for what they compute, in the manner of parry. They are
 //! the per-step kernels of the planner and are written for speed: no allocation.
 
+mod body;
+
+pub use body::{body_rect, distance2_rect_segment, distance_rect_segment, drive_rect, turn_clears};
+
 use serde::{Deserialize, Serialize};
 use std::ops::{Add, AddAssign, Mul, Neg, Sub};
 

@@ -15,9 +15,11 @@
 
 use crate::field::{attraction, fits_gap, repulsion};
 use crate::geometry::{
-    closest_points_segment_segment, distance2_point_segment, distance2_segment_segment, segments_intersect, Aabb,
-    OrientedRect, SweptSegment, Vec2,
+    closest_points_segment_segment, distance2_point_segment, distance2_rect_segment, distance2_segment_segment,
+    drive_rect, segments_intersect, turn_clears, wrap_angle, Aabb, OrientedRect, SweptSegment, Vec2,
 };
+use std::collections::VecDeque;
+use std::f64::consts::PI;
 use crate::params::PlannerParams;
 use crate::robot::Configuration;
 use crate::world::{Stamp, World};
@@ -39,6 +41,35 @@ struct Edge {
     /// Obstacle index (walls after the obstacles) in the high half, edge index in the low.
     key: u64,
 }
+
+/// How far ahead along a gap's centre line the robot aims while it lines up, metres.
+const LINE_UP_LEAD: f64 = 1.0;
+
+/// Within this of a gap's centre line the robot turns in place onto it, metres.
+const LINE_UP_NEAR: f64 = 0.3;
+
+/// A robot on the centre line heading off it by more than this turns in place, radians.
+const LINE_UP_TURN: f64 = 0.1;
+
+/// A narrow gap the robot is lining up with (`Planner::line_up`): its middle, the unit normal through it pointing the way the robot passes,
+/// and how far past the middle the line is followed.
+#[derive(Clone, Copy, Debug)]
+struct LineUp {
+    mid: Vec2,
+    normal: Vec2,
+    until: f64,
+    /// The gap's configuration by Table 1.
+    config: usize,
+}
+
+/// How many dead ends (poses with no move forward) the planner remembers.
+const DEAD_ENDS: usize = 32;
+
+/// A move ending within this of a dead end, metres ...
+const DEAD_END_NEAR: f64 = 0.1;
+
+/// ... and facing within this of its heading, radians, comes back to it.
+const DEAD_END_HEADING: f64 = 0.35;
 
 /// Key of a virtual edge (a closed gap).
 const VIRTUAL_KEY: u64 = u64::MAX;
@@ -110,6 +141,12 @@ pub struct Planner<'w> {
     turn_weight: f64,
     /// See [`Planner::set_gap_allowance`].
     gap_allowance: f64,
+    /// See [`Planner::set_reverse`].
+    reverse: bool,
+    /// The narrow gap being lined up with.
+    lineup: Option<LineUp>,
+    /// The last poses with no move forward.
+    dead_ends: VecDeque<Pose>,
 }
 
 impl<'w> Planner<'w> {
@@ -141,7 +178,17 @@ impl<'w> Planner<'w> {
             recovery: None,
             turn_weight: 0.0,
             gap_allowance: 0.0,
+            reverse: true,
+            lineup: None,
+            dead_ends: VecDeque::with_capacity(DEAD_ENDS),
         }
+    }
+
+    /// Whether the robot may back up, its heading turned away from the move, when no move
+    /// forward is clear (true, the default): a long body pressed against what it drove up
+    /// to cannot turn where it stands.
+    pub fn set_reverse(&mut self, reverse: bool) {
+        self.reverse = reverse;
     }
 
     /// Adds `weight` times the change of heading (radians) a move needs to its penalty: a
@@ -554,12 +601,11 @@ impl<'w> Planner<'w> {
         aim.unwrap_or(self.goal)
     }
 
-    /// Table 1 at the gap the robot is about to pass: the widest allowed configuration that
-    /// fits it, or `None` when no gap is ahead.
-    fn gap_configuration(&self, pos: Vec2, aim: Vec2) -> Option<usize> {
+    /// The nearest gap the robot is in, or that the way toward `aim` crosses within `range`.
+    fn gap_ahead(&self, pos: Vec2, aim: Vec2, range: f64) -> Option<Gap> {
         let dir = (aim - pos).normalized();
-        let ahead = pos + dir * self.params.lookahead;
-        let mut nearest: Option<(f64, f64)> = None;
+        let ahead = pos + dir * range;
+        let mut nearest: Option<(f64, Gap)> = None;
         for g in &self.gaps {
             let d2 = distance2_point_segment(pos, g.p, g.q);
             let inside = d2 < (g.width * 0.5).powi(2) && {
@@ -567,11 +613,82 @@ impl<'w> Planner<'w> {
                 (0.0..=1.0).contains(&t)
             };
             if (inside || segments_intersect(pos, ahead, g.p, g.q)) && nearest.is_none_or(|(bd, _)| d2 < bd) {
-                nearest = Some((d2, g.width));
+                nearest = Some((d2, *g));
             }
         }
-        let (_, width) = nearest?;
+        nearest.map(|(_, g)| g)
+    }
+
+    /// Table 1: the widest allowed configuration that fits a gap `width` wide.
+    fn table1(&self, width: f64) -> Option<usize> {
         self.by_width.iter().copied().find(|&c| fits_gap(width, self.configs[c].half_width, &self.params))
+    }
+
+    /// Table 1 at the gap the robot is about to pass: the widest allowed configuration that
+    /// fits it, or `None` when no gap is ahead.
+    fn gap_configuration(&self, pos: Vec2, aim: Vec2) -> Option<usize> {
+        self.gap_ahead(pos, aim, self.params.lookahead).and_then(|g| self.table1(g.width))
+    }
+
+    /// Lines the robot up with a gap ahead whose configuration by Table 1 could not turn
+    /// inside it (narrower than the body's diagonal): the robot follows the gap's centre
+    /// line (Corollary 1), aiming a little ahead along it, from before the gap until its
+    /// body is through, so that a long body enters and leaves straight. Returns the point
+    /// to aim at instead of `aim`.
+    fn line_up(&mut self, pos: Vec2, aim: Vec2) -> Vec2 {
+        let margin = self.params.safety_margin;
+        if let Some(g) = self.gap_ahead(pos, aim, self.params.gap_radius) {
+            let choice = self.table1(g.width);
+            let turns_inside = |c: usize| {
+                let cfg = &self.configs[c];
+                g.width >= 2.0 * (cfg.half_length.hypot(cfg.half_width) + margin)
+            };
+            if let Some(config) = choice.filter(|&c| !turns_inside(c)) {
+                let cfg = &self.configs[config];
+                let mid = (g.p + g.q) * 0.5;
+                let same = self.lineup.is_some_and(|l| l.mid.dist(mid) < 0.5 * g.width);
+                if !same {
+                    let n = (g.q - g.p).perp().normalized();
+                    let toward = if aim.dist(mid) > 1e-6 { aim - pos } else { mid - pos };
+                    let normal = if n.dot(toward) < 0.0 { -n } else { n };
+                    let until = cfg.half_length + margin + LINE_UP_LEAD / 2.0;
+                    self.lineup = Some(LineUp { mid, normal, until, config });
+                }
+            }
+        }
+        let Some(l) = self.lineup else { return aim };
+        let along = (pos - l.mid).dot(l.normal);
+        if along > l.until || pos.dist(l.mid) > self.params.gap_radius + 1.0 {
+            self.lineup = None;
+            return aim;
+        }
+        l.mid + l.normal * (along + LINE_UP_LEAD)
+    }
+
+    /// Whether the robot stands near `l`'s centre line, before its gap, heading for `aim`
+    /// (the point ahead on the line).
+    fn lined_up(&self, pose: &Pose, l: LineUp, aim: Vec2) -> bool {
+        let d = pose.pos - l.mid;
+        d.dot(l.normal) <= 0.0
+            && d.cross(l.normal).abs() <= LINE_UP_NEAR
+            && wrap_angle((aim - pose.pos).angle() - pose.heading).abs() < LINE_UP_TURN
+    }
+
+    /// While lining up: a turn in place toward `aim` (the point ahead on the centre line),
+    /// when the robot is before the gap, near the line, more than a few degrees off it, and
+    /// the body of `config` can make the turn.
+    fn turn_onto_line(&self, pose: &Pose, config: usize, aim: Vec2) -> Option<Pose> {
+        let l = self.lineup?;
+        let d = pose.pos - l.mid;
+        let (along, lateral) = (d.dot(l.normal), d.cross(l.normal).abs());
+        let heading = (aim - pose.pos).angle();
+        if along > 0.0 || lateral > LINE_UP_NEAR || wrap_angle(heading - pose.heading).abs() < LINE_UP_TURN {
+            return None;
+        }
+        let cfg = &self.configs[config];
+        let clearance = |r: &OrientedRect| self.body_clearance(r);
+        turn_clears(pose.pos, pose.heading, heading, cfg.half_length, cfg.half_width, self.params.safety_margin, clearance)
+            .then_some(Pose { pos: pose.pos, heading })
     }
 
     /// Eq. 5/7: the penalty at `q` is the attraction along the route through the aim plus
@@ -599,13 +716,73 @@ impl<'w> Planner<'w> {
         })
     }
 
-    /// The best move in configuration `c`, if any is clear.
-    fn best_move(&self, pose: &Pose, c: usize, aim: Vec2) -> Option<(f64, Pose)> {
-        self.best_move_r(pose, c, aim, self.configs[c].half_width + self.params.safety_margin)
+    /// The largest half-diagonal of the allowed bodies: no part of a body is farther from
+    /// its pose.
+    fn largest_reach(&self) -> f64 {
+        self.configs.iter().map(|c| c.half_length.hypot(c.half_width)).fold(0.0, f64::max)
     }
 
-    /// [`Planner::best_move`] keeping clearance `r`.
-    fn best_move_r(&self, pose: &Pose, c: usize, aim: Vec2, r: f64) -> Option<(f64, Pose)> {
+    /// Whether the body of configuration `c` turning in place at `pose` to `heading` (along
+    /// the move to `q`, or against it to back up) and then driving straight to `q` keeps more than `margin` from the views a step can touch.
+    fn move_clear(&self, pose: &Pose, q: Vec2, heading: f64, c: usize, margin: f64) -> bool {
+        let cfg = &self.configs[c];
+        let (hl, hw) = (cfg.half_length, cfg.half_width);
+        // the disc round the whole body clears: so does the body, at any heading
+        if self.step_clear(pose.pos, q, hl.hypot(hw) + margin) {
+            return true;
+        }
+        // the disc inside the body hits: so does the body
+        if !self.step_clear(pose.pos, q, hl.min(hw) + margin) {
+            return false;
+        }
+        let clearance = |r: &OrientedRect| self.body_clearance(r);
+        turn_clears(pose.pos, pose.heading, heading, hl, hw, margin, clearance)
+            && self.body_clearance(&drive_rect(pose.pos, q, hl, hw)) > margin
+    }
+
+    /// Distance from the body `r` to the nearest edge of the views a step can touch.
+    fn body_clearance(&self, r: &OrientedRect) -> f64 {
+        let bb = r.aabb();
+        let mut best2 = f64::INFINITY;
+        for &i in &self.close {
+            let v = &self.views[i as usize];
+            let gap = aabb_gap(&bb, &v.aabb);
+            if gap * gap >= best2 {
+                continue;
+            }
+            for e in &self.edges[v.start as usize..v.end as usize] {
+                best2 = best2.min(distance2_rect_segment(r, e.a, e.b));
+            }
+        }
+        best2.sqrt()
+    }
+
+    /// Remembers `pose` as a dead end: no move forward from it.
+    fn mark_dead_end(&mut self, pose: &Pose) {
+        if self.dead_ends.len() == DEAD_ENDS {
+            self.dead_ends.pop_front();
+        }
+        self.dead_ends.push_back(*pose);
+    }
+
+    /// Whether arriving at `q` with `heading` comes back to a remembered dead end: near its
+    /// place, facing its way.
+    fn is_dead_end(&self, q: Vec2, heading: f64) -> bool {
+        self.dead_ends.iter().any(|d| {
+            d.pos.dist(q) < DEAD_END_NEAR && wrap_angle(d.heading - heading).abs() < DEAD_END_HEADING
+        })
+    }
+
+    /// The best move in configuration `c`, if any is clear.
+    fn best_move(&self, pose: &Pose, c: usize, aim: Vec2, reverse: bool) -> Option<(f64, Pose)> {
+        self.best_move_r(pose, c, aim, self.configs[c].half_width + self.params.safety_margin, reverse)
+    }
+
+    /// [`Planner::best_move`] keeping clearance `r`. Forward moves turn to face the way
+    /// they go and never end in a dead end (see [`Planner::is_dead_end`]); with `reverse`,
+    /// the moves back up along the rear half of the fan instead, turning less than a
+    /// quarter turn.
+    fn best_move_r(&self, pose: &Pose, c: usize, aim: Vec2, r: f64, reverse: bool) -> Option<(f64, Pose)> {
         let p = &self.params;
         let cfg = &self.configs[c];
         let step = (cfg.speed * p.dt).min(p.max_step);
@@ -613,37 +790,49 @@ impl<'w> Planner<'w> {
         let cutoff2 = p.repulsion_cutoff * p.repulsion_cutoff;
         let mut best: Option<(f64, Pose)> = None;
         let h = Vec2::from_angle(pose.heading);
-        let consider = |q: Vec2, best: &mut Option<(f64, Pose)>| {
+        // `reverse`: the robot drives backward, its heading turned away from the move
+        let consider = |q: Vec2, reverse: bool, best: &mut Option<(f64, Pose)>| {
             if !self.world.bounds.contains(q) {
                 return;
             }
             // the repulsion only adds: a candidate whose attraction alone is no better than
             // the best so far cannot win (exactly the same choice, less work)
             let d = q - pose.pos;
+            let heading = if reverse { wrap_angle(d.y.atan2(d.x) + PI) } else { d.y.atan2(d.x) };
             let mut fa = attraction(q.dist(aim) + route_rest, &self.params);
             if self.turn_weight > 0.0 {
-                fa += self.turn_weight * crate::geometry::wrap_angle(d.y.atan2(d.x) - pose.heading).abs();
+                fa += self.turn_weight * wrap_angle(heading - pose.heading).abs();
             }
-            if best.is_some_and(|(bf, _)| fa >= bf) || !self.step_clear(pose.pos, q, r) {
+            if best.is_some_and(|(bf, _)| fa >= bf)
+                || (!reverse && self.is_dead_end(q, heading))
+                || !self.move_clear(pose, q, heading, c, r - cfg.half_width)
+            {
                 return;
             }
             let f = self.add_repulsion(fa, q, cutoff2);
             if best.is_none_or(|(bf, _)| f < bf) {
-                *best = Some((f, Pose { pos: q, heading: d.y.atan2(d.x) }));
+                *best = Some((f, Pose { pos: q, heading }));
             }
         };
+        if reverse {
+            for u in self.unit.iter().filter(|u| u.x < -1e-9) {
+                let dir = Vec2::new(h.x * u.x - h.y * u.y, h.x * u.y + h.y * u.x);
+                consider(pose.pos + dir * step, true, &mut best);
+            }
+            return best;
+        }
         let to_goal = self.goal.dist(pose.pos);
         if to_goal <= step {
-            consider(self.goal, &mut best);
+            consider(self.goal, false, &mut best);
         }
         if aim != pose.pos {
             let d = aim - pose.pos;
-            consider(pose.pos + d * (step.min(d.norm()) / d.norm()), &mut best);
+            consider(pose.pos + d * (step.min(d.norm()) / d.norm()), false, &mut best);
         }
         for u in &self.unit {
             // rotate the fan so that its first ray is the current heading
             let dir = Vec2::new(h.x * u.x - h.y * u.y, h.x * u.y + h.y * u.x);
-            consider(pose.pos + dir * step, &mut best);
+            consider(pose.pos + dir * step, false, &mut best);
         }
         best
     }
@@ -668,7 +857,11 @@ impl<'w> Planner<'w> {
             return None;
         }
         self.sense(pose, sensed);
-        self.segment_clear(pose.pos, self.goal, r).then(|| Pose { pos: self.goal, heading: d.y.atan2(d.x) })
+        self.close.clear();
+        self.close.extend(0..self.views.len() as u32);
+        let margin = r - self.configs[config].half_width;
+        let heading = d.y.atan2(d.x);
+        self.move_clear(pose, self.goal, heading, config, margin).then_some(Pose { pos: self.goal, heading })
     }
 
     /// The real (not virtual) edges seen at the last step, clipped to the field, with their
@@ -710,7 +903,7 @@ impl<'w> Planner<'w> {
         }
         let max_step =
             self.configs.iter().map(|c| (c.speed * self.params.dt).min(self.params.max_step)).fold(0.0, f64::max);
-        let reach = max_step + self.configs[self.by_width[0]].half_width + self.params.safety_margin;
+        let reach = max_step + self.largest_reach() + self.params.safety_margin;
         let repel_reach = self.params.repulsion_cutoff + max_step;
         self.close.clear();
         self.repel.clear();
@@ -729,9 +922,16 @@ impl<'w> Planner<'w> {
             self.repel.select_nth_unstable_by(k - 1, |a, b| key(a).partial_cmp(&key(b)).unwrap());
             self.repel.truncate(k);
         }
+        // an escape's via-points lead elsewhere: no lining up with a gap on the way
         let aim = match via {
-            Some(v) => v,
-            None => self.choose_aim(pose.pos),
+            Some(v) => {
+                self.lineup = None;
+                v
+            }
+            None => {
+                let aim = self.choose_aim(pose.pos);
+                self.line_up(pose.pos, aim)
+            }
         };
         let clearance = self.visible_clearance();
         let p = &self.params;
@@ -768,13 +968,27 @@ impl<'w> Planner<'w> {
         if width(want) > width(config) && !fits_here(want, 0.0) {
             want = config;
         }
+        // lined up with a narrow gap: its configuration from here on
+        if let Some(l) = self.lineup.filter(|l| width(l.config) < width(want) && self.lined_up(pose, *l, aim)) {
+            want = l.config;
+        }
+        // on a narrow gap's centre line, heading elsewhere: turn to it first (a long body
+        // can stand there, and enter, only lined up)
+        if let Some(turned) = self.turn_onto_line(pose, config, aim) {
+            return StepResult { config, next: Some(turned), aim, visible: seen };
+        }
         // the chosen configuration must have a move; else narrower ones are tried
         let want_w = self.configs[want].half_width;
         let (configs, by_width) = (&self.configs, &self.by_width);
-        let order =
-            || std::iter::once(want).chain(by_width.iter().copied().filter(move |&c| configs[c].half_width < want_w));
+        // and when a narrower body does not fit where the robot stands, it goes on as it is
+        let keep = (configs[config].half_width > want_w).then_some(config);
+        let order = || {
+            std::iter::once(want)
+                .chain(by_width.iter().copied().filter(move |&c| configs[c].half_width < want_w))
+                .chain(keep)
+        };
         for c in order() {
-            if let Some((_, next)) = self.best_move(pose, c, aim) {
+            if let Some((_, next)) = self.best_move(pose, c, aim, false) {
                 return StepResult { config: c, next: Some(next), aim, visible: seen };
             }
         }
@@ -787,9 +1001,19 @@ impl<'w> Planner<'w> {
             for c in order() {
                 let hw = self.configs[c].half_width;
                 let r = (here - 0.01).min(hw + self.params.safety_margin).max(hw + m);
-                if let Some((_, next)) = self.best_move_r(pose, c, aim, r) {
+                if let Some((_, next)) = self.best_move_r(pose, c, aim, r, false) {
                     return StepResult { config: c, next: Some(next), aim, visible: seen };
                 }
+            }
+        }
+        if self.reverse {
+            // nowhere to go forward: a long body pressed against what it drove up to cannot
+            // turn where it stands. Back up, and remember not to come here again this way
+            // until the body has found room to turn
+            let back = order().find_map(|c| self.best_move(pose, c, aim, true).map(|(_, next)| (c, next)));
+            self.mark_dead_end(pose);
+            if let Some((c, next)) = back {
+                return StepResult { config: c, next: Some(next), aim, visible: seen };
             }
         }
         StepResult { config, next: None, aim, visible: seen }

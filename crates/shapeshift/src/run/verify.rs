@@ -5,6 +5,7 @@
 //! written here.
 
 use crate::record::{Outcome, RunRecord};
+use crate::robot::Configuration;
 use crate::scenario::Scenario;
 
 /// The longest step a run record may contain, metres.
@@ -97,8 +98,231 @@ fn seg_poly(a: P, b: P, poly: &[P]) -> f64 {
     d
 }
 
-/// Audits `record` against `scenario`; an empty list means the run is clean.
+/// How the auditor models the robot's body in each configuration.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum BodyModel {
+    /// The configuration's oriented rectangle, `2 half_length` along the heading and
+    /// `2 half_width` across, centred on the pose: the real robot (the default).
+    #[default]
+    Rectangle,
+    /// A disc of radius `half_width` about the pose: the paper's model. The disc of every
+    /// configuration fits inside its rectangle's width, so a disc-clean run may still hit.
+    Disc,
+}
+
+/// Audits `record` against `scenario` with the robot's real bodies (see [`verify_with`]);
+/// an empty list means the run is clean.
 pub fn verify(scenario: &Scenario, record: &RunRecord) -> Vec<Violation> {
+    verify_with(scenario, record, BodyModel::Rectangle)
+}
+
+/// The obstacles and walls in the auditor's own terms.
+struct Audit {
+    polys: Vec<Vec<P>>,
+    boxes: Vec<(P, P)>,
+    bounds: (P, P),
+}
+
+impl Audit {
+    fn wall(&self, p: P) -> f64 {
+        let (lo, hi) = self.bounds;
+        (p.0 - lo.0).min(hi.0 - p.0).min(p.1 - lo.1).min(hi.1 - p.1)
+    }
+}
+
+/// A body within this of an obstacle touches it (the turn check steps its rotation by
+/// what the clearance allows, so it must stop somewhere short of zero).
+const TOUCH: f64 = 1e-7;
+
+/// The rotation steps one turn check may take before it gives up (a body grazing an
+/// obstacle along an arc within [`TOUCH`] of it).
+const MAX_TURN_CHECKS: usize = 100_000;
+
+impl Audit {
+    fn name(&self, k: Option<usize>) -> String {
+        match k {
+            Some(k) => format!("obstacle {}", k + 1),
+            None => "a wall".into(),
+        }
+    }
+
+    /// The disc model: the segment `a`-`b` keeps `hw` from everything.
+    fn disc_motion(&self, a: P, b: P, hw: f64) -> Option<String> {
+        let mut clear = self.wall(a).min(self.wall(b));
+        let mut what = None;
+        for (k, poly) in self.polys.iter().enumerate() {
+            let c = seg_poly(a, b, poly);
+            if c < clear {
+                clear = c;
+                what = Some(k);
+            }
+        }
+        (clear < hw - 1e-9).then(|| {
+            let kind = if clear <= 0.0 { "touches" } else { "comes too close to" };
+            format!("{kind} {}: clearance {clear:.4} m < half-width {hw} m", self.name(what))
+        })
+    }
+
+    /// The body model: turn in place at `from` to `to`'s heading, drive straight to `to`
+    /// (the body sweeps the hull of its two places); `to` is `None` for the final pose
+    /// (checked standing).
+    fn body_motion(&self, from: (P, f64), to: Option<(P, f64)>, cfg: &Configuration) -> Option<String> {
+        let (hl, hw) = (cfg.half_length, cfg.half_width);
+        let in_cfg = |m: String| format!("{m} with the body of {}", cfg.name);
+        let (p, h) = from;
+        let Some((q, hq)) = to else {
+            return self.turn(p, h, h, hl, hw).map(|m| in_cfg(format!("standing {m}")));
+        };
+        if let Some(m) = self.turn(p, h, hq, hl, hw) {
+            return Some(in_cfg(format!("turning in place {m}")));
+        }
+        if dot(sub(q, p), sub(q, p)) < 1e-24 {
+            return None;
+        }
+        let mut corners = Rect::new(p, hq, hl, hw).corners().to_vec();
+        corners.extend(Rect::new(q, hq, hl, hw).corners());
+        let (c, k) = self.convex_clearance(&convex_hull(corners));
+        (c <= TOUCH).then(|| in_cfg(format!("driving straight touches {}", self.name(k))))
+    }
+
+    /// Turning in place at `c` from heading `h0` to `h1` by the smaller rotation. Steps the
+    /// rotation by clearance / half-diagonal: no point of the body moves farther than that.
+    fn turn(&self, c: P, h0: f64, h1: f64, hl: f64, hw: f64) -> Option<String> {
+        let pi = std::f64::consts::PI;
+        let mut total = (h1 - h0).rem_euclid(2.0 * pi);
+        if total > pi {
+            total -= 2.0 * pi;
+        }
+        let rho = (hl * hl + hw * hw).sqrt();
+        let mut done = 0.0f64;
+        for _ in 0..MAX_TURN_CHECKS {
+            let heading = h0 + total.signum() * done;
+            let (clear, k) = self.convex_clearance(&Rect::new(c, heading, hl, hw).corners());
+            if clear <= TOUCH {
+                return Some(format!(
+                    "touches {} at heading {heading:.4} rad ({done:.4} of a {:.4} rad turn)",
+                    self.name(k),
+                    total.abs()
+                ));
+            }
+            if done >= total.abs() {
+                return None;
+            }
+            done = (done + clear / rho).min(total.abs());
+        }
+        Some(format!("turns within {TOUCH} m of an obstacle or a wall along its arc"))
+    }
+
+    /// Clearance of the convex polygon `hull` (counter-clockwise) from everything, and what
+    /// is nearest (`None`: a wall).
+    fn convex_clearance(&self, hull: &[P]) -> (f64, Option<usize>) {
+        let mut clear = hull.iter().map(|&c| self.wall(c)).fold(f64::INFINITY, f64::min);
+        let mut what = None;
+        let (lo, hi) = bounding_box(hull);
+        for (k, poly) in self.polys.iter().enumerate() {
+            let (blo, bhi) = self.boxes[k];
+            let gap = (blo.0 - hi.0).max(lo.0 - bhi.0).max(blo.1 - hi.1).max(lo.1 - bhi.1);
+            if gap >= clear {
+                continue;
+            }
+            let c = if inside(hull[0], poly) { 0.0 } else { convex_polygon(hull, poly) };
+            if c < clear {
+                clear = c;
+                what = Some(k);
+            }
+        }
+        (clear, what)
+    }
+}
+
+/// Distance from the convex polygon `hull` (counter-clockwise) to the boundary of `poly`
+/// (0 when they meet; `poly` wholly inside `hull` meets it too). For two convex shapes
+/// apart, the nearest points include a vertex of one of them.
+fn convex_polygon(hull: &[P], poly: &[P]) -> f64 {
+    let inside_hull =
+        |p: P| (0..hull.len()).all(|i| cross(sub(hull[(i + 1) % hull.len()], hull[i]), sub(p, hull[i])) >= 0.0);
+    let mut best = f64::INFINITY;
+    let n = poly.len();
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[(i + 1) % n]);
+        if inside_hull(a) {
+            return 0.0;
+        }
+        for j in 0..hull.len() {
+            let (c, d) = (hull[j], hull[(j + 1) % hull.len()]);
+            if seg_meet(a, b, c, d) {
+                return 0.0;
+            }
+            best = best.min(point_seg(c, a, b)).min(point_seg(a, c, d));
+        }
+    }
+    best
+}
+
+/// The convex hull of `points`, counter-clockwise (Andrew's monotone chain).
+fn convex_hull(mut points: Vec<P>) -> Vec<P> {
+    points.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let mut hull: Vec<P> = Vec::with_capacity(points.len() + 1);
+    for pass in 0..2 {
+        let start = hull.len();
+        for &p in &points {
+            while hull.len() >= start + 2
+                && cross(sub(hull[hull.len() - 1], hull[hull.len() - 2]), sub(p, hull[hull.len() - 2])) <= 0.0
+            {
+                hull.pop();
+            }
+            hull.push(p);
+        }
+        hull.pop();
+        if pass == 0 {
+            points.reverse();
+        }
+    }
+    hull
+}
+
+/// The box around a polygon: lower-left and upper-right corners.
+fn bounding_box(poly: &[P]) -> (P, P) {
+    poly.iter().fold(((f64::INFINITY, f64::INFINITY), (f64::NEG_INFINITY, f64::NEG_INFINITY)), |(lo, hi), p| {
+        ((lo.0.min(p.0), lo.1.min(p.1)), (hi.0.max(p.0), hi.1.max(p.1)))
+    })
+}
+
+/// An oriented rectangle: centre, unit axis, half-length along it, half-width across.
+struct Rect {
+    c: P,
+    u: P,
+    hl: f64,
+    hw: f64,
+}
+
+impl Rect {
+    fn new(c: P, heading: f64, hl: f64, hw: f64) -> Rect {
+        Rect { c, u: (heading.cos(), heading.sin()), hl, hw }
+    }
+    fn corners(&self) -> [P; 4] {
+        let (u, v) = ((self.u.0 * self.hl, self.u.1 * self.hl), (-self.u.1 * self.hw, self.u.0 * self.hw));
+        let c = self.c;
+        [
+            (c.0 - u.0 - v.0, c.1 - u.1 - v.1),
+            (c.0 + u.0 - v.0, c.1 + u.1 - v.1),
+            (c.0 + u.0 + v.0, c.1 + u.1 + v.1),
+            (c.0 - u.0 + v.0, c.1 - u.1 + v.1),
+        ]
+    }
+}
+
+/// Audits `record` against `scenario`, the robot's body modelled by `body`; an empty list
+/// means the run is clean.
+///
+/// The motion between two poses: at pose `i` the robot turns in place, by the smallest
+/// rotation, until its axis lies along the segment to pose `i + 1` (a body is symmetric,
+/// so it may drive either way along its axis), drives straight to pose `i + 1`, and there
+/// turns in place to pose `i + 1`'s heading, all in pose `i`'s configuration. A
+/// transformation is two poses at the same place: both bodies are checked standing there.
+/// With [`BodyModel::Disc`] the headings play no part: each step's segment keeps the
+/// half-width of its configuration from every obstacle and wall.
+pub fn verify_with(scenario: &Scenario, record: &RunRecord, body: BodyModel) -> Vec<Violation> {
     let mut out = Vec::new();
     let mut bad = |step: Option<usize>, message: String| out.push(Violation { step, message });
     let steps = &record.steps;
@@ -109,10 +333,12 @@ pub fn verify(scenario: &Scenario, record: &RunRecord) -> Vec<Violation> {
     let polys: Vec<Vec<P>> =
         scenario.world.obstacles.iter().map(|o| o.points.iter().map(|p| (p.x, p.y)).collect()).collect();
     let b = scenario.world.bounds;
-    let wall = |p: P| (p.0 - b.min.x).min(b.max.x - p.0).min(p.1 - b.min.y).min(b.max.y - p.1);
+    let audit = Audit {
+        boxes: polys.iter().map(|p| bounding_box(p)).collect(),
+        polys,
+        bounds: ((b.min.x, b.min.y), (b.max.x, b.max.y)),
+    };
     let allowed = &scenario.configurations;
-    let half_width = |name: &str| scenario.robot.get(name).map(|c| c.half_width);
-
     // start pose and configuration
     let s0 = &steps[0];
     if (s0.x - scenario.start.x).abs() > 1e-9 || (s0.y - scenario.start.y).abs() > 1e-9 {
@@ -170,20 +396,15 @@ pub fn verify(scenario: &Scenario, record: &RunRecord) -> Vec<Violation> {
         if len > MAX_STEP + 1e-9 {
             bad(Some(i), format!("step of {len:.4} m is longer than {MAX_STEP} m"));
         }
-        let Some(hw) = half_width(cfg_name) else { continue };
-        let mut clear = wall(here).min(wall(seg_end));
-        let mut what = String::from("a wall");
-        for (k, poly) in polys.iter().enumerate() {
-            let c = seg_poly(here, seg_end, poly);
-            if c < clear {
-                clear = c;
-                what = format!("obstacle {}", k + 1);
-            }
-        }
-        if clear < hw - 1e-9 {
-            let kind = if clear <= 0.0 { "touches" } else { "comes too close to" };
+        let Some(cfg) = scenario.robot.get(cfg_name) else { continue };
+        let next = steps.get(i + 1).map(|n| ((n.x, n.y), n.heading));
+        let problem = match body {
+            BodyModel::Disc => audit.disc_motion(here, seg_end, cfg.half_width),
+            BodyModel::Rectangle => audit.body_motion((here, s.heading), next, cfg),
+        };
+        if let Some(message) = problem {
             let seg = if i + 1 < steps.len() { format!("segment to step {}", i + 1) } else { "final pose".into() };
-            bad(Some(i), format!("{seg} {kind} {what}: clearance {clear:.4} m < half-width {hw} m of {cfg_name}"));
+            bad(Some(i), format!("{seg} {message}"));
         }
     }
     // transformations: the pose where the robot changes is checked for the new configuration
