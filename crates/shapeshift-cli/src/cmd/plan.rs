@@ -24,7 +24,8 @@ pub struct Args {
     #[arg(long)]
     max_steps: Option<usize>,
     /// How the escape GA sets its crossover and mutation rates: adaptive (eq. 8-9 as
-    /// corrected in NOTES.md), printed (eq. 9 as printed), simple (fixed Pc 0.8, Pm 0.05).
+    /// corrected in docs/paper-notes.md), printed (eq. 9 as printed), simple (fixed Pc 0.8,
+    /// Pm 0.05).
     #[arg(long, value_enum)]
     ga: Option<GaArg>,
     /// The bare field: no local-minimum escape.
@@ -99,7 +100,7 @@ pub enum ObjectiveArg {
 /// `--ga` values.
 #[derive(Clone, Copy, clap::ValueEnum)]
 pub enum GaArg {
-    /// Eq. 8-9 with the corrections of NOTES.md.
+    /// Eq. 8-9 with the corrections of docs/paper-notes.md.
     Adaptive,
     /// Eq. 9 exactly as printed.
     Printed,

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum GaMode {
-    /// Eq. 8 for Pc, and eq. 9 in its corrected form (see NOTES.md) for Pm:
+    /// Eq. 8 for Pc, and eq. 9 in its corrected form (see docs/paper-notes.md) for Pm:
     /// rates fall linearly from `pc1`/`pm1` at `f_av` to `pc2`/`pm2` at `f_max`.
     #[default]
     Adaptive,

@@ -1,8 +1,8 @@
 //! Local minima: the robot's memory of what it sensed, trap detection, and the GA escape.
 //!
 //! The paper (section 2.3) says only that an adaptive GA gets the robot out of local
-//! minima. Our reading (NOTES.md): detect lack of progress, oscillation or a vanishing
-//! step; then let the GA choose a few via-points among what the robot has sensed; follow
+//! minima. Our reading (docs/paper-notes.md): detect lack of progress, oscillation or a
+//! vanishing step; then let the GA choose a few via-points among what the robot has sensed; follow
 //! them with the field; resume. A chromosome is `via_points` points, each an offset of up to
 //! `radius` metres from the robot. The fitness (maximised) is minus the sum of
 //! - the distance from the last via-point to the target, plus `blocked_penalty` when the
