@@ -17,7 +17,7 @@
 //! (The rest as documented: `multi_line_string ::= "<<<|" EOL strings "|>>>" EOL`,
 //! `property ::= property_name " " property_type EOL`, types BOOLEAN, INTEGER, REAL; names
 //! other than property names carry no whitespace.) The real `ompl_benchmark_statistics`
-//! (Debian's ompl-demos) is not needed here; it was run once by hand (see the README).
+//! (Debian's ompl-demos) is not needed here; it was run once by hand (see docs/formats.md).
 
 use shapeshift_bench::bench::{self, LogMeta, PlannerKind, Suite, OMPL_PROPERTIES};
 

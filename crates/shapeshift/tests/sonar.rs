@@ -155,8 +155,9 @@ fn sonar_trap_close_pair() {
 /// rangers cannot see the middle ahead of the robot, the memory's wall is in fragments
 /// whose holes look like gaps, and the memory's opening there is at most about 0.55 m
 /// where Table 1 wants 0.56 m for L. The gap allowance (`SonarOptions::gap_allowance`)
-/// keeps such a gap open for routing; with it (and the seventh session's other changes)
-/// 200 of seeds 0-199 arrive (README, "Sonar perception"), against 177 before.
+/// keeps such a gap open for routing; with it (and with backing off along the robot's own
+/// steps and readings without echo keeping surfaces just seen) 200 of seeds 0-199 arrive
+/// (docs/experiments.md, "How the defaults were reached"), against 177 without the three.
 #[test]
 fn sonar_gap_ladder() {
     all_reach("gap-ladder");
@@ -338,7 +339,7 @@ fn sonar_other_seeds_never_collide() {
 /// for T, d or L, down to 0.57 m, and clutter), seeds 0-9, in sonar mode with the realistic
 /// preset. Every run is audited clean, and at least 9 of the 10 arrive (all 10 do; on seeds
 /// 0-89, 81 of 90 arrive and none collides; a barrier whose only gaps are L's 0.57-0.59 m
-/// is the usual failure; see README).
+/// is the usual failure; see docs/experiments.md).
 #[test]
 fn sonar_random_worlds_arrive_and_never_collide() {
     let arrived = (0..10).filter(|&seed| random_world_run(seed).outcome == Outcome::Reached).count();
@@ -380,10 +381,11 @@ fn one_gap_world(width: f64, offset: f64) -> shapeshift::scenario::Scenario {
     shapeshift::scenario::Scenario::from_toml(&text, "<one-gap>").unwrap()
 }
 
-/// How narrow a gap the sonar robot finds (README, "How narrow a gap"): a gap 0.39 m
+/// How narrow a gap the sonar robot finds (docs/experiments.md, "How narrow a gap"): a gap 0.39 m
 /// wider than L (0.75 m), on the line or 2.5 m off it, and one d fits with 0.3 m to spare
 /// (0.9 m, off the line) are found on every seed, without touching the wall. Narrower ones
-/// are found on some seeds only (0.65 m: 19 of 20 on the line, 17 off it; seventh session).
+/// are found on some seeds only (0.65 m: 19 of 20 on the line, 17 off it, with the current
+/// defaults).
 #[test]
 fn sonar_finds_a_gap_0_4_m_wider_than_its_narrowest_shape() {
     for (width, offset) in [(0.75, 0.0), (0.75, 2.5), (0.9, 2.5)] {

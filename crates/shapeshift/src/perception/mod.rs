@@ -50,7 +50,7 @@ pub struct MemoryParams {
     /// (realistic noise, seeds 0-59) 0.07 m with a 0.09 m safety margin lets 766 of 780
     /// runs arrive against 752 with 0.1 m and 0.08 m (gap-ladder 54/60 against 37/60),
     /// neither with a collision; 0.05 m lets all gap-ladder runs through but loses trap
-    /// runs and grazes walls (README). Default 0.07.
+    /// runs and grazes walls (docs/experiments.md). Default 0.07.
     pub cell: f64,
     /// Seconds a hit seen again from elsewhere at least twice is remembered after it was
     /// last seen, for the planner. Default 30.

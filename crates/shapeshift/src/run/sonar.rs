@@ -233,7 +233,8 @@ pub struct SonarOptions {
     /// the gap for good. Metres; `None`: no scans. Default `None` (off: with 0.1 m memory
     /// cells, over the built-in scenarios, realistic noise, seeds 0-19, `Some(1.6)` lets
     /// more gap-ladder runs through, 15 of 20 against 13, but fewer trap-dead-end,
-    /// trap-cup and paper-fig4 runs, and one paper-fig4 run grazes a wall; see the README).
+    /// trap-cup and paper-fig4 runs, and one paper-fig4 run grazes a wall; see
+    /// docs/experiments.md).
     pub scan_range: Option<f64>,
     /// At most one scan per this many metres of travel. Default 1.0.
     pub scan_every: f64,
