@@ -26,3 +26,8 @@ pub use planning::{aga, escape, field, params, planner};
 pub use run::{oracle as sim, record, sonar as robotsim, verify};
 pub use sensing::{can, drive, sensors};
 pub use world::{builtin, randworld, robot, scenario};
+
+/// The README's Rust examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;
