@@ -18,11 +18,11 @@ use crate::geometry::{
     closest_points_segment_segment, distance2_point_segment, distance2_rect_segment, distance2_segment_segment,
     drive_rect, segments_intersect, turn_clears, wrap_angle, Aabb, OrientedRect, SweptSegment, Vec2,
 };
-use std::collections::VecDeque;
-use std::f64::consts::PI;
 use crate::params::PlannerParams;
 use crate::robot::Configuration;
 use crate::world::{Stamp, World};
+use std::collections::VecDeque;
+use std::f64::consts::PI;
 
 /// The robot's pose.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -687,8 +687,16 @@ impl<'w> Planner<'w> {
         }
         let cfg = &self.configs[config];
         let clearance = |r: &OrientedRect| self.body_clearance(r);
-        turn_clears(pose.pos, pose.heading, heading, cfg.half_length, cfg.half_width, self.params.safety_margin, clearance)
-            .then_some(Pose { pos: pose.pos, heading })
+        turn_clears(
+            pose.pos,
+            pose.heading,
+            heading,
+            cfg.half_length,
+            cfg.half_width,
+            self.params.safety_margin,
+            clearance,
+        )
+        .then_some(Pose { pos: pose.pos, heading })
     }
 
     /// Eq. 5/7: the penalty at `q` is the attraction along the route through the aim plus
@@ -768,9 +776,9 @@ impl<'w> Planner<'w> {
     /// Whether arriving at `q` with `heading` comes back to a remembered dead end: near its
     /// place, facing its way.
     fn is_dead_end(&self, q: Vec2, heading: f64) -> bool {
-        self.dead_ends.iter().any(|d| {
-            d.pos.dist(q) < DEAD_END_NEAR && wrap_angle(d.heading - heading).abs() < DEAD_END_HEADING
-        })
+        self.dead_ends
+            .iter()
+            .any(|d| d.pos.dist(q) < DEAD_END_NEAR && wrap_angle(d.heading - heading).abs() < DEAD_END_HEADING)
     }
 
     /// The best move in configuration `c`, if any is clear.

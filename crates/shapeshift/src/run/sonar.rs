@@ -88,9 +88,11 @@
 //! the pose estimate and the sonar returns up to the next step.
 
 use crate::can::{decode, encode, BusParams, CanBus, CanFrame, Message, SimBus};
-use crate::drive::{track_to, turn_to, Drive, DriveLimits, DriveParams, DriveState, Pose, TrackPhase, TransformTimes};
+use crate::drive::{
+    track_back, track_to, turn_to, Drive, DriveLimits, DriveParams, DriveState, Pose, TrackPhase, TransformTimes,
+};
 use crate::escape::{DistanceField, EscapeFollow, EscapeProblem, FollowStep, Memory, TrapDetector};
-use crate::geometry::{wrap_angle, Aabb, Vec2};
+use crate::geometry::{body_rect, distance2_rect_segment, turn_clears, wrap_angle, Aabb, OrientedRect, Vec2};
 use crate::params::PlannerParams;
 use crate::perception::{MemoryParams, SonarMemory};
 use crate::planner::{self, Planner};
@@ -106,6 +108,7 @@ use crate::world::{Stamp, World};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
+use std::f64::consts::{FRAC_PI_2, PI};
 
 /// A gap counts as looked through when a cone carved the cell beyond its middle within
 /// this many seconds.
@@ -542,8 +545,10 @@ enum State {
     Start { until: f64 },
     /// Plan at this tick.
     Plan,
-    /// Following a planned step (local frame).
-    Track { from: Vec2, to: Vec2, since: f64, look: bool, last: bool },
+    /// Following a planned step (local frame); `reverse`: backing up along it.
+    Track { from: Vec2, to: Vec2, since: f64, look: bool, last: bool, reverse: bool },
+    /// Turning in place to a heading (local frame), then plan.
+    Turn { heading: f64 },
     /// Standing still, the rangers looking, until then; then plan.
     Look { until: f64 },
     /// Braking to a stop; then plan.
@@ -574,6 +579,8 @@ pub struct MainControl<'w> {
     no_echo: [bool; SONAR_COUNT],
     no_echo_free: bool,
     footprint_margin: Option<f64>,
+    /// See [`SonarOptions::recovery_margin`].
+    recovery_margin: f64,
     params: PlannerParams,
     drive_params: DriveParams,
     look_turn: f64,
@@ -685,6 +692,7 @@ impl<'w> MainControl<'w> {
             no_echo: [false; SONAR_COUNT],
             no_echo_free: so.no_echo_free,
             footprint_margin: so.footprint_margin,
+            recovery_margin: so.recovery_margin,
             robot_index,
             drive_params: so.drive.clone(),
             look_turn: so.look_turn_deg.to_radians(),
@@ -854,6 +862,7 @@ impl<'w> MainControl<'w> {
         let (l, r) = self.control(now, &mut out);
         let a = match self.state {
             State::Track { .. } if (l - r).abs() > 1e-6 && (l + r).abs() < 1e-6 => 1,
+            State::Turn { .. } => 1,
             State::Track { .. } => 0,
             State::Look { .. } | State::Scan { .. } => 2,
             State::Stop => 3,
@@ -998,11 +1007,24 @@ impl<'w> MainControl<'w> {
                     let w = (0.5 * lim.max_speed).min(0.6 * lim.track_width);
                     return (-w, w);
                 }
-                State::Track { from, to, since, look, last } => {
+                State::Turn { heading } => {
                     let st = DriveState { pose: self.local, v_left: self.speeds.0, v_right: self.speeds.1 };
                     let lim = DriveLimits::new(&self.allowed[self.config], &self.drive_params);
-                    let cmd = track_to(&st, &lim, &self.drive_params, from, to);
-                    let forward = 0.5 * (self.speeds.0 + self.speeds.1);
+                    let cmd = turn_to(&st, &lim, &self.drive_params, heading);
+                    if cmd.phase != TrackPhase::Arrived {
+                        return (cmd.left, cmd.right);
+                    }
+                    self.state = State::Plan;
+                }
+                State::Track { from, to, since, look, last, reverse } => {
+                    let st = DriveState { pose: self.local, v_left: self.speeds.0, v_right: self.speeds.1 };
+                    let lim = DriveLimits::new(&self.allowed[self.config], &self.drive_params);
+                    let cmd = if reverse {
+                        track_back(&st, &lim, &self.drive_params, from, to)
+                    } else {
+                        track_to(&st, &lim, &self.drive_params, from, to)
+                    };
+                    let forward = (0.5 * (self.speeds.0 + self.speeds.1)).abs();
                     match cmd.phase {
                         TrackPhase::Arrived => {
                             if last {
@@ -1016,7 +1038,7 @@ impl<'w> MainControl<'w> {
                             self.state = State::Plan;
                         }
                         TrackPhase::Turning => {
-                            if forward.abs() > 0.02 {
+                            if forward > 0.02 {
                                 // brake before turning in place (no swerving off the plan)
                                 return (0.0, 0.0);
                             }
@@ -1062,8 +1084,14 @@ impl<'w> MainControl<'w> {
         }
         if est.pos.dist(self.goal) <= self.goal_tolerance {
             if let Some(last) = self.planner.final_step_sensed(&ppose, self.config, Some(&self.segs)) {
-                self.state =
-                    State::Track { from: self.local.pos, to: last.pos - offset, since: now, look: false, last: true };
+                self.state = State::Track {
+                    from: self.local.pos,
+                    to: last.pos - offset,
+                    since: now,
+                    look: false,
+                    last: true,
+                    reverse: false,
+                };
                 return;
             }
         }
@@ -1080,7 +1108,7 @@ impl<'w> MainControl<'w> {
         let scan = probe
             .map(|p| (p.0, Some(p.1)))
             .or_else(|| self.scan_due(est.pos, via.unwrap_or(self.goal), &r).map(|h| (h, None)));
-        if let Some((headings, probed)) = scan {
+        if let Some((headings, probed)) = scan.filter(|(h, _)| self.turns_clear(h)) {
             if self.moving() {
                 self.state = State::Stop;
             } else {
@@ -1123,16 +1151,34 @@ impl<'w> MainControl<'w> {
         // kept for this one, or the middle of a gap it has reached) is no move; tracking it
         // would turn toward an arbitrary heading and plan again on the spot, and the trap
         // detector, fed by real steps only, would never see it
+        if let Some(n) =
+            r.next.filter(|n| n.pos.dist(est.pos) < 0.03 && wrap_angle(n.heading - est.heading).abs() > 0.05)
+        {
+            // a turn in place (onto a narrow gap's centre line)
+            if self.moving() {
+                self.state = State::Stop;
+            } else {
+                self.state = State::Turn { heading: wrap_angle(self.local.heading + (n.heading - est.heading)) };
+            }
+            return;
+        }
         match r.next.filter(|n| n.pos.dist(est.pos) >= 0.03) {
             None => {
                 // no move: back off along the path it came by, one step at a time (where
                 // the robot has been is free, and its disc turns in place anywhere); a
                 // few times in a row, it is trapped
                 self.backoffs += 1;
-                match self.back_off_point(self.local.pos) {
-                    Some(back) if self.backoffs <= MAX_BACKOFFS => {
-                        self.state =
-                            State::Track { from: self.local.pos, to: back, since: now, look: false, last: false };
+                let back = self.back_off_point(self.local.pos).filter(|_| self.backoffs <= MAX_BACKOFFS);
+                match back.and_then(|b| self.back_off_way(b).map(|reverse| (b, reverse))) {
+                    Some((back, reverse)) => {
+                        self.state = State::Track {
+                            from: self.local.pos,
+                            to: back,
+                            since: now,
+                            look: false,
+                            last: false,
+                            reverse,
+                        };
                         return;
                     }
                     _ => {
@@ -1146,13 +1192,16 @@ impl<'w> MainControl<'w> {
                 self.backoffs = 0;
                 let to = next.pos - offset;
                 let d = to - self.local.pos;
-                let turn = if d.norm() > 1e-9 { wrap_angle(d.angle() - self.local.heading).abs() } else { 0.0 };
+                // the planner backs up with its heading turned away from the move
+                let reverse = d.norm() > 1e-9 && wrap_angle(next.heading - d.angle()).abs() > FRAC_PI_2;
+                let face = if reverse { wrap_angle(d.angle() + PI) } else { d.angle() };
+                let turn = if d.norm() > 1e-9 { wrap_angle(face - self.local.heading).abs() } else { 0.0 };
                 let look = turn > self.look_turn;
                 if look && self.moving() {
                     self.state = State::Stop;
                     return;
                 }
-                self.state = State::Track { from: self.local.pos, to, since: now, look, last: false };
+                self.state = State::Track { from: self.local.pos, to, since: now, look, last: false, reverse };
                 if look {
                     // only turning: the escape bookkeeping waits for the real step
                     return;
@@ -1330,9 +1379,14 @@ impl<'w> MainControl<'w> {
             // first look around: a phantom in a blind spot may be all that holds it
             self.last_look_around = (self.travelled, now);
             self.looked_for_trap = true;
-            self.detector.reset();
-            self.state = State::LookAround { turned: 0.0, last_heading: self.local.heading };
-            return;
+            let h = self.est.pose().heading;
+            let quarters = [1.0, 2.0, 3.0, 4.0].map(|k| h + k * FRAC_PI_2);
+            // only where the body can make the whole turn
+            if self.turns_clear(&quarters) {
+                self.detector.reset();
+                self.state = State::LookAround { turned: 0.0, last_heading: self.local.heading };
+                return;
+            }
         }
         if let Some(why) = trapped {
             if !can_escape {
@@ -1364,6 +1418,41 @@ impl<'w> MainControl<'w> {
         } else if self.since_best >= self.params.stuck_window && !can_escape {
             self.finish(Outcome::Stuck);
         }
+    }
+
+    /// How to drive back to `back` (local frame): backing up (`Some(true)`) or forward
+    /// (`Some(false)`), whichever needs the smaller turn in place that the body can make;
+    /// `None` when it can make neither.
+    fn back_off_way(&self, back: Vec2) -> Option<bool> {
+        let d = back - self.local.pos;
+        if d.norm() < 1e-9 {
+            return None;
+        }
+        let facing = |reverse: bool| if reverse { wrap_angle(d.angle() + PI) } else { d.angle() };
+        let turn = |reverse: bool| wrap_angle(facing(reverse) - self.local.heading).abs();
+        let first = turn(true) <= turn(false);
+        let est = self.est.pose().heading - self.local.heading;
+        [first, !first].into_iter().find(|&reverse| self.turns_clear(&[facing(reverse) + est]))
+    }
+
+    /// Whether the body, turning in place where the robot stands from its heading to each
+    /// of `headings` in turn (by the smaller rotation each time), keeps the safety margin
+    /// from what the memory holds; a robot already closer than that may turn without
+    /// coming closer, down to [`SonarOptions::recovery_margin`].
+    fn turns_clear(&self, headings: &[f64]) -> bool {
+        let est = self.est.pose();
+        let cfg = &self.allowed[self.config];
+        let clearance = |r: &OrientedRect| {
+            self.segs.iter().map(|&(_, a, b)| distance2_rect_segment(r, a, b)).fold(f64::INFINITY, f64::min).sqrt()
+        };
+        let here = clearance(&body_rect(est.pos, est.heading, cfg.half_length, cfg.half_width));
+        let margin = self.params.safety_margin.min(here - 0.01).max(self.recovery_margin);
+        let mut from = est.heading;
+        headings.iter().all(|&to| {
+            let ok = turn_clears(est.pos, from, to, cfg.half_length, cfg.half_width, margin, clearance);
+            from = to;
+            ok
+        })
     }
 
     fn distance_field(&mut self, now: f64, clearance: f64) -> DistanceField {
@@ -1617,16 +1706,23 @@ impl<'a> SonarSim<'a> {
             self.hub.send(tm, m);
         }
         let truth = self.motor.drive.state.pose;
+        // the record: the true pose whenever it or the configuration changed, so the
+        // auditor sees every turn and drive the body made
+        let config = self.main.config();
+        let last = self.steps.last().unwrap();
+        if last.pos().dist(truth.pos) > 1e-9
+            || (last.heading - truth.heading).abs() > 1e-9
+            || last.configuration != self.names[config]
+        {
+            let st = self.step_at(tm, truth, config);
+            self.steps.push(st);
+            let e = self.main.estimate();
+            self.sensed.push(SensedStep { estimate: [e.pos.x, e.pos.y, e.heading], sonar: vec![] });
+        }
         for ev in self.main.take_events() {
             match ev {
-                MainEvent::Planned { config, estimate } | MainEvent::Transformed { config, estimate } => {
+                MainEvent::Planned { estimate, .. } | MainEvent::Transformed { estimate, .. } => {
                     self.worst_err = self.worst_err.max(estimate.pos.dist(truth.pos));
-                    let st = self.step_at(tm, truth, config);
-                    self.steps.push(st);
-                    self.sensed.push(SensedStep {
-                        estimate: [estimate.pos.x, estimate.pos.y, estimate.heading],
-                        sonar: vec![],
-                    });
                 }
                 MainEvent::Escaped(mut e) => {
                     e.step = self.steps.len() - 1;

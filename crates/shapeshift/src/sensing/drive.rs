@@ -399,6 +399,22 @@ pub fn track_to(state: &DriveState, limits: &DriveLimits, params: &DriveParams, 
     TrackCommand { left: l, right: r, phase: TrackPhase::Driving }
 }
 
+/// Track commands that follow the segment `from`-`to` backing up: [`track_to`] for the
+/// robot turned about (its rear leading), the tracks' roles swapped and reversed. A long
+/// body backs out of where it cannot turn.
+pub fn track_back(
+    state: &DriveState,
+    limits: &DriveLimits,
+    params: &DriveParams,
+    from: Vec2,
+    to: Vec2,
+) -> TrackCommand {
+    let pose = Pose { pos: state.pose.pos, heading: wrap_angle(state.pose.heading + std::f64::consts::PI) };
+    let turned = DriveState { pose, v_left: -state.v_right, v_right: -state.v_left };
+    let c = track_to(&turned, limits, params, from, to);
+    TrackCommand { left: -c.right, right: -c.left, phase: c.phase }
+}
+
 /// The command that turns the robot in place to `heading`: [`TrackPhase::Turning`] until
 /// it faces it (within the heading tolerance) and has stopped spinning, then
 /// [`TrackPhase::Arrived`] with zero speeds. Braked like the turns of [`track_to`].
@@ -654,6 +670,28 @@ mod tests {
         let worst = seen.iter().map(|(_, pose)| u.cross(pose.pos - from).abs()).fold(0.0, f64::max);
         assert!(worst < 0.01, "strayed {worst} m from the line");
         assert_eq!((d.state.v_left, d.state.v_right), (0.0, 0.0));
+    }
+
+    #[test]
+    fn track_back_backs_up_along_the_segment_without_turning_round() {
+        let c = t_config();
+        let p = DriveParams::default();
+        // facing +x, backing up 1.5 m toward -x, a little off the axis
+        let mut d = Drive::new(Pose::new(0.0, 0.0, 0.0), &c, &p);
+        let (from, to) = (Vec2::new(0.0, 0.0), Vec2::new(-1.5, 0.1));
+        let mut worst_turn = 0.0f64;
+        for _ in 0..5000 {
+            let cmd = track_back(&d.state, &d.limits(), &p, from, to);
+            worst_turn = worst_turn.max(wrap_angle(d.state.pose.heading).abs());
+            d.command(cmd.left, cmd.right);
+            d.step(0.02);
+            if cmd.phase == TrackPhase::Arrived && d.state.v_left == 0.0 && d.state.v_right == 0.0 {
+                break;
+            }
+        }
+        assert!(d.state.pose.pos.dist(to) < 0.02, "ended at {:?}", d.state.pose.pos);
+        // it turned only by the segment's small angle, never round
+        assert!(worst_turn < 0.1, "turned {worst_turn} rad");
     }
 
     #[test]
