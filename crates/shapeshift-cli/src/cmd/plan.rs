@@ -1,6 +1,7 @@
 //! `shapeshift plan`: plan a run and write its record.
 
 use shapeshift::record::Outcome;
+use shapeshift::verify::BodyModel;
 use std::process::ExitCode;
 
 /// Arguments of `plan`.
@@ -213,11 +214,19 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let files: Vec<(&std::path::Path, &[u8])> =
         json.iter().chain(pic.iter()).map(|(p, text)| (p.as_path(), text.as_bytes())).collect();
     super::write_files_atomic(&files)?;
-    // the run audited, as `verify` would: a path that touches an obstacle is no success
-    let violations = shapeshift::verify::verify(&sc, &rec);
+    // the run audited, as `verify` would: a path on which the robot's body touches an
+    // obstacle is no success. The reference planner's discs are a lower bound on the
+    // bodies' shortest path, audited as the discs they are
+    let reference = rec.planner == "reference";
+    let model = if reference { BodyModel::Disc } else { BodyModel::Rectangle };
+    let violations = shapeshift::verify::verify_with(&sc, &rec, model);
+    let what = if reference { "auditor (discs)" } else { "auditor        " };
     match violations.first() {
-        None => outln!("auditor        clean"),
-        Some(first) => outln!("auditor        {} violation(s), first: {first}", violations.len()),
+        None => outln!("{what} clean"),
+        Some(first) => outln!("{what} {} violation(s), first: {first}", violations.len()),
+    }
+    if !reference && !violations.is_empty() && shapeshift::verify::verify_with(&sc, &rec, BodyModel::Disc).is_empty() {
+        outln!("               (clean as the paper's discs: the robot planned as discs, its real bodies touch)");
     }
     Ok(if rec.outcome == Outcome::Reached && violations.is_empty() { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }

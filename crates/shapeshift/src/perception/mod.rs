@@ -37,7 +37,7 @@
 //! simplified (every hit within [`MemoryParams::simplify`] of a segment) into segments. A lone hit is
 //! a segment of length zero.
 
-use crate::geometry::{Aabb, Vec2};
+use crate::geometry::{Aabb, OrientedRect, Vec2};
 use serde::{Deserialize, Serialize};
 
 /// Coefficients of the sonar memory. Defaults in each field's doc.
@@ -423,6 +423,32 @@ impl SonarMemory {
                     self.cells[j * self.nx + i].free = tf;
                 }
                 self.drop_hits(i, j, |p| p.dist(c) < r);
+            }
+        }
+    }
+
+    /// [`SonarMemory::clear_disc`] for a rectangle: the hits inside `r` are removed and the
+    /// cells wholly inside it marked free at `t` (the robot's body stands there).
+    pub fn clear_rect(&mut self, t: f64, r: &OrientedRect) {
+        if !(r.half_length > 0.0 && r.half_width > 0.0 && r.center.is_finite()) {
+            return;
+        }
+        let Some((x0, y0, x1, y1)) = self.cell_range(&r.aabb()) else { return };
+        let cell = self.params.cell;
+        let inner = OrientedRect {
+            half_length: r.half_length - cell * std::f64::consts::FRAC_1_SQRT_2,
+            half_width: r.half_width - cell * std::f64::consts::FRAC_1_SQRT_2,
+            ..*r
+        };
+        let tf = t as f32;
+        for j in y0..=y1 {
+            for i in x0..=x1 {
+                let centre =
+                    Vec2::new(self.origin.x + (i as f64 + 0.5) * cell, self.origin.y + (j as f64 + 0.5) * cell);
+                if inner.half_length > 0.0 && inner.half_width > 0.0 && inner.contains(centre) {
+                    self.cells[j * self.nx + i].free = tf;
+                }
+                self.drop_hits(i, j, |p| r.contains(p));
             }
         }
     }

@@ -143,6 +143,8 @@ pub struct Planner<'w> {
     gap_allowance: f64,
     /// See [`Planner::set_reverse`].
     reverse: bool,
+    /// See [`Planner::set_bodies`].
+    bodies: bool,
     /// The narrow gap being lined up with.
     lineup: Option<LineUp>,
     /// The last poses with no move forward.
@@ -179,9 +181,19 @@ impl<'w> Planner<'w> {
             turn_weight: 0.0,
             gap_allowance: 0.0,
             reverse: true,
+            bodies: true,
             lineup: None,
             dead_ends: VecDeque::with_capacity(DEAD_ENDS),
         }
+    }
+
+    /// Whether the robot moves its real bodies (true, the default): each configuration's
+    /// oriented rectangle turning in place and driving, lining up with gaps it cannot turn
+    /// in, backing up where it cannot turn. With false, each configuration is the paper's
+    /// disc of its half-width, which turns anywhere: no lining up, no backing up, and the
+    /// run is only as safe as that model (the auditor's [`crate::verify::BodyModel::Disc`]).
+    pub fn set_bodies(&mut self, bodies: bool) {
+        self.bodies = bodies;
     }
 
     /// Whether the robot may back up, its heading turned away from the move, when no move
@@ -735,6 +747,9 @@ impl<'w> Planner<'w> {
     fn move_clear(&self, pose: &Pose, q: Vec2, heading: f64, c: usize, margin: f64) -> bool {
         let cfg = &self.configs[c];
         let (hl, hw) = (cfg.half_length, cfg.half_width);
+        if !self.bodies {
+            return self.step_clear(pose.pos, q, hw + margin);
+        }
         // the disc round the whole body clears: so does the body, at any heading
         if self.step_clear(pose.pos, q, hl.hypot(hw) + margin) {
             return true;
@@ -936,10 +951,11 @@ impl<'w> Planner<'w> {
                 self.lineup = None;
                 v
             }
-            None => {
+            None if self.bodies => {
                 let aim = self.choose_aim(pose.pos);
                 self.line_up(pose.pos, aim)
             }
+            None => self.choose_aim(pose.pos),
         };
         let clearance = self.visible_clearance();
         let p = &self.params;
@@ -989,7 +1005,7 @@ impl<'w> Planner<'w> {
         let want_w = self.configs[want].half_width;
         let (configs, by_width) = (&self.configs, &self.by_width);
         // and when a narrower body does not fit where the robot stands, it goes on as it is
-        let keep = (configs[config].half_width > want_w).then_some(config);
+        let keep = (self.bodies && configs[config].half_width > want_w).then_some(config);
         let order = || {
             std::iter::once(want)
                 .chain(by_width.iter().copied().filter(move |&c| configs[c].half_width < want_w))
@@ -1014,7 +1030,7 @@ impl<'w> Planner<'w> {
                 }
             }
         }
-        if self.reverse {
+        if self.reverse && self.bodies {
             // nowhere to go forward: a long body pressed against what it drove up to cannot
             // turn where it stands. Back up, and remember not to come here again this way
             // until the body has found room to turn

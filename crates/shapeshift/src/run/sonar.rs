@@ -263,6 +263,12 @@ pub struct SonarOptions {
     /// ([`SonarMemory::insert_no_echo`]): how the robot learns that a corridor or a gap
     /// is open beyond its rangers' reach. Default true.
     pub no_echo_free: bool,
+    /// Plan, turn and back up with each configuration's real body (its oriented rectangle)
+    /// against the memory, as oracle mode does ([`Planner::set_bodies`]). Off, the robot
+    /// plans as the paper's discs, and its runs are audited as discs. Default false: with
+    /// bodies the memory's spill and holes pin long bodies too often (see
+    /// docs/experiments.md).
+    pub bodies: bool,
     /// At each plan the robot's own disc, less this margin, is marked free in the memory
     /// ([`SonarMemory::clear_disc`]; `None`: not). Default `Some(0.05)`.
     pub footprint_margin: Option<f64>,
@@ -300,6 +306,7 @@ impl Default for SonarOptions {
             scan_look: 0.35,
             max_time: None,
             no_echo_free: true,
+            bodies: false,
             footprint_margin: Some(0.05),
             record_sensors: false,
             log_frames: false,
@@ -578,6 +585,8 @@ pub struct MainControl<'w> {
     /// Per ranger: its last reading had no echo.
     no_echo: [bool; SONAR_COUNT],
     no_echo_free: bool,
+    /// See [`SonarOptions::bodies`].
+    bodies: bool,
     footprint_margin: Option<f64>,
     /// See [`SonarOptions::recovery_margin`].
     recovery_margin: f64,
@@ -678,6 +687,7 @@ impl<'w> MainControl<'w> {
         let world = &scenario.world;
         let mut planner = Planner::new(world, &params, &allowed, scenario.goal);
         planner.set_recovery(Some(so.recovery_margin));
+        planner.set_bodies(so.bodies);
         planner.set_gap_allowance(so.gap_allowance);
         planner.set_turn_weight(so.turn_weight);
         let start = Pose { pos: scenario.start, heading: scenario.start_heading };
@@ -691,6 +701,7 @@ impl<'w> MainControl<'w> {
             max_range: so.sensors.sonar.max_range,
             no_echo: [false; SONAR_COUNT],
             no_echo_free: so.no_echo_free,
+            bodies: so.bodies,
             footprint_margin: so.footprint_margin,
             recovery_margin: so.recovery_margin,
             robot_index,
@@ -1067,7 +1078,13 @@ impl<'w> MainControl<'w> {
         let ppose = planner::Pose { pos: est.pos, heading: est.heading };
         let offset = est.pos - self.local.pos;
         if let Some(m) = self.footprint_margin {
-            self.memory.clear_disc(now, self.local.pos, self.allowed[self.config].half_width - m);
+            let cfg = &self.allowed[self.config];
+            if self.bodies {
+                let body = body_rect(self.local.pos, self.local.heading, cfg.half_length - m, cfg.half_width - m);
+                self.memory.clear_rect(now, &body);
+            } else {
+                self.memory.clear_disc(now, self.local.pos, cfg.half_width - m);
+            }
         }
         self.gather(now, None);
         if self.path_back.back().is_none_or(|p| p.dist(self.local.pos) >= 0.03) {
@@ -1424,6 +1441,10 @@ impl<'w> MainControl<'w> {
     /// (`Some(false)`), whichever needs the smaller turn in place that the body can make;
     /// `None` when it can make neither.
     fn back_off_way(&self, back: Vec2) -> Option<bool> {
+        if !self.bodies {
+            // a disc turns anywhere: forward, as the paper's robot does
+            return Some(false);
+        }
         let d = back - self.local.pos;
         if d.norm() < 1e-9 {
             return None;
@@ -1440,6 +1461,9 @@ impl<'w> MainControl<'w> {
     /// from what the memory holds; a robot already closer than that may turn without
     /// coming closer, down to [`SonarOptions::recovery_margin`].
     fn turns_clear(&self, headings: &[f64]) -> bool {
+        if !self.bodies {
+            return true;
+        }
         let est = self.est.pose();
         let cfg = &self.allowed[self.config];
         let clearance = |r: &OrientedRect| {
