@@ -134,6 +134,42 @@ struct RawScenario {
     planner: Option<toml::Table>,
 }
 
+/// The robot of a `[robot]` table: its configurations checked (problems go to `bad`), the
+/// default robot when it lists none.
+fn robot_of(r: &RawRobot, bad: &mut dyn FnMut(Range<usize>, String)) -> Robot {
+    if let Some(list) = &r.configuration {
+        let mut confs = Vec::new();
+        if list.get_ref().is_empty() {
+            bad(list.span(), "robot.configuration must list at least one configuration".into());
+        }
+        for c in list.get_ref() {
+            let c = c.get_ref();
+            let n = c.name.get_ref().trim().to_string();
+            if n.is_empty() || n.contains(',') || n.chars().any(|ch| ch.is_whitespace() || ch.is_control()) {
+                bad(
+                    c.name.span(),
+                    format!("configuration name {n:?} must be non-empty, without spaces, commas or control characters"),
+                );
+            }
+            if confs.iter().any(|x: &Configuration| x.name == n) {
+                bad(c.name.span(), format!("duplicate configuration name '{n}'"));
+            }
+            for (what, v) in [("half_width", &c.half_width), ("half_length", &c.half_length), ("speed", &c.speed)] {
+                let x = *v.get_ref();
+                if !(x.is_finite() && x > 0.0) {
+                    bad(
+                        v.span(),
+                        format!("configuration '{n}': {what} must be a positive finite number, got {}", num(x)),
+                    );
+                }
+            }
+            confs.push(Configuration::new(&n, *c.half_width.get_ref(), *c.half_length.get_ref(), *c.speed.get_ref()));
+        }
+        return Robot { configurations: confs };
+    }
+    Robot::default()
+}
+
 /// The file's `[planner]` again, read straight into [`PlannerParams`] so that an unknown
 /// key or a bad value deep in it is reported on its own line.
 #[derive(Deserialize)]
@@ -307,46 +343,10 @@ impl Scenario {
         }
 
         // robot
-        let mut robot = Robot::default();
-        if let Some(r) = &raw.robot {
-            if let Some(list) = &r.configuration {
-                let mut confs = Vec::new();
-                if list.get_ref().is_empty() {
-                    bad(list.span(), "robot.configuration must list at least one configuration".into());
-                }
-                for c in list.get_ref() {
-                    let c = c.get_ref();
-                    let n = c.name.get_ref().trim().to_string();
-                    if n.is_empty() || n.contains(',') || n.chars().any(|ch| ch.is_whitespace() || ch.is_control()) {
-                        bad(
-                            c.name.span(),
-                            format!("configuration name {n:?} must be non-empty, without spaces, commas or control characters"),
-                        );
-                    }
-                    if confs.iter().any(|x: &Configuration| x.name == n) {
-                        bad(c.name.span(), format!("duplicate configuration name '{n}'"));
-                    }
-                    for (what, v) in
-                        [("half_width", &c.half_width), ("half_length", &c.half_length), ("speed", &c.speed)]
-                    {
-                        let x = *v.get_ref();
-                        if !(x.is_finite() && x > 0.0) {
-                            bad(
-                                v.span(),
-                                format!("configuration '{n}': {what} must be a positive finite number, got {}", num(x)),
-                            );
-                        }
-                    }
-                    confs.push(Configuration::new(
-                        &n,
-                        *c.half_width.get_ref(),
-                        *c.half_length.get_ref(),
-                        *c.speed.get_ref(),
-                    ));
-                }
-                robot = Robot { configurations: confs };
-            }
-        }
+        let robot = match &raw.robot {
+            Some(r) => robot_of(r, &mut bad),
+            None => Robot::default(),
+        };
 
         // allowed configurations
         let configurations_given = raw.configurations.is_some();
@@ -470,6 +470,88 @@ impl Scenario {
         } else {
             Err(invalid(problems))
         }
+    }
+
+    /// A scenario on a world made elsewhere (a map's): the default name-free fields, the
+    /// robot's default selection of configurations, the default planner. Checked as a file
+    /// is: start and goal inside the bounds, outside every obstacle, clear for the initial
+    /// and the narrowest configuration, and the field large enough; every problem is listed.
+    pub fn from_world(
+        name: &str,
+        world: World,
+        start: Vec2,
+        goal: Vec2,
+        robot: Robot,
+    ) -> Result<Scenario, Vec<String>> {
+        let mut problems = Vec::new();
+        for (which, p) in [("start", start), ("goal", goal)] {
+            if !(p.is_finite() && world.bounds.contains(p) && world.bounds.inner_distance(p) > 0.0) {
+                problems.push(format!("{which} ({}, {}) is outside the bounds", num(p.x), num(p.y)));
+                continue;
+            }
+            if let Some(k) = world
+                .obstacles
+                .iter()
+                .position(|o| o.aabb.contains(p) && crate::geometry::point_in_polygon(p, &o.points))
+            {
+                problems.push(format!("{which} ({}, {}) is inside obstacle {}", num(p.x), num(p.y), k + 1));
+            }
+        }
+        let configurations = robot.default_selection();
+        let sc = Scenario {
+            name: name.to_string(),
+            description: String::new(),
+            world,
+            start,
+            goal,
+            start_heading: if start != goal && problems.is_empty() { (goal - start).angle() } else { 0.0 },
+            heading_given: false,
+            robot,
+            configurations,
+            configurations_given: false,
+            goal_tolerance: DEFAULT_GOAL_TOLERANCE,
+            params: PlannerParams::default(),
+            planner_overrides: None,
+        };
+        if problems.is_empty() {
+            problems.extend(sc.clearance_problems());
+            problems.extend(sc.field_problems());
+        }
+        if problems.is_empty() {
+            Ok(sc)
+        } else {
+            Err(problems)
+        }
+    }
+
+    /// The robot of a robot file: a `[robot]` table with its `[[robot.configuration]]`
+    /// entries, as in a scenario file, and nothing else. `file` names it in errors.
+    pub fn robot_from_toml(text: &str, file: &str) -> Result<Robot, ScenarioError> {
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct RawRobotFile {
+            robot: RawRobot,
+        }
+        let invalid = |problems| ScenarioError::Invalid { file: file.to_string(), problems };
+        let raw: RawRobotFile = toml::from_str(text).map_err(|e| invalid(vec![toml_problem(text, &e)]))?;
+        let lines = Lines(text);
+        let mut problems = Vec::new();
+        let robot =
+            robot_of(&raw.robot, &mut |span, message| problems.push(Problem { line: lines.line(span), message }));
+        if raw.robot.configuration.is_none() {
+            problems.push(Problem { line: None, message: "[robot] lists no [[robot.configuration]]".into() });
+        }
+        if problems.is_empty() {
+            Ok(robot)
+        } else {
+            Err(invalid(problems))
+        }
+    }
+
+    /// Reads a robot file (see [`Scenario::robot_from_toml`]).
+    pub fn robot_from_file(path: &std::path::Path) -> Result<Robot, ScenarioError> {
+        let (text, file) = read_text(path)?;
+        Scenario::robot_from_toml(&text, &file)
     }
 
     /// The allowed configurations in the order given.

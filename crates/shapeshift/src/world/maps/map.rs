@@ -1,0 +1,156 @@
+//! A loaded map: its grid, the world of its traced polygons, and scenarios on it.
+
+use super::{load_movingai, load_ros, polygons, MapError, OccupancyGrid, ScenQuery};
+use crate::geometry::{Aabb, Vec2};
+use crate::robot::Robot;
+use crate::scenario::Scenario;
+use crate::world::{Obstacle, World};
+use std::path::Path;
+
+/// Default simplification tolerance of a MovingAI map, cells: below half a cell, so that
+/// no free cell's centre (where the queries are) is covered.
+pub const DEFAULT_TOLERANCE_MOVINGAI: f64 = 0.2;
+
+/// Default simplification tolerance of a ROS map, cells: one cell (5 cm at the usual
+/// resolution) straightens the staircases of a scanned wall.
+pub const DEFAULT_TOLERANCE_ROS: f64 = 1.0;
+
+/// The format of a map file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MapKind {
+    /// A ROS map_server YAML and its image.
+    Ros,
+    /// A MovingAI `.map`.
+    MovingAi,
+}
+
+/// How a map is read.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MapOptions {
+    /// Unknown cells (ROS maps) are free instead of obstacles.
+    pub unknown_free: bool,
+    /// Side of a MovingAI cell, metres (default 1); a ROS map's YAML gives its own.
+    pub cell_size: Option<f64>,
+    /// Simplification tolerance, cells (default [`DEFAULT_TOLERANCE_MOVINGAI`] or
+    /// [`DEFAULT_TOLERANCE_ROS`]); 0 keeps the cell outlines exactly.
+    pub tolerance: Option<f64>,
+}
+
+/// A map read and traced.
+#[derive(Clone, Debug)]
+pub struct Map {
+    /// The file, as given.
+    pub file: String,
+    /// Its name: the file's name without the extension.
+    pub name: String,
+    /// The format.
+    pub kind: MapKind,
+    /// The cells.
+    pub grid: OccupancyGrid,
+    /// The world: the grid's rectangle as walls, the traced polygons as obstacles.
+    pub world: World,
+}
+
+/// The format `path` names by its extension: `.yaml` / `.yml` (ROS) or `.map` (MovingAI).
+pub fn is_map_path(path: &Path) -> Option<MapKind> {
+    match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+        Some("yaml" | "yml") => Some(MapKind::Ros),
+        Some("map") => Some(MapKind::MovingAi),
+        _ => None,
+    }
+}
+
+/// Reads the map at `path` (format by extension, see [`is_map_path`]) and traces its world.
+pub fn load_map(path: &Path, opts: &MapOptions) -> Result<Map, MapError> {
+    let file = path.display().to_string();
+    let kind = is_map_path(path)
+        .ok_or_else(|| MapError::invalid(&file, "not a map: expected a ROS map YAML (.yaml) or a MovingAI .map"))?;
+    let tolerance = opts.tolerance.unwrap_or(match kind {
+        MapKind::Ros => DEFAULT_TOLERANCE_ROS,
+        MapKind::MovingAi => DEFAULT_TOLERANCE_MOVINGAI,
+    });
+    if !(tolerance.is_finite() && (0.0..=10.0).contains(&tolerance)) {
+        return Err(MapError::invalid(
+            &file,
+            format!("the simplification tolerance must be 0 to 10 cells, got {tolerance}"),
+        ));
+    }
+    let grid = match kind {
+        MapKind::Ros => {
+            if opts.cell_size.is_some() {
+                return Err(MapError::invalid(
+                    &file,
+                    "a cell size applies to MovingAI maps: the YAML gives the resolution",
+                ));
+            }
+            load_ros(path, opts.unknown_free)?
+        }
+        MapKind::MovingAi => load_movingai(path, opts.cell_size.unwrap_or(1.0))?,
+    };
+    let obstacles = polygons(&grid, tolerance).into_iter().map(Obstacle::new).collect();
+    let world = World::new(grid.bounds(), obstacles);
+    let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "map".into());
+    let name: String = name.chars().filter(|c| !c.is_control()).collect();
+    Ok(Map { file, name, kind, grid, world })
+}
+
+fn fmt_point(p: Vec2) -> String {
+    format!("({}, {})", p.x, p.y)
+}
+
+fn fmt_bounds(b: &Aabb) -> String {
+    format!("[{}, {}, {}, {}]", b.min.x, b.min.y, b.max.x, b.max.y)
+}
+
+impl Map {
+    /// Checks that `p` is on the map and in a free cell; `which` names it.
+    fn check_point(&self, which: &str, p: Vec2) -> Result<(), MapError> {
+        let Some((c, r)) = self.grid.cell_of(p) else {
+            let b = self.grid.bounds();
+            return Err(MapError::invalid(
+                &self.file,
+                format!("{which} {} is off the map {}", fmt_point(p), fmt_bounds(&b)),
+            ));
+        };
+        if self.grid.is_occupied(c, r) {
+            return Err(MapError::invalid(
+                &self.file,
+                format!("{which} {} is in an occupied cell (column {c}, row {r} from the top)", fmt_point(p)),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The scenario of a run from `start` to `goal` (metres, the map's frame) for `robot`,
+    /// named `name`; the problems of the start and goal (off the map, in an occupied cell,
+    /// too close to an obstacle for the robot) are errors naming the map.
+    pub fn scenario(&self, name: &str, start: Vec2, goal: Vec2, robot: Robot) -> Result<Scenario, MapError> {
+        self.check_point("start", start)?;
+        self.check_point("goal", goal)?;
+        Scenario::from_world(name, self.world.clone(), start, goal, robot)
+            .map_err(|p| MapError::invalid(&self.file, p.join("; ")))
+    }
+
+    /// The scenario of MovingAI query `q` (number `index` in its file): start and goal at
+    /// their cells' centres; named `MAP-qINDEX`.
+    pub fn query_scenario(&self, q: &ScenQuery, index: usize, robot: Robot) -> Result<Scenario, MapError> {
+        for (which, (c, r)) in [("start", q.start), ("goal", q.goal)] {
+            if c >= self.grid.width || r >= self.grid.height {
+                return Err(MapError::invalid(
+                    &self.file,
+                    format!(
+                        "query {index}: {which} cell ({c}, {r}) is off the {} x {} map",
+                        self.grid.width, self.grid.height
+                    ),
+                ));
+            }
+        }
+        let (s, g) = (self.grid.centre(q.start.0, q.start.1), self.grid.centre(q.goal.0, q.goal.1));
+        self.scenario(&format!("{}-q{index}", self.name), s, g, robot)
+    }
+
+    /// The optimal length of query `q` in metres: its length in cells times the cell size.
+    pub fn optimal_metres(&self, q: &ScenQuery) -> f64 {
+        q.optimal * self.grid.cell
+    }
+}
