@@ -127,6 +127,9 @@ pub enum Suite {
     Traps,
     /// Seeded random worlds ([`shapeshift::randworld`]).
     Random,
+    /// The queries of a MovingAI `.scen` file on its map (`bench --scen`; not in
+    /// [`Suite::ALL`]).
+    Map,
 }
 
 impl Suite {
@@ -139,6 +142,7 @@ impl Suite {
             Suite::Paper => "paper",
             Suite::Traps => "traps",
             Suite::Random => "random",
+            Suite::Map => "map",
         }
     }
 
@@ -161,6 +165,14 @@ pub enum Source {
     Builtin(String, Option<Vec<String>>),
     /// A random world of this spec and seed.
     Random(RandomSpec, u64),
+    /// Query `query` of a MovingAI `.scen` file on the map `map` (built by
+    /// [`crate::maps::map_instances`]).
+    Map {
+        /// The map file.
+        map: String,
+        /// The query's index in the `.scen` file.
+        query: usize,
+    },
 }
 
 /// An instance before its world is built (building a random one runs the reference
@@ -192,6 +204,12 @@ pub struct Instance {
     /// The reference planner's shortest length over the allowed configurations (`None`:
     /// unreachable).
     pub optimal_length: Option<f64>,
+    /// A map query's optimal length from its `.scen` file, metres (cells times the cell
+    /// size); `None` for the other suites.
+    pub scen_optimum: Option<f64>,
+    /// The reference planner's graph of the instance's world, shared by the queries of a
+    /// map (built once); `None`: each reference run builds its own.
+    pub reference: Option<std::sync::Arc<shapeshift::reference::PreparedReference>>,
 }
 
 fn names(list: &[&str]) -> Vec<String> {
@@ -242,6 +260,8 @@ pub fn instances(suite: Suite, seeds: &[u64], config_sets: Option<&[Vec<String>]
                 }
             }
         }
+        // built from a .scen file by maps::map_instances
+        Suite::Map => {}
         Suite::Random => {
             let default_sets: Vec<Vec<String>> = RANDOM_CONFIGS.iter().map(|c| names(c)).collect();
             let sets = config_sets.unwrap_or(&default_sets);
@@ -281,9 +301,10 @@ pub fn build(spec: &InstanceSpec) -> Result<Instance, String> {
             let rw = generate(rs, *seed, &spec.world).map_err(|e| format!("{}: {e}", spec.world))?;
             (rw.scenario, Some(rw.optimal_length))
         }
+        Source::Map { map, .. } => return Err(format!("{map}: map queries are built by maps::map_instances")),
     };
     let configs = scenario.configurations.join(",");
-    Ok(Instance { spec: spec.clone(), scenario, configs, optimal_length })
+    Ok(Instance { spec: spec.clone(), scenario, configs, optimal_length, scen_optimum: None, reference: None })
 }
 
 /// One job: instance index, planner, seed.
@@ -334,6 +355,10 @@ pub struct Row {
     pub optimal_length: Option<f64>,
     /// `path_length / optimal_length` of a reached run.
     pub ratio: Option<f64>,
+    /// A map query's `.scen` optimum, metres.
+    pub scen_optimum: Option<f64>,
+    /// `path_length / scen_optimum` of a reached run.
+    pub scen_ratio: Option<f64>,
     /// Poses in the run record.
     pub steps: usize,
     /// Transformations.
@@ -355,7 +380,14 @@ pub fn run_job(instances: &[Instance], job: &Job) -> Row {
     let inst = &instances[job.instance];
     let opts = PlanOptions { seed: job.seed, ..PlanOptions::default() };
     let t0 = std::time::Instant::now();
-    let rec = run_planner(job.planner, &inst.scenario, &opts);
+    let rec = match (&inst.reference, job.planner) {
+        (Some(prepared), PlannerKind::Reference) => {
+            let mut rec = prepared.plan(&inst.scenario);
+            rec.seed = job.seed;
+            rec
+        }
+        _ => run_planner(job.planner, &inst.scenario, &opts),
+    };
     let time_us = t0.elapsed().as_micros() as u64;
     let violations = shapeshift::verify::verify(&inst.scenario, &rec).len();
     let reached = rec.outcome == Outcome::Reached;
@@ -371,6 +403,8 @@ pub fn run_job(instances: &[Instance], job: &Job) -> Row {
         path_length: rec.path_length,
         optimal_length: inst.optimal_length,
         ratio: inst.optimal_length.filter(|&o| reached && o > 0.0).map(|o| rec.path_length / o),
+        scen_optimum: inst.scen_optimum,
+        scen_ratio: inst.scen_optimum.filter(|&o| reached && o > 0.0).map(|o| rec.path_length / o),
         steps: rec.steps.len(),
         transformations: rec.transformations.len(),
         escapes: rec.escapes.len(),
@@ -397,16 +431,25 @@ fn csv_field(s: &str) -> String {
 pub const CSV_HEADER: &str =
     "suite,world,configs,planner,seed,outcome,path_length,optimal_length,ratio,steps,transformations,escapes,violations,time_us";
 
-/// `results.csv`: one row per run, in job order. Lengths in metres (4 decimals); `ratio`
+/// The columns `results.csv` has before `time_us` when its runs are map queries: the
+/// `.scen` optimum in metres and the path length over it.
+pub const MAP_CSV_COLUMNS: &str = "scen_optimum,scen_ratio";
+
+/// `results.csv`: one row per run, in job order (map queries: with [`MAP_CSV_COLUMNS`]). Lengths in metres (4 decimals); `ratio`
 /// and `optimal_length` empty where undefined; `time_us` (planning time, µs) last, the
 /// only column that changes from one run of the benchmark to the next.
 pub fn results_csv(rows: &[Row]) -> String {
+    let map = rows.iter().any(|r| r.scen_optimum.is_some());
     let mut s = String::from(CSV_HEADER);
+    if map {
+        s = s.replace(",time_us", &format!(",{MAP_CSV_COLUMNS},time_us"));
+    }
     s.push('\n');
     for r in rows {
+        let extra = if map { format!("{},{},", opt(r.scen_optimum, 4), opt(r.scen_ratio, 4)) } else { String::new() };
         writeln!(
             s,
-            "{},{},{},{},{},{},{:.4},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{:.4},{},{},{},{},{},{},{extra}{}",
             r.suite,
             csv_field(&r.world),
             csv_field(&r.configs),
@@ -606,7 +649,51 @@ pub fn summary_md(rows: &[Row], command: &str) -> String {
     };
     table(&mut s, "Per suite and planner", false);
     table(&mut s, "Per world and planner", true);
+    if rows.iter().any(|r| r.scen_optimum.is_some()) {
+        map_table(&mut s, rows);
+    }
     s
+}
+
+/// The table of map queries: path lengths against the `.scen` optimum (metres) as well as
+/// against the reference planner.
+fn map_table(s: &mut String, rows: &[Row]) {
+    writeln!(s, "## Map queries against the .scen optimum\n").unwrap();
+    writeln!(
+        s,
+        "Ratio to the .scen optimum: path length over the query's optimal 8-connected grid length \
+         times the cell size (reached runs). A planner free to move at any angle, and narrower \
+         than a cell, may be shorter than it.\n"
+    )
+    .unwrap();
+    writeln!(s, "| map | configurations | planner | runs | success | median ratio to reference | median ratio to .scen | min / max ratio to .scen | median planning time |").unwrap();
+    writeln!(s, "|---|---|---|---|---|---|---|---|---|").unwrap();
+    let map_rows = rows.iter().filter(|r| r.scen_optimum.is_some());
+    for (k, g) in groups(map_rows, |r| (r.experiment.clone(), r.configs.clone(), r.planner)) {
+        let st = stats(g.iter().copied());
+        let sr: Vec<f64> = g.iter().filter_map(|r| r.scen_ratio).collect();
+        let lo = sr.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = sr.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let range = if sr.is_empty() { "-".into() } else { format!("{lo:.3} / {hi:.3}") };
+        let pct = if st.runs == 0 { 0.0 } else { 100.0 * st.reached as f64 / st.runs as f64 };
+        let mut success = format!("{}/{} ({pct:.0}%)", st.reached, st.runs);
+        if st.unclean > 0 {
+            write!(success, "; **{} failed the auditor**", st.unclean).unwrap();
+        }
+        writeln!(
+            s,
+            "| {} | {} | {} | {} | {success} | {} | {} | {range} | {} |",
+            k.0,
+            k.1,
+            k.2.name(),
+            st.runs,
+            ratio_text(st.median_ratio),
+            ratio_text(median(&sr)),
+            time_text(st.median_time_us)
+        )
+        .unwrap();
+    }
+    writeln!(s).unwrap();
 }
 
 /// What an OMPL log says about the machine and the benchmark as a whole.
@@ -625,6 +712,10 @@ pub struct LogMeta {
     /// The command that ran it.
     pub command: String,
 }
+
+/// The run properties a map query's OMPL log has after [`OMPL_PROPERTIES`]: the `.scen`
+/// optimum (metres) and the path length over it.
+pub const MAP_OMPL_PROPERTIES: [(&str, &str); 2] = [("scen optimal length", "REAL"), ("scen length ratio", "REAL")];
 
 /// The outcome enum of the OMPL logs, in code order.
 pub const OUTCOME_ENUM: [Outcome; 4] = [Outcome::Reached, Outcome::Stuck, Outcome::Timeout, Outcome::Unreachable];
@@ -672,6 +763,7 @@ pub fn ompl_log(rows: &[&Row], meta: &LogMeta, instance: &Instance) -> String {
     writeln!(s, "Experiment {exp}").unwrap();
     let sc = &instance.scenario;
     let random = matches!(instance.spec.source, Source::Random(..));
+    let map = matches!(instance.spec.source, Source::Map { .. });
     writeln!(s, "{} experiment properties", if random { 1 } else { 2 }).unwrap();
     writeln!(s, "configurations INTEGER = {}", sc.configurations.len()).unwrap();
     if !random {
@@ -684,6 +776,18 @@ pub fn ompl_log(rows: &[&Row], meta: &LogMeta, instance: &Instance) -> String {
     if random {
         writeln!(s, "one seeded random world per seed (random-dNN-sSEED), each solvable by the reference planner")
             .unwrap();
+    } else if let Source::Map { map, .. } = &instance.spec.source {
+        let b = sc.world.bounds;
+        writeln!(
+            s,
+            "map {map}: bounds [{}, {}, {}, {}], {} obstacles; one run per query and seed (world MAP-qK: query K of the .scen file)",
+            b.min.x,
+            b.min.y,
+            b.max.x,
+            b.max.y,
+            sc.world.obstacles.len()
+        )
+        .unwrap();
     } else {
         let b = sc.world.bounds;
         writeln!(
@@ -755,8 +859,9 @@ pub fn ompl_log(rows: &[&Row], meta: &LogMeta, instance: &Instance) -> String {
         for (k, v) in common {
             writeln!(s, "{k} = {}", no_ws(&v)).unwrap();
         }
-        writeln!(s, "{} properties for each run", OMPL_PROPERTIES.len()).unwrap();
-        for (name, ty) in OMPL_PROPERTIES {
+        let extra: &[(&str, &str)] = if map { &MAP_OMPL_PROPERTIES } else { &[] };
+        writeln!(s, "{} properties for each run", OMPL_PROPERTIES.len() + extra.len()).unwrap();
+        for (name, ty) in OMPL_PROPERTIES.iter().chain(extra) {
             writeln!(s, "{name} {ty}").unwrap();
         }
         let runs: Vec<&&Row> = rows.iter().filter(|r| r.planner == *p).collect();
@@ -784,6 +889,11 @@ pub fn ompl_log(rows: &[&Row], meta: &LogMeta, instance: &Instance) -> String {
             ];
             for v in vals {
                 write!(s, "{v}; ").unwrap();
+            }
+            if map {
+                for v in [r.scen_optimum, r.scen_ratio] {
+                    write!(s, "{}; ", v.map(real).unwrap_or_default()).unwrap();
+                }
             }
             s.push('\n');
         }

@@ -4,3 +4,4 @@
 
 pub mod bench;
 pub mod gacompare;
+pub mod maps;

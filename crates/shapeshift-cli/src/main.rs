@@ -29,7 +29,7 @@ struct Cli {
 enum Command {
     /// List the built-in scenarios, or export one as TOML.
     Scenarios(cmd::scenarios::Args),
-    /// Plan a run on a scenario and write its run record.
+    /// Plan a run on a scenario or a map and write its run record.
     Plan(cmd::plan::Args),
     /// Validate a scenario file and list every problem found.
     Check(cmd::check::Args),
@@ -37,8 +37,11 @@ enum Command {
     Verify(cmd::verify::Args),
     /// Compare the adaptive, printed and simple GA on escape problems and test functions.
     GaCompare(cmd::ga_compare::Args),
-    /// Benchmark the planners on the paper, trap and random suites.
+    /// Benchmark the planners on the paper, trap and random suites, or on a MovingAI
+    /// map's queries (--scen).
     Bench(cmd::bench::Args),
+    /// Write a map's traced polygons as a scenario file.
+    Convert(cmd::convert::Args),
     /// Print the sonar run's options at their defaults, as TOML for `plan --sonar`.
     SonarOptions(cmd::sonar_options::Args),
 }
@@ -83,6 +86,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Verify(a) => cmd::verify::run(a),
         Command::GaCompare(a) => cmd::ga_compare::run(a),
         Command::Bench(a) => cmd::bench::run(a),
+        Command::Convert(a) => cmd::convert::run(a),
         Command::SonarOptions(a) => cmd::sonar_options::run(a),
     }
 }

@@ -14,12 +14,32 @@ pub const DEFAULT_SEEDS: u64 = 20;
 /// Arguments of `bench`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Which suite: paper, traps, random or all.
-    #[arg(long, default_value = "all")]
-    suite: String,
-    /// Seeds 0..N per world (the random suite draws one world per seed).
-    #[arg(long, default_value_t = DEFAULT_SEEDS)]
-    seeds: u64,
+    /// Which suite: paper, traps, random or all (default all; not with --scen).
+    #[arg(long)]
+    suite: Option<String>,
+    /// Seeds 0..N per world (the random suite draws one world per seed; default 20, with
+    /// --scen 1).
+    #[arg(long)]
+    seeds: Option<u64>,
+    /// Benchmark the queries of this MovingAI .scen file on its map (FILE without .scen,
+    /// or the map it names, in the same folder; or --map) instead of the suites.
+    #[arg(long, value_name = "FILE.map.scen")]
+    scen: Option<PathBuf>,
+    /// With --scen: the map (default: found from the .scen file's name).
+    #[arg(long, value_name = "FILE.map")]
+    map: Option<PathBuf>,
+    /// With --scen: how many queries, from the first (default all).
+    #[arg(long, value_name = "N")]
+    queries: Option<usize>,
+    /// With --scen: the side of a cell, metres (default 1).
+    #[arg(long, value_name = "S")]
+    cell_size: Option<f64>,
+    /// With --scen: the robot, from a TOML file with a [robot] table (default robot).
+    #[arg(long, value_name = "FILE")]
+    robot: Option<PathBuf>,
+    /// With --scen: how far the traced outlines may be straightened, cells (default 0.2).
+    #[arg(long, value_name = "CELLS")]
+    simplify: Option<f64>,
     /// The planners, comma-separated, in the order of the tables: paper, fixed, classic,
     /// reference, and paper-sonar (the paper's method on its own sonar memory, realistic
     /// noise; slow, so not in the default).
@@ -70,13 +90,89 @@ fn file_name(s: &str) -> String {
     s.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '.' { c } else { '-' }).collect()
 }
 
+/// The map's file for a `.scen` file: `--map`, else the `.scen` path without `.scen`, else
+/// the map the first query names, in the `.scen` file's folder.
+fn map_of_scen(a: &Args, scen: &std::path::Path, queries: &[shapeshift::world::maps::ScenQuery]) -> PathBuf {
+    if let Some(m) = &a.map {
+        return m.clone();
+    }
+    let s = scen.to_string_lossy();
+    if let Some(stem) = s.strip_suffix(".scen") {
+        if std::path::Path::new(stem).exists() {
+            return PathBuf::from(stem);
+        }
+    }
+    let named = queries.first().map(|q| q.map.rsplit(['/', '\\']).next().unwrap_or("").to_string()).unwrap_or_default();
+    scen.parent().unwrap_or(std::path::Path::new("")).join(named)
+}
+
+/// The instances of `bench --scen`: the first `--queries` queries on the map, for each
+/// configuration set of `--configs` (or the robot's default selection).
+fn map_instances(
+    a: &Args,
+    scen: &std::path::Path,
+    sets: &[Vec<String>],
+    seeds: &[u64],
+) -> anyhow::Result<Vec<Instance>> {
+    let queries = shapeshift::world::maps::load_scen(scen)?;
+    let map_path = map_of_scen(a, scen, &queries);
+    let margs = super::map_args::MapArgs {
+        cell_size: a.cell_size,
+        robot: a.robot.clone(),
+        simplify: a.simplify,
+        ..Default::default()
+    };
+    anyhow::ensure!(
+        shapeshift::world::maps::is_map_path(&map_path) == Some(shapeshift::world::maps::MapKind::MovingAi),
+        "{}: the map of {} must be a MovingAI .map",
+        map_path.display(),
+        scen.display()
+    );
+    let map = super::map_args::load_map(&map_path, &margs)?;
+    let queries = super::map_args::load_queries(scen, &map)?;
+    let count = a.queries.unwrap_or(queries.len());
+    anyhow::ensure!(
+        (1..=queries.len()).contains(&count),
+        "--queries {count}: {} has {} queries",
+        scen.display(),
+        queries.len()
+    );
+    let robot = margs.robot()?;
+    let mut out = Vec::new();
+    let default_set = [None];
+    let chosen: Vec<Option<&[String]>> =
+        if sets.is_empty() { default_set.to_vec() } else { sets.iter().map(|s| Some(&s[..])).collect() };
+    for set in chosen {
+        out.extend(
+            shapeshift_bench::maps::map_instances(&map, &queries, 0, count, &robot, set, seeds)
+                .map_err(|e| anyhow::anyhow!(e))?,
+        );
+    }
+    Ok(out)
+}
+
 /// Runs `bench`: exit 0, or 1 when a run failed the auditor.
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
-    let suites: Vec<Suite> = match a.suite.as_str() {
+    let on_map = a.scen.is_some();
+    if !on_map
+        && (a.map.is_some()
+            || a.queries.is_some()
+            || a.cell_size.is_some()
+            || a.robot.is_some()
+            || a.simplify.is_some())
+    {
+        anyhow::bail!("--map, --queries, --cell-size, --robot and --simplify apply to bench --scen only");
+    }
+    if on_map && a.suite.is_some() {
+        anyhow::bail!("--suite and --scen exclude each other: --scen benchmarks the map's queries");
+    }
+    let suites: Vec<Suite> = match a.suite.as_deref().unwrap_or("all") {
+        _ if on_map => Vec::new(),
         "all" => Suite::ALL.to_vec(),
         s => vec![Suite::parse(s).with_context(|| format!("--suite {s}: expected paper, traps, random or all"))?],
     };
-    if a.seeds == 0 || a.seeds > 100_000 {
+    let n_seeds = a.seeds.unwrap_or(if on_map { 1 } else { DEFAULT_SEEDS });
+    if n_seeds == 0 || n_seeds > 100_000 {
         anyhow::bail!("--seeds must be 1 to 100000");
     }
     let mut planners = Vec::new();
@@ -97,7 +193,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     }
     let pool =
         rayon::ThreadPoolBuilder::new().num_threads(jobs_n).build().context("cannot start the worker threads")?;
-    let seeds: Vec<u64> = (0..a.seeds).collect();
+    let seeds: Vec<u64> = (0..n_seeds).collect();
     let specs: Vec<_> =
         suites.iter().flat_map(|&s| bench::instances(s, &seeds, (!sets.is_empty()).then_some(&sets[..]))).collect();
 
@@ -132,6 +228,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let mut instances = Vec::new();
     for b in built {
         instances.push(b.map_err(|e| anyhow::anyhow!(e))?);
+    }
+    if let Some(scen) = &a.scen {
+        instances.extend(map_instances(&a, scen, &sets, &seeds)?);
     }
     let jobs = bench::jobs(&instances, &planners);
     let pb = bar(jobs.len(), "runs");
@@ -179,6 +278,15 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         )?;
         seen.push(key);
         logs += 1;
+    }
+    if a.scen.is_some() {
+        // one world for every query: the map's polygons, once
+        if let Some(first) = instances.first() {
+            let dir = a.out.join("worlds");
+            std::fs::create_dir_all(&dir).with_context(|| format!("{}: cannot create", dir.display()))?;
+            let name = format!("{}.{}.toml", first.spec.experiment, file_name(&first.configs));
+            super::write_atomic(&dir.join(name), first.scenario.to_toml().as_bytes())?;
+        }
     }
     let random: Vec<&Instance> =
         instances.iter().filter(|i| matches!(i.spec.source, bench::Source::Random(..))).collect();

@@ -2,7 +2,9 @@
 
 pub mod bench;
 pub mod check;
+pub mod convert;
 pub mod ga_compare;
+pub mod map_args;
 pub mod plan;
 pub mod scenarios;
 pub mod sonar_options;

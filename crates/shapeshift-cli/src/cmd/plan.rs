@@ -6,8 +6,12 @@ use std::process::ExitCode;
 /// Arguments of `plan`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// A built-in scenario name or a scenario file (.toml).
+    /// A built-in scenario name, a scenario file (.toml), or a map: a ROS map YAML (.yaml)
+    /// or a MovingAI map (.map), with --start/--goal or --scen/--query.
     scenario: String,
+    /// The map's flags.
+    #[command(flatten)]
+    map: super::map_args::MapArgs,
     /// The configurations the robot may use, the first the initial one (e.g. T,d,L).
     #[arg(long)]
     configs: Option<String>,
@@ -120,7 +124,7 @@ impl From<GaArg> for shapeshift::aga::GaMode {
 /// Runs `plan`: exit 0 when the target is reached and the auditor finds the run clean, 1
 /// when not.
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
-    let sc = super::load_scenario(&a.scenario, a.configs.as_deref())?;
+    let sc = super::map_args::load_any(&a.scenario, &a.map, a.configs.as_deref())?;
     if let Some(n) = a.max_steps {
         // the same bound as a scenario file's planner.max_steps
         let most = shapeshift::params::MAX_STEPS_LIMIT;

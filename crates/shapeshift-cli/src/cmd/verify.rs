@@ -6,7 +6,8 @@ use std::process::ExitCode;
 /// Arguments of `verify`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The scenario (built-in name or file) the run was made on.
+    /// The scenario (built-in name or file) or the map (with its flags, as given to `plan`)
+    /// the run was made on.
     scenario: String,
     /// The run record (JSON).
     record: std::path::PathBuf,
@@ -14,6 +15,9 @@ pub struct Args {
     /// ones the record claims.
     #[arg(long)]
     configs: Option<String>,
+    /// The map's flags.
+    #[command(flatten)]
+    map: super::map_args::MapArgs,
 }
 
 /// Runs `verify`: exit 0 when clean, 1 with every violation listed.
@@ -25,9 +29,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let record: shapeshift::record::RunRecord = serde_json::from_str(&text)
         .map_err(|e| anyhow::anyhow!("{}:{}: not a run record: {e}", a.record.display(), e.line()))?;
     let sc = match &a.configs {
-        Some(list) => super::load_scenario(&a.scenario, Some(list))?,
+        Some(list) => super::map_args::load_any(&a.scenario, &a.map, Some(list))?,
         // the record's own list: a bad one is the record's fault, not a flag's
-        None => super::load_scenario(&a.scenario, None)?
+        None => super::map_args::load_any(&a.scenario, &a.map, None)?
             .with_configurations(&record.configurations)
             .map_err(|e| anyhow::anyhow!("{}: configurations {:?}: {e}", a.record.display(), record.configurations))?,
     };

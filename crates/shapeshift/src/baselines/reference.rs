@@ -309,6 +309,7 @@ impl Env {
 }
 
 /// One polygonised arc: a convex obstacle vertex grown by the layer's radius.
+#[derive(Clone)]
 struct Arc {
     /// The obstacle vertex (the circle's centre).
     c: Vec2,
@@ -330,6 +331,7 @@ struct Arc {
 }
 
 /// One configuration's layer.
+#[derive(Clone)]
 struct Layer {
     /// Index into the scenario's `configurations`.
     config: usize,
@@ -346,7 +348,7 @@ struct Layer {
 }
 
 /// The layered graph: nodes of every layer, candidate edges (visibility not yet tested).
-#[derive(Default)]
+#[derive(Clone, Default)]
 struct Graph {
     pos: Vec<Vec2>,
     layer: Vec<u16>,
@@ -690,7 +692,7 @@ struct Pending {
 
 /// Everything the search needs.
 struct Problem {
-    env: Env,
+    env: std::sync::Arc<Env>,
     g: Graph,
     layers: Vec<Layer>,
     start_node: u32,
@@ -794,6 +796,16 @@ fn build(scenario: &Scenario, opts: &ReferenceOptions) -> Option<Problem> {
             n_groups += 1;
         }
     }
+    let start_node = finish_graph(&mut g, &mut layers, &pending, n_groups);
+    let hw = layers.iter().map(|l| l.weight).fold(f64::INFINITY, f64::min);
+    let tcost = if time { opts.transform_time.max(0.0) } else { 1e-9 };
+    Some(Problem { env: std::sync::Arc::new(env), g, layers, start_node, tcost, hw, tiny })
+}
+
+/// Makes the free points nodes (grouped: one group per point over the layers it is a node
+/// in), adds their candidate edges to the corner nodes and builds the adjacency; the start
+/// node of the initial layer.
+fn finish_graph(g: &mut Graph, layers: &mut [Layer], pending: &[Vec<Pending>], n_groups: u32) -> u32 {
     let mut groups: Vec<Vec<u32>> = vec![Vec::new(); n_groups as usize];
     let mut start_node = NONE;
     for (li, list) in pending.iter().enumerate() {
@@ -816,18 +828,16 @@ fn build(scenario: &Scenario, opts: &ReferenceOptions) -> Option<Problem> {
         g.group_off.push(g.group_nodes.len() as u32);
     }
     // free-to-corner candidates
-    for layer in &layers {
+    for layer in layers.iter() {
         for &f in &layer.free {
             let p = g.pos[f as usize];
             for a in &layer.arcs {
-                point_arc_candidates(&mut g, f, p, a, layer.r);
+                point_arc_candidates(g, f, p, a, layer.r);
             }
         }
     }
     g.build_adjacency();
-    let hw = layers.iter().map(|l| l.weight).fold(f64::INFINITY, f64::min);
-    let tcost = if time { opts.transform_time.max(0.0) } else { 1e-9 };
-    Some(Problem { env, g, layers, start_node, tcost, hw, tiny })
+    start_node
 }
 
 /// A* over the layered graph; the node chain from the start to a goal node.
@@ -931,18 +941,23 @@ fn relabel(env: &Env, allowed: &[&crate::robot::Configuration], points: &[Vec2],
 /// The optimal path of `scenario` over its allowed configurations (see the module
 /// documentation), or `None` when no allowed configuration sequence reaches the goal.
 pub fn shortest_path(scenario: &Scenario, opts: &ReferenceOptions) -> Option<ReferencePath> {
-    let allowed = scenario.allowed();
     if scenario.start == scenario.goal {
-        let clear = allowed.first().is_some_and(|c| scenario.world.clearance(scenario.start) >= c.half_width);
-        return clear.then(|| ReferencePath {
-            points: vec![scenario.start],
-            configs: Vec::new(),
-            length: 0.0,
-            cost: 0.0,
-        });
+        return standing_path(scenario);
     }
     let pb = build(scenario, opts)?;
     let chain = search(&pb, scenario.goal)?;
+    Some(path_of(scenario, opts, &pb, &chain))
+}
+
+/// The path of a scenario whose goal is its start: the start alone, when clear.
+fn standing_path(scenario: &Scenario) -> Option<ReferencePath> {
+    let clear = scenario.allowed().first().is_some_and(|c| scenario.world.clearance(scenario.start) >= c.half_width);
+    clear.then(|| ReferencePath { points: vec![scenario.start], configs: Vec::new(), length: 0.0, cost: 0.0 })
+}
+
+/// The path along the node chain the search found.
+fn path_of(scenario: &Scenario, opts: &ReferenceOptions, pb: &Problem, chain: &[u32]) -> ReferencePath {
+    let allowed = scenario.allowed();
     let g = &pb.g;
     let mut points = vec![scenario.start];
     let mut configs = Vec::new();
@@ -972,7 +987,123 @@ pub fn shortest_path(scenario: &Scenario, opts: &ReferenceOptions) -> Option<Ref
     if opts.objective == Objective::Time {
         path.cost = time + path.transformations() as f64 * opts.transform_time.max(0.0);
     }
-    Some(path)
+    path
+}
+
+/// The reference planner's graph of one world for the Length objective, built once and
+/// queried with many starts and goals (the queries of a map): the corner nodes and their
+/// candidate edges, which do not depend on the start and goal.
+///
+/// A query gives the same path as [`shortest_path`] on its scenario, node for node: the
+/// start and goal are added as in [`shortest_path`]'s own graph, with the same node ids and
+/// the same order of edges. A start or goal so close to an obstacle vertex that it would
+/// change that vertex's arc (less than `(r + ε) / cos(θ/2)` from it, a few per cent more
+/// than the narrowest configuration's half-width), a scenario of another world or
+/// configuration list, and the Time objective are planned by [`shortest_path`] itself.
+pub struct PreparedReference {
+    opts: ReferenceOptions,
+    configurations: Vec<String>,
+    bounds: Aabb,
+    obstacles: usize,
+    env: std::sync::Arc<Env>,
+    g: Graph,
+    layer: Layer,
+    /// A start or goal at least this clear of every obstacle changes no arc.
+    reach: f64,
+    tiny: f64,
+}
+
+impl std::fmt::Debug for PreparedReference {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PreparedReference")
+            .field("configurations", &self.configurations)
+            .field("obstacles", &self.obstacles)
+            .field("nodes", &self.g.pos.len())
+            .field("candidate_edges", &self.g.cand.len())
+            .finish()
+    }
+}
+
+impl PreparedReference {
+    /// The graph of `scenario`'s world and allowed configurations (its start and goal are
+    /// not used); `None` for the Time objective or when no configuration is allowed.
+    pub fn new(scenario: &Scenario, opts: &ReferenceOptions) -> Option<PreparedReference> {
+        let allowed = scenario.allowed();
+        if opts.objective != Objective::Length || allowed.is_empty() || allowed.len() != scenario.configurations.len() {
+            return None;
+        }
+        let world = &scenario.world;
+        let env = Env::new(world);
+        let b = world.bounds;
+        let scale = b.min.x.abs().max(b.min.y.abs()).max(b.max.x.abs()).max(b.max.y.abs()).max(1.0);
+        let eps = 1e-6 + 1e-9 * scale;
+        let theta_max =
+            if opts.arc_step_deg.is_finite() { opts.arc_step_deg.clamp(0.5, 60.0) } else { 10.0 }.to_radians();
+        // as `build` does for Length: the narrowest layer alone
+        let narrowest = (0..allowed.len())
+            .min_by(|&a, &c| allowed[a].half_width.total_cmp(&allowed[c].half_width).then(a.cmp(&c)))
+            .unwrap_or(0);
+        let r = allowed[narrowest].half_width;
+        let mut g = Graph { tol_free: 2.0 * eps, ..Graph::default() };
+        let arcs = build_corners(&mut g, &env, 0, r, theta_max, eps, &[]);
+        let layer = Layer { config: narrowest, r, weight: 1.0, thr: r + 0.25 * eps, arcs, free: Vec::new() };
+        let reach = (r + eps) / (0.5 * theta_max).cos() * (1.0 + 1e-9) + 1e-9 * scale;
+        Some(PreparedReference {
+            opts: opts.clone(),
+            configurations: scenario.configurations.clone(),
+            bounds: b,
+            obstacles: world.obstacles.len(),
+            env: std::sync::Arc::new(env),
+            g,
+            layer,
+            reach,
+            tiny: 1e-12 * scale,
+        })
+    }
+
+    /// The options it was built with.
+    pub fn options(&self) -> &ReferenceOptions {
+        &self.opts
+    }
+
+    /// The optimal path of `scenario`, a scenario on the world this graph was built for
+    /// (see the type's documentation).
+    pub fn shortest_path(&self, scenario: &Scenario) -> Option<ReferencePath> {
+        let world = &scenario.world;
+        if scenario.start == scenario.goal {
+            return standing_path(scenario);
+        }
+        let same = scenario.configurations == self.configurations
+            && world.bounds == self.bounds
+            && world.obstacles.len() == self.obstacles;
+        let allowed = scenario.allowed();
+        if !same || allowed.len() != self.configurations.len() {
+            return shortest_path(scenario, &self.opts);
+        }
+        let (start_clear, goal_clear) = (world.clearance(scenario.start), world.clearance(scenario.goal));
+        if start_clear < allowed[0].half_width || goal_clear < self.layer.r {
+            return None;
+        }
+        if start_clear < self.reach || goal_clear < self.reach {
+            return shortest_path(scenario, &self.opts);
+        }
+        let pending = vec![vec![
+            Pending { p: scenario.start, group: 0, cap: start_clear, goal: false },
+            Pending { p: scenario.goal, group: NONE, cap: goal_clear, goal: true },
+        ]];
+        let mut g = self.g.clone();
+        let mut layers = vec![self.layer.clone()];
+        let start_node = finish_graph(&mut g, &mut layers, &pending, 1);
+        let pb = Problem { env: self.env.clone(), g, layers, start_node, tcost: 1e-9, hw: 1.0, tiny: self.tiny };
+        let chain = search(&pb, scenario.goal)?;
+        Some(path_of(scenario, &self.opts, &pb, &chain))
+    }
+
+    /// The reference planner's run record on `scenario`, as [`plan_reference`] makes it with
+    /// the options this graph was built with.
+    pub fn plan(&self, scenario: &Scenario) -> RunRecord {
+        record_of(scenario, &self.opts, self.shortest_path(scenario))
+    }
 }
 
 /// The shortest path length over the scenario's allowed configurations (default options),
@@ -984,6 +1115,11 @@ pub fn optimal_length(scenario: &Scenario) -> Option<f64> {
 /// The reference planner's run record (planner `reference`, seed 0): the optimal path cut
 /// into steps, or outcome `unreachable` with the start as the only step.
 pub fn plan_reference(scenario: &Scenario, opts: &ReferenceOptions) -> RunRecord {
+    record_of(scenario, opts, shortest_path(scenario, opts))
+}
+
+/// The run record of `path` (the optimal path of `scenario`, `None`: unreachable).
+fn record_of(scenario: &Scenario, opts: &ReferenceOptions, path: Option<ReferencePath>) -> RunRecord {
     let names = &scenario.configurations;
     let first = names.first().cloned().unwrap_or_default();
     let step = |t: f64, p: Vec2, c: &str| Step {
@@ -993,7 +1129,7 @@ pub fn plan_reference(scenario: &Scenario, opts: &ReferenceOptions) -> RunRecord
         heading: scenario.start_heading,
         configuration: c.to_string(),
     };
-    let Some(path) = shortest_path(scenario, opts) else {
+    let Some(path) = path else {
         let steps = vec![step(0.0, scenario.start, &first)];
         return RunRecord::from_steps(
             &scenario.name,

@@ -89,7 +89,13 @@ pub fn load_map(path: &Path, opts: &MapOptions) -> Result<Map, MapError> {
     };
     let obstacles = polygons(&grid, tolerance).into_iter().map(Obstacle::new).collect();
     let world = World::new(grid.bounds(), obstacles);
-    let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "map".into());
+    // a ROS map is often `NAME/map.yaml`: then the folder names it
+    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "map".into());
+    let folder = path.parent().and_then(|d| d.file_name()).map(|d| d.to_string_lossy().into_owned());
+    let name = match folder {
+        Some(d) if stem == "map" && !d.is_empty() => d,
+        _ => stem,
+    };
     let name: String = name.chars().filter(|c| !c.is_control()).collect();
     Ok(Map { file, name, kind, grid, world })
 }
@@ -147,6 +153,30 @@ impl Map {
         }
         let (s, g) = (self.grid.centre(q.start.0, q.start.1), self.grid.centre(q.goal.0, q.goal.1));
         self.scenario(&format!("{}-q{index}", self.name), s, g, robot)
+    }
+
+    /// Two free points for a scenario when none are given: the cell centres nearest the
+    /// lower-left and the upper-right corner (in scan order) that are clear enough for
+    /// every configuration of `robot`'s default selection; `None` when no such pair is
+    /// found among the first 20 000 free cells tried from each end.
+    pub fn free_points(&self, robot: &Robot) -> Option<(Vec2, Vec2)> {
+        let need =
+            robot.default_selection().iter().filter_map(|n| robot.get(n)).map(|c| c.half_width).fold(0.0, f64::max)
+                + 1e-6;
+        let (w, h) = (self.grid.width, self.grid.height);
+        let clear = |k: usize| {
+            let (c, r) = (k % w, h - 1 - k / w);
+            let p = self.grid.centre(c, r);
+            (!self.grid.is_occupied(c, r) && self.world.clearance(p) >= need).then_some(p)
+        };
+        let tries = 20_000;
+        let free = |k: &usize| {
+            let (c, r) = (k % w, h - 1 - k / w);
+            !self.grid.is_occupied(c, r)
+        };
+        let a = (0..w * h).filter(free).take(tries).find_map(clear)?;
+        let b = (0..w * h).rev().filter(free).take(tries).find_map(clear)?;
+        (a != b).then_some((a, b))
     }
 
     /// The optimal length of query `q` in metres: its length in cells times the cell size.
