@@ -54,7 +54,9 @@ fn row_runs(grid: &OccupancyGrid, row: usize, out: &mut Vec<(u32, u32)>) {
 /// The row-run pieces of the occupied cells of `grid` (see the module documentation).
 pub fn pieces(grid: &OccupancyGrid) -> Vec<Piece> {
     let mut out: Vec<Piece> = Vec::new();
-    let (mut prev, mut cur): (Vec<(u32, u32, usize)>, Vec<(u32, u32, usize)>) = (Vec::new(), Vec::new());
+    // the runs of the row above and of this row, each with its piece
+    let mut prev: Vec<(u32, u32, usize)> = Vec::new();
+    let mut cur: Vec<(u32, u32, usize)> = Vec::new();
     let mut taken: Vec<bool> = Vec::new();
     let mut runs = Vec::new();
     for row in 0..grid.height {
@@ -166,7 +168,7 @@ fn chord_ok(a: (i64, i64), b: (i64, i64), mid: &[(i64, i64)], tol: f64) -> bool 
 /// Simplifies the counter-clockwise outline `pts` outwards within `tol` (cells).
 pub fn simplify(pts: &[(i64, i64)], tol: f64) -> Vec<(i64, i64)> {
     let n = pts.len();
-    if n <= 4 || !(tol > 0.0) {
+    if n <= 4 || tol.is_nan() || tol <= 0.0 {
         return pts.to_vec();
     }
     let s = (0..n).min_by_key(|&i| pts[i]).unwrap_or(0);
