@@ -9,9 +9,6 @@ pub struct Args {
     /// A built-in scenario name, a scenario file (.toml), or a map: a ROS map YAML (.yaml)
     /// or a MovingAI map (.map), with --start/--goal or --scen/--query.
     scenario: String,
-    /// The map's flags.
-    #[command(flatten)]
-    map: super::map_args::MapArgs,
     /// The configurations the robot may use, the first the initial one (e.g. T,d,L).
     #[arg(long)]
     configs: Option<String>,
@@ -58,6 +55,9 @@ pub struct Args {
     /// others at their defaults; `--noise` still replaces the noise).
     #[arg(long)]
     sonar: Option<std::path::PathBuf>,
+    /// The map's flags.
+    #[command(flatten)]
+    map: super::map_args::MapArgs,
 }
 
 /// `--perception` values.
