@@ -233,6 +233,9 @@ fn convert_writes_a_scenario_that_check_and_verify_accept() {
     let t = std::fs::read_to_string(&world).unwrap();
     assert!(t.contains("bounds = [0.0, 0.0, 98.0, 98.0]"), "{t}");
     fails(&["convert", "paper-fig2", "--out", s(&tmp("x.toml"))], &["not a map"]);
+    let o = run(&["check", &map, "--cell-size", "2"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert!(text(&o).contains("ok: map 'arena', 49 x 49 cells of 2 m, 347 obstacle cells"), "{}", text(&o));
 }
 
 #[test]
