@@ -53,13 +53,16 @@ impl PlannerKind {
         }
     }
 
-    /// How the auditor models the robot's body on this planner's runs: the reference
-    /// planner's discs give a lower bound on the real bodies' shortest path and are audited
-    /// as discs; every other planner drives the real bodies.
+    /// How the auditor models the robot's body on this planner's runs: the model the
+    /// planner moves. The paper's planner (oracle) drives the real bodies; the reference
+    /// planner's discs give a lower bound on their shortest path; the classic field and
+    /// the sonar robot (by default) move the paper's discs.
     pub fn body_model(self) -> shapeshift::verify::BodyModel {
         match self {
-            PlannerKind::Reference => shapeshift::verify::BodyModel::Disc,
-            _ => shapeshift::verify::BodyModel::Rectangle,
+            PlannerKind::Paper | PlannerKind::Fixed => shapeshift::verify::BodyModel::Rectangle,
+            // a lower bound, Khatib's field of a disc robot, the sonar robot planning as
+            // discs (`SonarOptions::bodies` off)
+            PlannerKind::Reference | PlannerKind::Classic | PlannerKind::Sonar => shapeshift::verify::BodyModel::Disc,
         }
     }
 

@@ -1,16 +1,18 @@
 //! The baselines (`fixed`, `classic`) and the reference planner as the benchmark runs them:
-//! every record passes the auditor, on the built-ins and on random worlds.
+//! every record passes the auditor with the body model its planner moves, on the
+//! built-ins and on random worlds.
 
 use shapeshift::builtin;
 use shapeshift::randworld::{generate, RandomSpec};
 use shapeshift::record::{Outcome, RunRecord};
 use shapeshift::scenario::Scenario;
-use shapeshift::verify::verify;
+use shapeshift::verify::verify_with;
 use shapeshift_bench::bench::{run_planner, PlanOptions, PlannerKind};
 
 fn audited(kind: PlannerKind, sc: &Scenario, seed: u64) -> RunRecord {
     let rec = run_planner(kind, sc, &PlanOptions { seed, ..PlanOptions::default() });
-    let v = verify(sc, &rec);
+    // each with the body model it moves (the reference's and the classic field's discs)
+    let v = verify_with(sc, &rec, kind.body_model());
     assert!(v.is_empty(), "{} on {} [{}]: {:?}", kind.name(), sc.name, sc.configurations.join(","), v);
     assert_eq!(rec.planner, kind.name());
     assert_eq!(rec.seed, seed);

@@ -1,12 +1,14 @@
 //! Runs on real maps: the reference planner against the MovingAI optima, the graph built
 //! once per map against a graph per query, runs on the ROS turtlebot3 world. Every run is
-//! audited by `verify::verify` and must be clean.
+//! audited by `verify::verify_with` and must be clean (the paper's planner with the real
+//! bodies, the reference planner as the discs of its lower bound).
 
 use rand::{Rng, SeedableRng};
 use shapeshift::geometry::Vec2;
 use shapeshift::record::Outcome;
 use shapeshift::reference::{plan_reference, shortest_path, PreparedReference, ReferenceOptions};
 use shapeshift::robot::Robot;
+use shapeshift::verify::BodyModel;
 use shapeshift::world::maps::{check_scen, load_map, load_scen, Map, MapOptions};
 use std::path::{Path, PathBuf};
 
@@ -38,7 +40,8 @@ fn reference_ratios(name: &str, n: usize) -> Vec<f64> {
         let sc = map.query_scenario(q, k, Robot::default()).unwrap();
         let rec = prepared.plan(&sc);
         assert_eq!(rec.outcome, Outcome::Reached, "{name} query {k}");
-        let v = shapeshift::verify::verify(&sc, &rec);
+        // the reference's discs: a lower bound on the bodies' shortest path
+        let v = shapeshift::verify::verify_with(&sc, &rec, BodyModel::Disc);
         assert!(v.is_empty(), "{name} query {k}: {v:?}");
         let opt = map.optimal_metres(q);
         // the file prints the optimum to 6 significant digits (2.82842 for 2 sqrt 2)
@@ -157,8 +160,8 @@ fn turtlebot3_world_runs_between_free_points_are_clean() {
         let reference = plan_reference(&sc, &ReferenceOptions::default());
         assert_eq!(reference.outcome, Outcome::Reached, "{:?} -> {:?}", w[0], w[1]);
         let paper = shapeshift::sim::run(&sc, &Default::default());
-        for rec in [&reference, &paper] {
-            let v = shapeshift::verify::verify(&sc, rec);
+        for (rec, model) in [(&reference, BodyModel::Disc), (&paper, BodyModel::Rectangle)] {
+            let v = shapeshift::verify::verify_with(&sc, rec, model);
             assert!(v.is_empty(), "{} {:?} -> {:?}: {v:?}", rec.planner, w[0], w[1]);
         }
         reached += (paper.outcome == Outcome::Reached) as usize;

@@ -204,26 +204,29 @@ fn one_gap(width: f64) -> Scenario {
     Scenario::from_toml(&text, "<gap>").unwrap()
 }
 
-/// Where the planner aims from the start of `one_gap(width)` with gap allowance `allowance`.
-fn aim_through(width: f64, allowance: f64) -> shapeshift::geometry::Vec2 {
+/// Whether the planner's route from the start of `one_gap(width)` with gap allowance
+/// `allowance` goes through the gap: it aims along the line through the gap's middle (at
+/// the target, or ahead on the gap's centre line while lining up with it), not round the
+/// wall.
+fn routes_through(width: f64, allowance: f64) -> bool {
     let sc = one_gap(width);
     let allowed: Vec<_> = sc.allowed().into_iter().cloned().collect();
     let mut pl = shapeshift::planner::Planner::new(&sc.world, &sc.params, &allowed, sc.goal);
     pl.set_gap_allowance(allowance);
     // the route is searched every `route_period` steps (the first steps follow the field)
     let pose = shapeshift::planner::Pose { pos: sc.start, heading: 0.0 };
-    (0..=sc.params.route_period).map(|_| pl.step(&pose, 0).aim).last().unwrap()
+    let aim = (0..=sc.params.route_period).map(|_| pl.step(&pose, 0).aim).last().unwrap();
+    (aim.y - sc.goal.y).abs() < 1e-9 && aim.x > pose.pos.x
 }
 
-/// Table 1 wants 0.563 m for L. A 0.53 m gap is closed (the route aims elsewhere) unless
-/// the planner is told that gaps are measured up to 0.06 m narrow; a 0.45 m gap stays
-/// closed even then, and the allowance changes nothing at a gap L fits as measured.
+/// Table 1 wants 0.563 m for L. A 0.53 m gap is closed (the route goes round the wall)
+/// unless the planner is told that gaps are measured up to 0.06 m narrow; a 0.45 m gap
+/// stays closed even then, and the allowance changes nothing at a gap L fits as measured.
 #[test]
 fn the_gap_allowance_opens_only_gaps_within_it_of_table_1() {
-    let goal = one_gap(0.53).goal;
-    assert_ne!(aim_through(0.53, 0.0), goal);
-    assert_eq!(aim_through(0.53, 0.06), goal);
-    assert_ne!(aim_through(0.45, 0.06), goal);
-    assert_eq!(aim_through(0.60, 0.0), goal);
-    assert_eq!(aim_through(0.60, 0.06), goal);
+    assert!(!routes_through(0.53, 0.0));
+    assert!(routes_through(0.53, 0.06));
+    assert!(!routes_through(0.45, 0.06));
+    assert!(routes_through(0.60, 0.0));
+    assert!(routes_through(0.60, 0.06));
 }

@@ -1,15 +1,24 @@
 //! Sonar perception: the built-in scenarios in sonar mode with the realistic sensor noise,
-//! 20 seeds each, every run audited on its true poses; the paper's ordering of path
-//! lengths; the control modules talking over the bus; transformation time.
+//! 20 seeds each, every run audited on its true poses (as discs: the sonar robot plans as
+//! the paper's discs); the paper's ordering of path lengths; the control modules talking
+//! over the bus; transformation time.
 
 use shapeshift::builtin;
 use shapeshift::can::{decode, Message};
 use shapeshift::drive::TransformTimes;
 use shapeshift::record::{Outcome, RunRecord};
 use shapeshift::robotsim::{run_sonar, run_sonar_with, SonarOptions};
+use shapeshift::scenario::Scenario;
 use shapeshift::sensors::SensorNoise;
 use shapeshift::sim::RunOptions;
-use shapeshift::verify::verify;
+use shapeshift::verify::{verify_with, BodyModel, Violation};
+
+/// The auditor as the sonar robot plans: it moves the paper's discs
+/// (`SonarOptions::bodies` is off by default, see docs/experiments.md), so its runs are
+/// audited as discs, on the true pose at every control tick.
+fn verify(sc: &Scenario, rec: &RunRecord) -> Vec<Violation> {
+    verify_with(sc, rec, BodyModel::Disc)
+}
 
 const SEEDS: u64 = 20;
 
@@ -365,7 +374,8 @@ fn random_world_run(seed: u64) -> RunRecord {
 fn a_step_on_the_spot_is_no_move() {
     let rec = random_world_run(80);
     assert_eq!(rec.outcome, Outcome::Reached);
-    assert!(rec.steps.len() < 2000, "{} steps", rec.steps.len());
+    // planning on the spot would run on to the step budget's time
+    assert!(rec.travel_time < 600.0, "{} s, {} steps", rec.travel_time, rec.steps.len());
 }
 
 /// A 20 x 10 m world with one 0.6 m-thick wall across it and a single gap `width` wide,

@@ -167,6 +167,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     }
     let t0 = std::time::Instant::now();
     let mut sonar_run = None;
+    // the body model the run is audited with: the one the planner moved
+    let mut model = kind.body_model();
     let rec = if sonar {
         let mut so = match &a.sonar {
             Some(path) => shapeshift::robotsim::SonarOptions::from_file(path)?,
@@ -187,6 +189,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             ga: a.ga.map(Into::into),
             ..Default::default()
         };
+        if so.bodies {
+            model = BodyModel::Rectangle;
+        }
         let run = shapeshift::robotsim::run_sonar_with(&sc, &ro, &so);
         let rec = run.record.clone();
         sonar_run = Some((run, shapeshift::robotsim::noise_name(&so.sensors.noise)));
@@ -218,19 +223,22 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let files: Vec<(&std::path::Path, &[u8])> =
         json.iter().chain(pic.iter()).map(|(p, text)| (p.as_path(), text.as_bytes())).collect();
     super::write_files_atomic(&files)?;
-    // the run audited, as `verify` would: a path on which the robot's body touches an
-    // obstacle is no success. The reference planner's discs are a lower bound on the
-    // bodies' shortest path, audited as the discs they are
-    let reference = rec.planner == "reference";
-    let model = if reference { BodyModel::Disc } else { BodyModel::Rectangle };
+    // the run audited, as `verify` would, with the body model the planner moved: a path
+    // that touches an obstacle is no success. A planner of discs (the reference's lower
+    // bound, Khatib's field, the sonar robot by default) is audited as discs, and the real
+    // bodies' verdict is printed beside it
     let violations = shapeshift::verify::verify_with(&sc, &rec, model);
-    let what = if reference { "auditor (discs)" } else { "auditor        " };
+    let what = if model == BodyModel::Disc { "auditor (discs)" } else { "auditor        " };
     match violations.first() {
         None => outln!("{what} clean"),
         Some(first) => outln!("{what} {} violation(s), first: {first}", violations.len()),
     }
-    if !reference && !violations.is_empty() && shapeshift::verify::verify_with(&sc, &rec, BodyModel::Disc).is_empty() {
-        outln!("               (clean as the paper's discs: the robot planned as discs, its real bodies touch)");
+    if model == BodyModel::Disc {
+        let bodies = shapeshift::verify::verify(&sc, &rec);
+        match bodies.first() {
+            None => outln!("real bodies     clean"),
+            Some(first) => outln!("real bodies     {} violation(s), first: {first}", bodies.len()),
+        }
     }
     Ok(if rec.outcome == Outcome::Reached && violations.is_empty() { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }

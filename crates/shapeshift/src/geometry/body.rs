@@ -78,11 +78,16 @@ fn segment_meets_box(a: Vec2, b: Vec2, hl: f64, hw: f64) -> bool {
     t0 <= t1
 }
 
+/// How close to its margin a turn may come before [`turn_clears`] gives up, metres (the
+/// steps of the turn shrink with the spare clearance). A move that ends a turn should keep
+/// at least this much more than the margin, or the next turn cannot start.
+pub const TURN_GUARD: f64 = 1e-4;
+
 /// Whether the body turning in place at `pos` from heading `from` to `to` (the smaller
 /// rotation) keeps more than `margin` from everything, where `clearance(r)` is the body
 /// `r`'s distance to everything. No point of the body moves farther than its
 /// half-diagonal times the angle turned, so the turn advances by (clearance - margin) /
-/// half-diagonal between checks; it fails within 0.1 mm of the margin.
+/// half-diagonal between checks; it fails within [`TURN_GUARD`] of the margin.
 pub fn turn_clears(
     pos: Vec2,
     from: f64,
@@ -97,7 +102,7 @@ pub fn turn_clears(
     let mut done = 0.0f64;
     loop {
         let spare = clearance(&body_rect(pos, from + total.signum() * done, half_length, half_width)) - margin;
-        if spare <= 1e-4 {
+        if spare <= TURN_GUARD {
             return false;
         }
         if done >= total.abs() {

@@ -5,7 +5,7 @@
 
 mod body;
 
-pub use body::{body_rect, distance2_rect_segment, distance_rect_segment, drive_rect, turn_clears};
+pub use body::{body_rect, distance2_rect_segment, distance_rect_segment, drive_rect, turn_clears, TURN_GUARD};
 
 use serde::{Deserialize, Serialize};
 use std::ops::{Add, AddAssign, Mul, Neg, Sub};

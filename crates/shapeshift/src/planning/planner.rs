@@ -16,7 +16,7 @@
 use crate::field::{attraction, fits_gap, repulsion};
 use crate::geometry::{
     closest_points_segment_segment, distance2_point_segment, distance2_rect_segment, distance2_segment_segment,
-    drive_rect, segments_intersect, turn_clears, wrap_angle, Aabb, OrientedRect, SweptSegment, Vec2,
+    drive_rect, segments_intersect, turn_clears, wrap_angle, Aabb, OrientedRect, SweptSegment, Vec2, TURN_GUARD,
 };
 use crate::params::PlannerParams;
 use crate::robot::Configuration;
@@ -61,6 +61,9 @@ struct LineUp {
     /// The gap's configuration by Table 1.
     config: usize,
 }
+
+/// For how many steps the edges seen near the robot count for its moves.
+const RECENT_STEPS: usize = 8;
 
 /// How many dead ends (poses with no move forward) the planner remembers.
 const DEAD_ENDS: usize = 32;
@@ -149,6 +152,10 @@ pub struct Planner<'w> {
     lineup: Option<LineUp>,
     /// The last poses with no move forward.
     dead_ends: VecDeque<Pose>,
+    /// The real edges seen near the robot at each of the last [`RECENT_STEPS`] steps.
+    recent: Vec<Vec<(Vec2, Vec2)>>,
+    /// The slot of `recent` written last.
+    recent_at: usize,
 }
 
 impl<'w> Planner<'w> {
@@ -184,6 +191,8 @@ impl<'w> Planner<'w> {
             bodies: true,
             lineup: None,
             dead_ends: VecDeque::with_capacity(DEAD_ENDS),
+            recent: (0..RECENT_STEPS).map(|_| Vec::with_capacity(64)).collect(),
+            recent_at: 0,
         }
     }
 
@@ -751,22 +760,51 @@ impl<'w> Planner<'w> {
             return self.step_clear(pose.pos, q, hw + margin);
         }
         // the disc round the whole body clears: so does the body, at any heading
-        if self.step_clear(pose.pos, q, hl.hypot(hw) + margin) {
+        let outer = hl.hypot(hw) + margin + TURN_GUARD;
+        if self.step_clear(pose.pos, q, outer) && self.recent_clear(pose.pos, q, outer) {
             return true;
         }
         // the disc inside the body hits: so does the body
-        if !self.step_clear(pose.pos, q, hl.min(hw) + margin) {
+        let inner = hl.min(hw) + margin;
+        if !self.step_clear(pose.pos, q, inner) || !self.recent_clear(pose.pos, q, inner) {
             return false;
         }
+        let drive = drive_rect(pose.pos, q, hl, hw);
         let clearance = |r: &OrientedRect| self.body_clearance(r);
         turn_clears(pose.pos, pose.heading, heading, hl, hw, margin, clearance)
-            && self.body_clearance(&drive_rect(pose.pos, q, hl, hw)) > margin
+            && self.body_clearance(&drive) > margin + TURN_GUARD
     }
 
-    /// Distance from the body `r` to the nearest edge of the views a step can touch.
+    /// Whether the segment `a`-`b` clears by `r` the edges seen near the robot at the last
+    /// few steps.
+    fn recent_clear(&self, a: Vec2, b: Vec2, r: f64) -> bool {
+        let sweep = SweptSegment::new(a, b, r);
+        self.recent.iter().flatten().all(|&(c, d)| !sweep.hits(c, d))
+    }
+
+    /// Keeps the real edges seen now within reach of the robot, for [`RECENT_STEPS`] steps:
+    /// a body backing up or turning sweeps space behind the visibility field, which the
+    /// robot saw on its way.
+    fn remember_recent(&mut self, pos: Vec2) {
+        let reach = self.largest_reach() + self.params.max_step + self.params.safety_margin + 0.5;
+        self.recent_at = (self.recent_at + 1) % RECENT_STEPS;
+        let slot = &mut self.recent[self.recent_at];
+        slot.clear();
+        for e in self.edges.iter().filter(|e| e.key != VIRTUAL_KEY) {
+            if distance2_point_segment(pos, e.a, e.b) < reach * reach {
+                slot.push((e.a, e.b));
+            }
+        }
+    }
+
+    /// Distance from the body `r` to the nearest edge of the views a step can touch and of
+    /// the edges seen near the robot at the last few steps.
     fn body_clearance(&self, r: &OrientedRect) -> f64 {
         let bb = r.aabb();
         let mut best2 = f64::INFINITY;
+        for &(a, b) in self.recent.iter().flatten() {
+            best2 = best2.min(distance2_rect_segment(r, a, b));
+        }
         for &i in &self.close {
             let v = &self.views[i as usize];
             let gap = aabb_gap(&bb, &v.aabb);
@@ -917,6 +955,9 @@ impl<'w> Planner<'w> {
         sensed: Option<&[(u64, Vec2, Vec2)]>,
     ) -> StepResult {
         self.sense(pose, sensed);
+        if self.bodies {
+            self.remember_recent(pose.pos);
+        }
         self.find_gaps(pose.pos);
         let seen = self.views.iter().filter(|v| !v.virtual_).count();
         // virtual edges' distances
@@ -1035,9 +1076,18 @@ impl<'w> Planner<'w> {
             // turn where it stands. Back up, and remember not to come here again this way
             // until the body has found room to turn
             let back = order().find_map(|c| self.best_move(pose, c, aim, true).map(|(_, next)| (c, next)));
-            self.mark_dead_end(pose);
             if let Some((c, next)) = back {
+                self.mark_dead_end(pose);
                 return StepResult { config: c, next: Some(next), aim, visible: seen };
+            }
+            if !self.dead_ends.is_empty() {
+                // it cannot back up either: the dead ends that keep it from going forward
+                // are moot here
+                self.dead_ends.clear();
+                let fwd = order().find_map(|c| self.best_move(pose, c, aim, false).map(|(_, next)| (c, next)));
+                if let Some((c, next)) = fwd {
+                    return StepResult { config: c, next: Some(next), aim, visible: seen };
+                }
             }
         }
         StepResult { config, next: None, aim, visible: seen }
