@@ -164,12 +164,13 @@ fn plan_and_verify_on_a_ros_map_and_a_movingai_query() {
     let o = run(&a);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     assert!(std::fs::read_to_string(&svg).unwrap().contains("<polygon"), "the traced polygons are drawn");
-    let mut v = vec!["verify", &yaml, s(&out)];
+    // the reference planner's discs: a lower bound, audited as discs
+    let mut v = vec!["verify", "--disc", &yaml, s(&out)];
     v.extend_from_slice(&args);
     let o = run(&v);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     // the same record against another goal is not clean
-    let o = run(&["verify", &yaml, s(&out), "--start", "-2,-0.5", "--goal", "0.5,1.5"]);
+    let o = run(&["verify", "--disc", &yaml, s(&out), "--start", "-2,-0.5", "--goal", "0.5,1.5"]);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
 
     let map = shared("movingai/arena.map");
@@ -224,7 +225,7 @@ fn convert_writes_a_scenario_that_check_and_verify_accept() {
     let rec = tmp("tb-conv.json");
     let o = run(&["plan", s(&world), "--planner", "reference", "--out", s(&rec)]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
-    assert_eq!(run(&["verify", s(&world), s(&rec)]).status.code(), Some(0));
+    assert_eq!(run(&["verify", "--disc", s(&world), s(&rec)]).status.code(), Some(0));
     // with a query, on a MovingAI map
     let world = tmp("arena.toml");
     let (map, scen) = (shared("movingai/arena.map"), shared("movingai/arena.map.scen"));

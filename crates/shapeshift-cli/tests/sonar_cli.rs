@@ -40,7 +40,11 @@ fn sonar_plan_writes_an_audited_record_with_sensors_and_rays() {
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     assert!(text(&o).contains("perception     sonar, realistic noise"), "{}", text(&o));
-    let v = run(&["verify", "two-gaps", json.to_str().unwrap()]);
+    // the sonar robot plans as the paper's discs (`SonarOptions::bodies` off): clean as
+    // discs; plan prints the real bodies' verdict beside it
+    assert!(text(&o).contains("auditor        clean as discs"), "{}", text(&o));
+    assert!(text(&o).contains("real bodies    "), "{}", text(&o));
+    let v = run(&["verify", "--disc", "two-gaps", json.to_str().unwrap()]);
     assert_eq!(v.status.code(), Some(0), "{}", text(&v));
     let rec = std::fs::read_to_string(&json).unwrap();
     assert!(rec.contains("\"perception\": \"sonar\"") && rec.contains("\"sensing\""));

@@ -137,26 +137,34 @@ fn points_by_an_obstacle_vertex_get_the_paths_of_a_graph_per_query() {
 fn turtlebot3_world_runs_between_free_points_are_clean() {
     let map = load_map(&shared("ros/turtlebot3_world/map.yaml"), &MapOptions::default()).unwrap();
     assert_eq!(map.name, "turtlebot3_world");
-    // points on a 0.5 m lattice clear for every configuration
+    // a robot of the turtlebot's size (the default one, 0.9 m wide in T and 1.6 m long in
+    // L, stands nowhere in this 4 m arena): the default robot scaled by a third
+    let mut robot = Robot::default();
+    for c in &mut robot.configurations {
+        c.half_width /= 3.0;
+        c.half_length /= 3.0;
+    }
+    let reach = robot.configurations.iter().map(|c| c.half_length.hypot(c.half_width)).fold(0.0, f64::max);
+    // points on a 0.25 m lattice where every body stands clear at any heading
     let b = map.world.bounds;
     let mut free = Vec::new();
-    let mut y = b.min.y + 0.25;
+    let mut y = b.min.y + 0.125;
     while y < b.max.y {
-        let mut x = b.min.x + 0.25;
+        let mut x = b.min.x + 0.125;
         while x < b.max.x {
             let p = Vec2::new(x, y);
-            if map.world.clearance(p) >= 0.5 {
+            if map.world.clearance(p) >= reach + 0.05 {
                 free.push(p);
             }
-            x += 0.5;
+            x += 0.25;
         }
-        y += 0.5;
+        y += 0.25;
     }
     assert!(free.len() >= 8, "{} free points", free.len());
     let pick: Vec<Vec2> = (0..6).map(|i| free[i * (free.len() - 1) / 5]).collect();
     let mut reached = 0;
     for w in pick.windows(2) {
-        let sc = map.scenario("turtlebot3_world", w[0], w[1], Robot::default()).unwrap();
+        let sc = map.scenario("turtlebot3_world", w[0], w[1], robot.clone()).unwrap();
         let reference = plan_reference(&sc, &ReferenceOptions::default());
         assert_eq!(reference.outcome, Outcome::Reached, "{:?} -> {:?}", w[0], w[1]);
         let paper = shapeshift::sim::run(&sc, &Default::default());

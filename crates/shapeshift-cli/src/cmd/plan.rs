@@ -189,9 +189,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             ga: a.ga.map(Into::into),
             ..Default::default()
         };
-        if so.bodies {
-            model = BodyModel::Rectangle;
-        }
+        model = if so.bodies { BodyModel::Rectangle } else { BodyModel::Disc };
         let run = shapeshift::robotsim::run_sonar_with(&sc, &ro, &so);
         let rec = run.record.clone();
         sonar_run = Some((run, shapeshift::robotsim::noise_name(&so.sensors.noise)));
@@ -228,16 +226,16 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     // bound, Khatib's field, the sonar robot by default) is audited as discs, and the real
     // bodies' verdict is printed beside it
     let violations = shapeshift::verify::verify_with(&sc, &rec, model);
-    let what = if model == BodyModel::Disc { "auditor (discs)" } else { "auditor        " };
+    let discs = if model == BodyModel::Disc { " as discs" } else { "" };
     match violations.first() {
-        None => outln!("{what} clean"),
-        Some(first) => outln!("{what} {} violation(s), first: {first}", violations.len()),
+        None => outln!("auditor        clean{discs}"),
+        Some(first) => outln!("auditor        {} violation(s){discs}, first: {first}", violations.len()),
     }
     if model == BodyModel::Disc {
         let bodies = shapeshift::verify::verify(&sc, &rec);
         match bodies.first() {
-            None => outln!("real bodies     clean"),
-            Some(first) => outln!("real bodies     {} violation(s), first: {first}", bodies.len()),
+            None => outln!("real bodies    clean"),
+            Some(first) => outln!("real bodies    {} violation(s), first: {first}", bodies.len()),
         }
     }
     Ok(if rec.outcome == Outcome::Reached && violations.is_empty() { ExitCode::SUCCESS } else { ExitCode::from(1) })

@@ -1132,3 +1132,62 @@ pub fn field_rect(pose: &Pose, p: &PlannerParams) -> OrientedRect {
         half_width: p.field_width / 2.0,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{body_rect, distance_rect_segment};
+    use crate::scenario::Scenario;
+
+    /// A wall at x = 10-10.6 with a 0.6 m gap at y = 4.7-5.3: by Table 1 only L fits it.
+    fn gap_wall() -> Scenario {
+        let text = "name = \"gap\"\nbounds = [0.0, 0.0, 20.0, 10.0]\nstart = [9.35, 5.0]\ngoal = [18.0, 5.0]\n\
+                    [[obstacles]]\npoints = [[10.0, 0.0], [10.6, 0.0], [10.6, 4.7], [10.0, 4.7]]\n\
+                    [[obstacles]]\npoints = [[10.0, 5.3], [10.6, 5.3], [10.6, 10.0], [10.0, 10.0]]\n";
+        Scenario::from_toml(text, "gap").unwrap()
+    }
+
+    /// The distance of a body at `pose` to the scenario's obstacles.
+    fn clearance(sc: &Scenario, cfg: &Configuration, pose: &Pose) -> f64 {
+        let r = body_rect(pose.pos, pose.heading, cfg.half_length, cfg.half_width);
+        sc.world
+            .obstacles
+            .iter()
+            .flat_map(|o| o.edges())
+            .map(|(a, b)| distance_rect_segment(&r, a, b))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn a_transformation_into_a_longer_body_where_it_does_not_fit_is_refused() {
+        let sc = gap_wall();
+        let allowed: Vec<Configuration> = sc.allowed().into_iter().cloned().collect();
+        let l = allowed.iter().position(|c| c.name == "L").unwrap();
+        // T stands before the wall, turned 0.5 rad off the gap: L standing here would put
+        // its nose into the wall
+        let pose = Pose { pos: sc.start, heading: 0.5 };
+        assert!(clearance(&sc, &allowed[0], &pose) > sc.params.safety_margin);
+        assert!(clearance(&sc, &allowed[l], &pose) <= 0.0);
+        let mut planner = Planner::new(&sc.world, &sc.params, &allowed, sc.goal);
+        let r = planner.step(&pose, 0);
+        assert_ne!(r.config, l, "transformed into L where its body does not fit");
+        // it turns onto the gap's centre line first; there L fits and the robot transforms
+        let next = r.next.expect("a move");
+        assert!(next.pos.dist(pose.pos) < 1e-9 && next.heading.abs() < 0.05, "{next:?}");
+        let r = planner.step(&next, r.config);
+        assert_eq!(r.config, l);
+        assert!(clearance(&sc, &allowed[l], &next) > sc.params.safety_margin);
+    }
+
+    #[test]
+    fn with_discs_the_planner_moves_as_the_paper_does() {
+        let sc = gap_wall();
+        let allowed: Vec<Configuration> = sc.allowed().into_iter().cloned().collect();
+        let pose = Pose { pos: sc.start, heading: 0.5 };
+        let mut planner = Planner::new(&sc.world, &sc.params, &allowed, sc.goal);
+        planner.set_bodies(false);
+        let r = planner.step(&pose, 0);
+        // no lining up: the disc transforms and steps on at once
+        assert!(r.next.is_some_and(|n| n.pos.dist(pose.pos) > 0.1), "{r:?}");
+    }
+}

@@ -433,3 +433,66 @@ pub fn verify_with(scenario: &Scenario, record: &RunRecord, body: BodyModel) -> 
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::record::Step;
+
+    /// A 10 m square with a small box 0.6-0.8 m from (5, 5) at 45 degrees, the robot in L
+    /// only (0.8 m half-length, 0.18 m half-width).
+    fn box_world() -> Scenario {
+        let text = "name = \"box\"\nbounds = [0.0, 0.0, 10.0, 10.0]\nstart = [5.0, 5.0]\ngoal = [9.0, 9.0]\n\
+                    configurations = [\"L\"]\n\
+                    [[obstacles]]\npoints = [[5.45, 5.45], [5.6, 5.45], [5.6, 5.6], [5.45, 5.6]]\n";
+        Scenario::from_toml(text, "box").unwrap()
+    }
+
+    fn step(t: f64, x: f64, y: f64, heading: f64) -> Step {
+        Step { t, x, y, heading, configuration: "L".into() }
+    }
+
+    fn record(steps: Vec<Step>) -> RunRecord {
+        RunRecord::from_steps("box", "paper", vec!["L".into()], 0, Outcome::Stuck, steps, vec![])
+    }
+
+    #[test]
+    fn a_long_body_swinging_its_end_into_an_obstacle_while_turning_is_rejected() {
+        let sc = box_world();
+        // standing at heading 0 and at a quarter turn both clear the box; the turn between
+        // sweeps the body's end through it
+        let rec = record(vec![
+            step(0.0, 5.0, 5.0, 0.0),
+            step(1.0, 5.0, 5.0, std::f64::consts::FRAC_PI_2),
+            step(2.0, 5.0, 5.4, std::f64::consts::FRAC_PI_2),
+        ]);
+        let v = verify(&sc, &rec);
+        assert_eq!(v.len(), 1, "{v:?}");
+        assert_eq!(v[0].step, Some(0));
+        assert!(v[0].message.contains("turning in place touches obstacle 1"), "{}", v[0]);
+        // the paper's disc turns anywhere
+        assert!(verify_with(&sc, &rec, BodyModel::Disc).is_empty());
+        // turning the other way round (through 3 quarters) keeps clear of the box
+        let rec = record(vec![step(0.0, 5.0, 5.0, 0.0), step(1.0, 5.0, 5.0, -std::f64::consts::FRAC_PI_2)]);
+        assert!(verify(&sc, &rec).is_empty(), "{:?}", verify(&sc, &rec));
+    }
+
+    #[test]
+    fn driving_sideways_sweeps_the_hull_of_both_places() {
+        let sc = box_world();
+        // heading 0, sliding up past the box: its two places clear the box, the hull not
+        let rec = record(vec![step(0.0, 5.0, 5.0, 0.0), step(1.0, 5.0, 5.4, 0.0)]);
+        let v = verify(&sc, &rec);
+        assert!(v.iter().any(|x| x.message.contains("driving straight touches obstacle 1")), "{v:?}");
+    }
+
+    #[test]
+    fn the_hull_and_the_box_distance_are_exact() {
+        let hull = convex_hull(vec![(0.0, 0.0), (2.0, 0.0), (1.0, 1.0), (2.0, 2.0), (0.0, 2.0), (1.0, 0.5)]);
+        assert_eq!(hull, vec![(0.0, 0.0), (2.0, 0.0), (2.0, 2.0), (0.0, 2.0)]);
+        let square = [(3.0, 0.0), (4.0, 0.0), (4.0, 1.0), (3.0, 1.0)];
+        assert!((convex_polygon(&hull, &square) - 1.0).abs() < 1e-12);
+        let inside = [(0.5, 0.5), (0.6, 0.5), (0.6, 0.6)];
+        assert_eq!(convex_polygon(&hull, &inside), 0.0);
+    }
+}
