@@ -803,7 +803,10 @@ impl<'w> Planner<'w> {
         let bb = r.aabb();
         let mut best2 = f64::INFINITY;
         for &(a, b) in self.recent.iter().flatten() {
-            best2 = best2.min(distance2_rect_segment(r, a, b));
+            let gap = aabb_gap(&bb, &Aabb::of_points(&[a, b]));
+            if gap * gap < best2 {
+                best2 = best2.min(distance2_rect_segment(r, a, b));
+            }
         }
         for &i in &self.close {
             let v = &self.views[i as usize];
