@@ -230,3 +230,32 @@ fn the_gap_allowance_opens_only_gaps_within_it_of_table_1() {
     assert!(routes_through(0.60, 0.0));
     assert!(routes_through(0.60, 0.06));
 }
+
+/// A scenario built in code is checked as a file is: the loader's messages, no panic, no
+/// run through a wall.
+#[test]
+fn scenarios_built_in_code_get_the_loaders_errors() {
+    use shapeshift::navigator::Navigator;
+    use shapeshift::sim::try_run;
+    let base = builtin::get("two-gaps").unwrap();
+    let message = |sc: &Scenario| match try_run(sc, &RunOptions::default()) {
+        Ok(rec) => panic!("ran: {}", rec.outcome.as_str()),
+        Err(e) => e.to_string(),
+    };
+    let mut inside = base.clone();
+    inside.start = inside.world.obstacles[0].points[0] * 0.5 + inside.world.obstacles[0].points[2] * 0.5;
+    assert!(message(&inside).contains("start ("), "{}", message(&inside));
+    assert!(message(&inside).contains("is inside obstacle 1"), "{}", message(&inside));
+    let mut nan = base.clone();
+    nan.goal.x = f64::NAN;
+    assert!(message(&nan).contains("goal (NaN, "), "{}", message(&nan));
+    let mut none = base.clone();
+    none.configurations.clear();
+    assert!(message(&none).contains("no configuration is allowed"), "{}", message(&none));
+    let mut unknown = base.clone();
+    unknown.configurations = vec!["T".into(), "Q".into()];
+    assert!(message(&unknown).contains("unknown configuration 'Q'"), "{}", message(&unknown));
+    assert!(Navigator::new(&unknown, &RunOptions::default()).is_err());
+    // a valid one runs as the loader's copy does
+    assert_eq!(try_run(&base, &RunOptions::default()).unwrap(), shapeshift::sim::run(&base, &RunOptions::default()));
+}

@@ -1,6 +1,7 @@
-//! Runs: the oracle run loop, the sonar robot's control modules, the run record and its
-//! independent auditor.
+//! Runs: the navigator a control loop drives, the oracle run loop, the sonar robot's
+//! control modules, the run record and its independent auditor.
 
+pub mod navigator;
 pub mod oracle;
 pub mod record;
 pub mod sonar;

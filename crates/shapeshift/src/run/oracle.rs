@@ -1,12 +1,12 @@
 //! The fixed-step run loop: from a scenario to a run record.
 
 use crate::aga::GaMode;
-use crate::escape::{DistanceField, EscapeFollow, EscapeProblem, FollowStep, Memory, TrapDetector};
+use crate::escape::{DistanceField, EscapeProblem, Memory};
 use crate::geometry::Vec2;
-use crate::planner::{Planner, Pose};
-use crate::record::{Escape, Outcome, RunRecord, Step};
-use crate::scenario::Scenario;
-use rand::SeedableRng;
+use crate::navigator::Navigator;
+use crate::planner::Pose;
+use crate::record::{RunRecord, Step};
+use crate::scenario::{Scenario, ScenarioError};
 
 /// Options of a run that are not planner coefficients.
 #[derive(Clone, Debug, PartialEq)]
@@ -29,9 +29,19 @@ impl Default for RunOptions {
     }
 }
 
-/// Runs the paper's planner on `scenario` until it reaches the target, is stuck or times out.
+/// Runs the paper's planner on `scenario` until it reaches the target, is stuck or times
+/// out: [`Navigator`] driven by a fixed-step loop, each step `speed * dt` long.
+///
+/// The scenario must be valid, as every loader and [`Scenario::from_world`] make it; one
+/// built in code is checked by [`try_run`] (or [`Scenario::validate`]). Panics with the
+/// validation's message on an invalid one.
 pub fn run(scenario: &Scenario, opts: &RunOptions) -> RunRecord {
-    run_collecting(scenario, opts, None)
+    try_run(scenario, opts).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// [`run`] on a scenario that is first validated as the file loader validates a file.
+pub fn try_run(scenario: &Scenario, opts: &RunOptions) -> Result<RunRecord, ScenarioError> {
+    run_navigator(scenario, opts, false).map(|(rec, _)| rec)
 }
 
 /// Everything an escape's GA saw at one trap, owned, so the problem can be posed again
@@ -77,28 +87,27 @@ impl EscapeSnapshot {
 pub fn run_collecting(
     scenario: &Scenario,
     opts: &RunOptions,
-    mut snapshots: Option<&mut Vec<EscapeSnapshot>>,
+    snapshots: Option<&mut Vec<EscapeSnapshot>>,
 ) -> RunRecord {
-    let allowed: Vec<_> = scenario.allowed().into_iter().cloned().collect();
-    let mut params = scenario.params.clone();
-    if let Some(e) = opts.escape {
-        params.escape.enabled = e;
+    let (rec, snaps) = run_navigator(scenario, opts, snapshots.is_some()).unwrap_or_else(|e| panic!("{e}"));
+    if let Some(out) = snapshots {
+        out.extend(snaps);
     }
-    if let Some(m) = opts.ga {
-        params.escape.ga.mode = m;
-    }
-    let esc = params.escape.clone();
-    let mut planner = Planner::new(&scenario.world, &params, &allowed, scenario.goal);
-    let max_steps = opts.max_steps.unwrap_or(params.max_steps);
-    let narrowest = allowed.iter().map(|c| c.half_width).fold(f64::INFINITY, f64::min);
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(opts.seed);
-    let mut memory = Memory::new(esc.visit_cell);
-    let mut detector = TrapDetector::default();
-    let mut follow: Option<EscapeFollow> = None;
-    let mut escapes: Vec<Escape> = Vec::new();
-    let mut segments = Vec::new();
-    let mut trail: Vec<Vec2> = Vec::new();
+    rec
+}
 
+/// The loop: the navigator says what to do, the robot does it, each pose a step.
+fn run_navigator(
+    scenario: &Scenario,
+    opts: &RunOptions,
+    collect: bool,
+) -> Result<(RunRecord, Vec<EscapeSnapshot>), ScenarioError> {
+    let mut nav = Navigator::new(scenario, opts)?;
+    if collect {
+        nav.collect_snapshots();
+    }
+    let names: Vec<String> = nav.configurations().iter().map(|c| c.name.clone()).collect();
+    let speeds: Vec<f64> = nav.configurations().iter().map(|c| c.speed).collect();
     let mut pose = Pose { pos: scenario.start, heading: scenario.start_heading };
     let mut config = 0usize;
     let mut t = 0.0;
@@ -107,131 +116,28 @@ pub fn run_collecting(
         x: pose.pos.x,
         y: pose.pos.y,
         heading: pose.heading,
-        configuration: allowed[c].name.clone(),
+        configuration: names[c].clone(),
     };
     let mut steps = vec![step_at(t, &pose, config)];
-    let mut best = pose.pos.dist(scenario.goal);
-    let mut since_best = 0usize;
     let outcome = loop {
-        if pose.pos.dist(scenario.goal) <= scenario.goal_tolerance {
-            if let Some(last) = planner.final_step(&pose, config) {
-                t += last.pos.dist(pose.pos) / allowed[config].speed;
-                pose = last;
-                steps.push(step_at(t, &pose, config));
-            }
-            break Outcome::Reached;
-        }
-        if steps.len() > max_steps {
-            break Outcome::Timeout;
-        }
-        let via = follow.as_ref().and_then(|f| f.aim(pose.pos, &esc));
-        let r = planner.step_toward(&pose, config, via);
-        if esc.enabled {
-            memory.observe(&scenario.world, planner.seen_edges());
-        }
-        if r.config != config {
+        let cmd = nav.step(&pose, config);
+        if let Some(c) = cmd.transform {
             // transform standing here: a new step at the same pose in the new configuration
-            config = r.config;
+            config = c;
             steps.push(step_at(t, &pose, config));
         }
-        let mut trapped: Option<&'static str> = None;
-        match r.next {
-            None => trapped = Some("no move"),
-            Some(next) => {
-                t += next.pos.dist(pose.pos) / allowed[config].speed;
-                pose = next;
-                steps.push(step_at(t, &pose, config));
-                if esc.enabled {
-                    memory.visit(pose.pos, 1);
-                }
-            }
+        if let Some(next) = cmd.next {
+            t += next.pos.dist(pose.pos) / speeds[config];
+            pose = next;
+            steps.push(step_at(t, &pose, config));
         }
-        let d = pose.pos.dist(scenario.goal);
-        if d < best - 0.05 {
-            best = d;
-            since_best = 0;
-        } else {
-            since_best += 1;
-        }
-        let clearance = narrowest + params.safety_margin;
-        if let Some(f) = follow.as_mut() {
-            let mut step = f.advance(pose.pos, d, trapped.is_some(), &esc);
-            if step == FollowStep::NeedField {
-                segments.clear();
-                memory.segments_near(&scenario.world, pose.pos, esc.memory_radius, &mut segments);
-                f.set_field(DistanceField::build(
-                    &scenario.world,
-                    &segments,
-                    scenario.goal,
-                    clearance,
-                    esc.field_cells,
-                ));
-                step = FollowStep::Go;
-            }
-            if step == FollowStep::Done {
-                follow = None;
-                detector.reset();
-                since_best = 0;
-            } else if f.guided() && detector.update(pose.pos, d, &esc) == Some("oscillation") {
-                // the memory was wrong or incomplete: trapped again while guided (going
-                // away from the target is expected here, so only oscillation counts)
-                trapped = Some("oscillation while guided");
-            }
-        } else if esc.enabled && trapped.is_none() {
-            trapped = detector.update(pose.pos, d, &esc);
-        }
-        let can_escape = esc.enabled && escapes.len() < esc.max_escapes;
-        if let Some(why) = trapped {
-            if !can_escape {
-                break Outcome::Stuck;
-            }
-            // the GA picks via-points among what the robot has sensed
-            segments.clear();
-            memory.segments_near(&scenario.world, pose.pos, esc.memory_radius, &mut segments);
-            memory.visit(pose.pos, 10);
-            let field = DistanceField::build(
-                &scenario.world,
-                &segments,
-                scenario.goal,
-                narrowest + params.safety_margin,
-                esc.field_cells,
-            );
-            trail.clear();
-            trail.extend(steps.iter().map(|s| s.pos()));
-            let problem = EscapeProblem {
-                trail: &trail,
-                field: Some(&field),
-                from: pose.pos,
-                goal: scenario.goal,
-                segments: &segments,
-                world: &scenario.world,
-                clearance: narrowest + params.safety_margin,
-                memory: &memory,
-                params: &esc,
-            };
-            if let Some(out) = snapshots.as_deref_mut() {
-                out.push(EscapeSnapshot {
-                    scenario: scenario.name.clone(),
-                    from: pose.pos,
-                    segments: segments.clone(),
-                    memory: memory.clone(),
-                    field: field.clone(),
-                    trail: trail.clone(),
-                    clearance: narrowest + params.safety_margin,
-                    params: esc.clone(),
-                });
-            }
-            let res = problem.solve(&mut rng);
-            let via = problem.via_points(&res.best);
-            escapes.push(Escape::from_ga(steps.len() - 1, why, &res, &via));
-            follow = Some(EscapeFollow::new(via, d));
-            detector.reset();
-            since_best = 0;
-        } else if since_best >= params.stuck_window && !can_escape {
-            break Outcome::Stuck;
+        if let Some(o) = cmd.outcome {
+            break o;
         }
     };
-    RunRecord::from_steps(
+    let escapes = nav.take_escapes();
+    let snapshots = nav.take_snapshots();
+    let rec = RunRecord::from_steps(
         &scenario.name,
         &opts.planner,
         scenario.configurations.clone(),
@@ -239,5 +145,6 @@ pub fn run_collecting(
         outcome,
         steps,
         escapes,
-    )
+    );
+    Ok((rec, snapshots))
 }

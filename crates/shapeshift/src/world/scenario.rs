@@ -1,6 +1,6 @@
 //! Scenario files (TOML): parsing, validation with file and line, and export.
 
-use crate::geometry::{polygon_self_intersection, signed_area2, Aabb, Vec2};
+use crate::geometry::{point_in_polygon, polygon_self_intersection, signed_area2, Aabb, Vec2};
 use crate::params::PlannerParams;
 use crate::robot::{Configuration, Robot};
 use crate::world::{Obstacle, World};
@@ -585,6 +585,80 @@ impl Scenario {
         } else {
             Err(p.join("; "))
         }
+    }
+
+    /// Checks a scenario built in code as the file loader checks a file: finite numbers,
+    /// bounds of positive size, simple polygons of at least 3 points and non-zero area,
+    /// the robot's numbers positive, at least one allowed configuration and every one the
+    /// robot's, start and goal inside the bounds, outside every obstacle and clear for
+    /// the initial and the narrowest configuration, the planner's parameters in range and
+    /// its field large enough. Every problem is listed, the file named `<NAME>`.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        let mut out = self.shape_problems();
+        if out.is_empty() {
+            out.extend(self.clearance_problems());
+            out.extend(self.field_problems());
+        }
+        if out.is_empty() {
+            return Ok(());
+        }
+        let problems = out.into_iter().map(|message| Problem { line: None, message }).collect();
+        Err(ScenarioError::Invalid { file: format!("<{}>", self.name), problems })
+    }
+
+    /// The problems [`Scenario::validate`] finds before clearance.
+    fn shape_problems(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.name.chars().any(char::is_control) {
+            out.push("the name holds a control character".into());
+        }
+        let b = self.world.bounds;
+        if !(b.min.is_finite() && b.max.is_finite() && b.max.x > b.min.x && b.max.y > b.min.y) {
+            out.push("bounds must be finite with max above min".into());
+        }
+        for (k, o) in self.world.obstacles.iter().enumerate() {
+            if o.points.len() < 3 || !o.points.iter().all(|p| p.is_finite()) {
+                out.push(format!("obstacle {} needs at least 3 finite points", k + 1));
+            } else if let Some((i, j)) = polygon_self_intersection(&o.points) {
+                out.push(format!("obstacle {} is self-intersecting: edge {} meets edge {}", k + 1, i + 1, j + 1));
+            } else if signed_area2(&o.points).abs() < 1e-12 {
+                out.push(format!("obstacle {} has zero area", k + 1));
+            }
+        }
+        for c in &self.robot.configurations {
+            for (what, x) in [("half_width", c.half_width), ("half_length", c.half_length), ("speed", c.speed)] {
+                if !(x.is_finite() && x > 0.0) {
+                    out.push(format!(
+                        "configuration '{}': {what} must be a positive finite number, got {}",
+                        c.name,
+                        num(x)
+                    ));
+                }
+            }
+        }
+        if self.configurations.is_empty() {
+            out.push("no configuration is allowed; name at least one".into());
+        }
+        for n in &self.configurations {
+            if self.robot.get(n).is_none() {
+                out.push(format!("unknown configuration '{n}'"));
+            }
+        }
+        if !(self.goal_tolerance.is_finite() && self.goal_tolerance > 0.0) {
+            out.push(format!("goal_tolerance must be a positive finite number, got {}", num(self.goal_tolerance)));
+        }
+        if !self.start_heading.is_finite() {
+            out.push(format!("start_heading must be finite, got {}", self.start_heading));
+        }
+        for (which, p) in [("start", self.start), ("goal", self.goal)] {
+            if !(p.is_finite() && b.contains(p) && b.inner_distance(p) > 0.0) {
+                out.push(format!("{which} ({}, {}) is outside the bounds", num(p.x), num(p.y)));
+            } else if let Some(k) = self.world.obstacles.iter().position(|o| point_in_polygon(p, &o.points)) {
+                out.push(format!("{which} ({}, {}) is inside obstacle {}", num(p.x), num(p.y), k + 1));
+            }
+        }
+        out.extend(self.params.problems());
+        out
     }
 
     /// Start and goal clearance against the initial and the narrowest allowed configuration.

@@ -1,0 +1,269 @@
+//! The navigator: the paper's planner with its trap detection and GA escape, as one object
+//! that a robot's control loop drives once per control period.
+//!
+//! ```
+//! use shapeshift::builtin;
+//! use shapeshift::navigator::Navigator;
+//! use shapeshift::planner::Pose;
+//! use shapeshift::record::Outcome;
+//! use shapeshift::sim::{run, RunOptions};
+//!
+//! let trap = builtin::get("trap-bay-wall").unwrap();
+//! let mut nav = Navigator::new(&trap, &RunOptions::default()).unwrap();
+//! // the robot's own loop: where it is, what it is in; the navigator says what to do
+//! let (mut pose, mut config) = (Pose { pos: trap.start, heading: trap.start_heading }, 0);
+//! let mut length = 0.0;
+//! let outcome = loop {
+//!     let cmd = nav.step(&pose, config);
+//!     if let Some(c) = cmd.transform {
+//!         config = c; // change shape standing
+//!     }
+//!     if let Some(next) = cmd.next {
+//!         length += next.pos.dist(pose.pos);
+//!         pose = next; // drive there
+//!     }
+//!     if let Some(outcome) = cmd.outcome {
+//!         break outcome;
+//!     }
+//! };
+//! assert_eq!(outcome, Outcome::Reached);
+//! assert!(nav.escapes().len() >= 1); // it got out of the bay
+//! // the same run as `shapeshift plan trap-bay-wall`
+//! let record = run(&trap, &RunOptions::default());
+//! assert!((record.path_length - length).abs() < 1e-9);
+//! ```
+
+use crate::escape::{DistanceField, EscapeFollow, EscapeParams, EscapeProblem, FollowStep, Memory, TrapDetector};
+use crate::geometry::Vec2;
+use crate::params::PlannerParams;
+use crate::planner::{Planner, Pose};
+use crate::record::{Escape, Outcome};
+use crate::robot::Configuration;
+use crate::scenario::{Scenario, ScenarioError};
+use crate::sim::{EscapeSnapshot, RunOptions};
+use rand::SeedableRng;
+
+/// What the robot does next, from [`Navigator::step`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Command {
+    /// First change to this configuration (index into the allowed list), standing.
+    pub transform: Option<usize>,
+    /// Then drive to this pose: turn in place to its heading, then straight to it.
+    pub next: Option<Pose>,
+    /// The run has ended (after `next`, if any).
+    pub outcome: Option<Outcome>,
+}
+
+/// The paper's planner, trap detection and GA escape for one run (see the module docs).
+pub struct Navigator<'s> {
+    scenario: &'s Scenario,
+    allowed: Vec<Configuration>,
+    params: PlannerParams,
+    esc: EscapeParams,
+    planner: Planner<'s>,
+    max_steps: usize,
+    narrowest: f64,
+    rng: rand_chacha::ChaCha8Rng,
+    memory: Memory,
+    detector: TrapDetector,
+    follow: Option<EscapeFollow>,
+    escapes: Vec<Escape>,
+    segments: Vec<(Vec2, Vec2)>,
+    /// Every pose of the run so far, one per record step (a transformation repeats one).
+    trail: Vec<Vec2>,
+    best: f64,
+    since_best: usize,
+    snapshots: Option<Vec<EscapeSnapshot>>,
+}
+
+impl<'s> Navigator<'s> {
+    /// A navigator for `scenario` with the run options `opts` (seed, step budget, escape
+    /// and GA overrides); the scenario is validated as the file loader validates it.
+    pub fn new(scenario: &'s Scenario, opts: &RunOptions) -> Result<Self, ScenarioError> {
+        scenario.validate()?;
+        let allowed: Vec<_> = scenario.allowed().into_iter().cloned().collect();
+        let mut params = scenario.params.clone();
+        if let Some(e) = opts.escape {
+            params.escape.enabled = e;
+        }
+        if let Some(m) = opts.ga {
+            params.escape.ga.mode = m;
+        }
+        let esc = params.escape.clone();
+        let planner = Planner::new(&scenario.world, &params, &allowed, scenario.goal);
+        let narrowest = allowed.iter().map(|c| c.half_width).fold(f64::INFINITY, f64::min);
+        Ok(Navigator {
+            scenario,
+            max_steps: opts.max_steps.unwrap_or(params.max_steps),
+            narrowest,
+            rng: rand_chacha::ChaCha8Rng::seed_from_u64(opts.seed),
+            memory: Memory::new(esc.visit_cell),
+            detector: TrapDetector::default(),
+            follow: None,
+            escapes: Vec::new(),
+            segments: Vec::new(),
+            trail: vec![scenario.start],
+            best: scenario.start.dist(scenario.goal),
+            since_best: 0,
+            snapshots: None,
+            allowed,
+            params,
+            esc,
+            planner,
+        })
+    }
+
+    /// Keeps a snapshot of every escape problem (for comparing GA modes on them).
+    pub fn collect_snapshots(&mut self) {
+        self.snapshots.get_or_insert_with(Vec::new);
+    }
+
+    /// The snapshots kept since [`Navigator::collect_snapshots`].
+    pub fn take_snapshots(&mut self) -> Vec<EscapeSnapshot> {
+        self.snapshots.take().unwrap_or_default()
+    }
+
+    /// The allowed configurations, the first the initial one.
+    pub fn configurations(&self) -> &[Configuration] {
+        &self.allowed
+    }
+
+    /// The escapes so far, their `step` the index of the pose (one per record step) where
+    /// each began.
+    pub fn escapes(&self) -> &[Escape] {
+        &self.escapes
+    }
+
+    /// Takes the escapes made so far.
+    pub fn take_escapes(&mut self) -> Vec<Escape> {
+        std::mem::take(&mut self.escapes)
+    }
+
+    /// One control period: the robot stands at `pose` in configuration `config` (it did
+    /// what the last command said).
+    pub fn step(&mut self, pose: &Pose, config: usize) -> Command {
+        let sc = self.scenario;
+        if pose.pos.dist(sc.goal) <= sc.goal_tolerance {
+            let last = self.planner.final_step(pose, config);
+            if let Some(l) = last {
+                self.trail.push(l.pos);
+            }
+            return Command { transform: None, next: last, outcome: Some(Outcome::Reached) };
+        }
+        if self.trail.len() > self.max_steps {
+            return Command { transform: None, next: None, outcome: Some(Outcome::Timeout) };
+        }
+        let via = self.follow.as_ref().and_then(|f| f.aim(pose.pos, &self.esc));
+        let r = self.planner.step_toward(pose, config, via);
+        if self.esc.enabled {
+            self.memory.observe(&sc.world, self.planner.seen_edges());
+        }
+        let transform = (r.config != config).then(|| {
+            self.trail.push(pose.pos);
+            r.config
+        });
+        let mut here = pose.pos;
+        if let Some(next) = r.next {
+            self.trail.push(next.pos);
+            here = next.pos;
+            if self.esc.enabled {
+                self.memory.visit(next.pos, 1);
+            }
+        }
+        let trapped = r.next.is_none().then_some("no move");
+        let outcome = self.after_move(here, trapped);
+        Command { transform, next: r.next, outcome }
+    }
+
+    /// Trap detection and escapes after a move to `pos`: `Some(Stuck)` when the run ends.
+    fn after_move(&mut self, pos: Vec2, mut trapped: Option<&'static str>) -> Option<Outcome> {
+        let d = pos.dist(self.scenario.goal);
+        if d < self.best - 0.05 {
+            self.best = d;
+            self.since_best = 0;
+        } else {
+            self.since_best += 1;
+        }
+        if let Some(f) = self.follow.as_mut() {
+            let mut step = f.advance(pos, d, trapped.is_some(), &self.esc);
+            if step == FollowStep::NeedField {
+                let field = self.field_here(pos);
+                if let Some(f) = self.follow.as_mut() {
+                    f.set_field(field);
+                }
+                step = FollowStep::Go;
+            }
+            if step == FollowStep::Done {
+                self.follow = None;
+                self.detector.reset();
+                self.since_best = 0;
+            } else if self.follow.as_ref().is_some_and(|f| f.guided())
+                && self.detector.update(pos, d, &self.esc) == Some("oscillation")
+            {
+                // the memory was wrong or incomplete: trapped again while guided (going
+                // away from the target is expected here, so only oscillation counts)
+                trapped = Some("oscillation while guided");
+            }
+        } else if self.esc.enabled && trapped.is_none() {
+            trapped = self.detector.update(pos, d, &self.esc);
+        }
+        let can_escape = self.esc.enabled && self.escapes.len() < self.esc.max_escapes;
+        if let Some(why) = trapped {
+            if !can_escape {
+                return Some(Outcome::Stuck);
+            }
+            self.escape(pos, d, why);
+        } else if self.since_best >= self.params.stuck_window && !can_escape {
+            return Some(Outcome::Stuck);
+        }
+        None
+    }
+
+    /// The cost-to-go over what the robot remembers near `pos`.
+    fn field_here(&mut self, pos: Vec2) -> DistanceField {
+        let sc = self.scenario;
+        self.segments.clear();
+        self.memory.segments_near(&sc.world, pos, self.esc.memory_radius, &mut self.segments);
+        let clearance = self.narrowest + self.params.safety_margin;
+        DistanceField::build(&sc.world, &self.segments, sc.goal, clearance, self.esc.field_cells)
+    }
+
+    /// The GA picks via-points among what the robot has sensed, away from the trap at `pos`.
+    fn escape(&mut self, pos: Vec2, d: f64, why: &'static str) {
+        let sc = self.scenario;
+        self.segments.clear();
+        self.memory.segments_near(&sc.world, pos, self.esc.memory_radius, &mut self.segments);
+        self.memory.visit(pos, 10);
+        let clearance = self.narrowest + self.params.safety_margin;
+        let field = DistanceField::build(&sc.world, &self.segments, sc.goal, clearance, self.esc.field_cells);
+        let problem = EscapeProblem {
+            trail: &self.trail,
+            field: Some(&field),
+            from: pos,
+            goal: sc.goal,
+            segments: &self.segments,
+            world: &sc.world,
+            clearance,
+            memory: &self.memory,
+            params: &self.esc,
+        };
+        if let Some(out) = self.snapshots.as_mut() {
+            out.push(EscapeSnapshot {
+                scenario: sc.name.clone(),
+                from: pos,
+                segments: self.segments.clone(),
+                memory: self.memory.clone(),
+                field: field.clone(),
+                trail: self.trail.clone(),
+                clearance,
+                params: self.esc.clone(),
+            });
+        }
+        let res = problem.solve(&mut self.rng);
+        let via = problem.via_points(&res.best);
+        self.escapes.push(Escape::from_ga(self.trail.len() - 1, why, &res, &via));
+        self.follow = Some(EscapeFollow::new(via, d));
+        self.detector.reset();
+        self.since_best = 0;
+    }
+}
