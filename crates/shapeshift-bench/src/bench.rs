@@ -140,6 +140,9 @@ pub enum Suite {
     Traps,
     /// Seeded random worlds ([`shapeshift::randworld`]).
     Random,
+    /// Dense clutter: random worlds of density 0.15 and 0.20, half of the obstacles discs, no
+    /// barriers.
+    Clutter,
     /// The queries of a MovingAI `.scen` file on its map (`bench --scen`; not in
     /// [`Suite::ALL`]).
     Map,
@@ -147,7 +150,7 @@ pub enum Suite {
 
 impl Suite {
     /// Every suite, in order.
-    pub const ALL: [Suite; 3] = [Suite::Paper, Suite::Traps, Suite::Random];
+    pub const ALL: [Suite; 4] = [Suite::Paper, Suite::Traps, Suite::Random, Suite::Clutter];
 
     /// The suite's name.
     pub fn name(self) -> &'static str {
@@ -155,6 +158,7 @@ impl Suite {
             Suite::Paper => "paper",
             Suite::Traps => "traps",
             Suite::Random => "random",
+            Suite::Clutter => "clutter",
             Suite::Map => "map",
         }
     }
@@ -167,6 +171,9 @@ impl Suite {
 
 /// Clutter densities of the random suite.
 pub const RANDOM_DENSITIES: [f64; 3] = [0.05, 0.10, 0.15];
+
+/// Clutter densities of the clutter suite.
+pub const CLUTTER_DENSITIES: [f64; 2] = [0.15, 0.20];
 
 /// Configuration sets of the random suite when none are given.
 pub const RANDOM_CONFIGS: [&[&str]; 2] = [&["T", "d", "L"], &["T", "d"]];
@@ -275,14 +282,26 @@ pub fn instances(suite: Suite, seeds: &[u64], config_sets: Option<&[Vec<String>]
         }
         // built from a .scen file by maps::map_instances
         Suite::Map => {}
-        Suite::Random => {
+        Suite::Random | Suite::Clutter => {
             let default_sets: Vec<Vec<String>> = RANDOM_CONFIGS.iter().map(|c| names(c)).collect();
             let sets = config_sets.unwrap_or(&default_sets);
-            for &density in &RANDOM_DENSITIES {
+            let clutter = suite == Suite::Clutter;
+            let densities: &[f64] = if clutter { &CLUTTER_DENSITIES } else { &RANDOM_DENSITIES };
+            for &density in densities {
                 for s in sets {
                     for &seed in seeds {
-                        let family = format!("random-d{:02}", (density * 100.0).round() as u32);
-                        let spec = RandomSpec { density, configurations: s.clone(), ..RandomSpec::default() };
+                        let family = format!("{}-d{:02}", suite.name(), (density * 100.0).round() as u32);
+                        let spec = if clutter {
+                            RandomSpec {
+                                density,
+                                configurations: s.clone(),
+                                barriers: 0,
+                                discs: 0.5,
+                                ..RandomSpec::default()
+                            }
+                        } else {
+                            RandomSpec { density, configurations: s.clone(), ..RandomSpec::default() }
+                        };
                         out.push(InstanceSpec {
                             suite,
                             world: format!("{family}-s{seed}"),

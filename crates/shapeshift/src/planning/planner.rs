@@ -63,7 +63,7 @@ struct LineUp {
 }
 
 /// For how many steps the edges seen near the robot count for its moves.
-const RECENT_STEPS: usize = 8;
+const RECENT_STEPS: usize = 16;
 
 /// How many dead ends (poses with no move forward) the planner remembers.
 const DEAD_ENDS: usize = 32;
@@ -154,7 +154,9 @@ pub struct Planner<'w> {
     dead_ends: VecDeque<Pose>,
     /// The real edges seen near the robot at each of the last [`RECENT_STEPS`] steps.
     recent: Vec<Vec<(Vec2, Vec2)>>,
-    /// The slot of `recent` written last.
+    /// The visibility fields of the last [`RECENT_STEPS`] steps.
+    recent_fields: [Option<OrientedRect>; RECENT_STEPS],
+    /// The slot of `recent` and `recent_fields` written last.
     recent_at: usize,
 }
 
@@ -192,6 +194,7 @@ impl<'w> Planner<'w> {
             lineup: None,
             dead_ends: VecDeque::with_capacity(DEAD_ENDS),
             recent: (0..RECENT_STEPS).map(|_| Vec::with_capacity(64)).collect(),
+            recent_fields: [None; RECENT_STEPS],
             recent_at: 0,
         }
     }
@@ -770,6 +773,10 @@ impl<'w> Planner<'w> {
             return false;
         }
         let drive = drive_rect(pose.pos, q, hl, hw);
+        // only where the robot has looked: backing up leaves the visibility field behind
+        if !self.seen_recently(&drive) {
+            return false;
+        }
         let clearance = |r: &OrientedRect| self.body_clearance(r);
         turn_clears(pose.pos, pose.heading, heading, hl, hw, margin, clearance)
             && self.body_clearance(&drive) > margin + TURN_GUARD
@@ -782,12 +789,15 @@ impl<'w> Planner<'w> {
         self.recent.iter().flatten().all(|&(c, d)| !sweep.hits(c, d))
     }
 
-    /// Keeps the real edges seen now within reach of the robot, for [`RECENT_STEPS`] steps:
-    /// a body backing up or turning sweeps space behind the visibility field, which the
-    /// robot saw on its way.
-    fn remember_recent(&mut self, pos: Vec2) {
+    /// Keeps the visibility field and the real edges seen now within reach of the robot,
+    /// for [`RECENT_STEPS`] steps: a body backing up or turning sweeps space behind the
+    /// visibility field, which the robot saw on its way; it backs up only into what one of
+    /// those fields covered.
+    fn remember_recent(&mut self, pose: &Pose) {
+        let pos = pose.pos;
         let reach = self.largest_reach() + self.params.max_step + self.params.safety_margin + 0.5;
         self.recent_at = (self.recent_at + 1) % RECENT_STEPS;
+        self.recent_fields[self.recent_at] = Some(field_rect(pose, &self.params));
         let slot = &mut self.recent[self.recent_at];
         slot.clear();
         for e in self.edges.iter().filter(|e| e.key != VIRTUAL_KEY) {
@@ -795,6 +805,13 @@ impl<'w> Planner<'w> {
                 slot.push((e.a, e.b));
             }
         }
+    }
+
+    /// Whether the rectangle `r` lies wholly inside the visibility field of one of the last
+    /// [`RECENT_STEPS`] steps (this one's included).
+    fn seen_recently(&self, r: &OrientedRect) -> bool {
+        let corners = r.corners();
+        self.recent_fields.iter().flatten().any(|f| corners.iter().all(|&c| f.contains(c)))
     }
 
     /// Distance from the body `r` to the nearest edge of the views a step can touch and of
@@ -959,7 +976,7 @@ impl<'w> Planner<'w> {
     ) -> StepResult {
         self.sense(pose, sensed);
         if self.bodies {
-            self.remember_recent(pose.pos);
+            self.remember_recent(pose);
         }
         self.find_gaps(pose.pos);
         let seen = self.views.iter().filter(|v| !v.virtual_).count();

@@ -48,6 +48,9 @@ pub struct RandomSpec {
     pub gaps_per_barrier: usize,
     /// Attempts before giving up. Default 100.
     pub max_attempts: usize,
+    /// Fraction of the clutter drawn as discs (regular 16-gons of radius 0.3-0.9 m), the
+    /// rest as convex polygons. Default 0.
+    pub discs: f64,
 }
 
 impl Default for RandomSpec {
@@ -60,6 +63,7 @@ impl Default for RandomSpec {
             barriers: 2,
             gaps_per_barrier: 3,
             max_attempts: 100,
+            discs: 0.0,
         }
     }
 }
@@ -134,6 +138,12 @@ fn convex(rng: &mut impl Rng, c: Vec2) -> Vec<Vec2> {
     hull(pts)
 }
 
+/// A disc about `c` of radius 0.3-0.9 m, as a regular 16-gon.
+fn disc(rng: &mut impl Rng, c: Vec2) -> Vec<Vec2> {
+    let r = rng.gen_range(0.3..0.9);
+    (0..16).map(|k| c + Vec2::from_angle(std::f64::consts::TAU * k as f64 / 16.0) * r).collect()
+}
+
 /// Convex hull (Andrew's monotone chain), counter-clockwise.
 fn hull(mut p: Vec<Vec2>) -> Vec<Vec2> {
     p.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
@@ -171,6 +181,9 @@ pub fn generate(spec: &RandomSpec, seed: u64, name: &str) -> Result<RandomWorld,
     if !(spec.density.is_finite() && (0.0..0.5).contains(&spec.density)) {
         return Err(format!("density must be in [0, 0.5), got {}", spec.density));
     }
+    if !(spec.discs.is_finite() && (0.0..=1.0).contains(&spec.discs)) {
+        return Err(format!("discs must be in [0, 1], got {}", spec.discs));
+    }
     let (w, h) = (spec.width, spec.height);
     if !(w >= 12.0 && h >= 6.0 && w.is_finite() && h.is_finite()) {
         return Err("the world must be at least 12 x 6 m".into());
@@ -188,7 +201,10 @@ pub fn generate(spec: &RandomSpec, seed: u64, name: &str) -> Result<RandomWorld,
         })
         .collect();
     let widest = confs[by_width[0]].half_width;
-    let key = format!("{}|{}|{}|{}|{}|{}", w, h, spec.density, spec.configurations.join(","), spec.barriers, seed);
+    let mut key = format!("{}|{}|{}|{}|{}|{}", w, h, spec.density, spec.configurations.join(","), spec.barriers, seed);
+    if spec.discs > 0.0 {
+        key.push_str(&format!("|discs {}", spec.discs));
+    }
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(fnv(&key) ^ seed.wrapping_mul(0x9E3779B97F4A7C15));
     let thick = 0.4;
     for attempt in 1..=spec.max_attempts.max(1) {
@@ -236,7 +252,11 @@ pub fn generate(spec: &RandomSpec, seed: u64, name: &str) -> Result<RandomWorld,
         while area < target && tries < 20_000 {
             tries += 1;
             let c = Vec2::new(rng.gen_range(3.0..w - 3.0), rng.gen_range(0.5..h - 0.5));
-            let poly = convex(&mut rng, c);
+            let poly = if spec.discs > 0.0 && rng.gen_bool(spec.discs.min(1.0)) {
+                disc(&mut rng, c)
+            } else {
+                convex(&mut rng, c)
+            };
             if poly.len() < 3 || signed_area2(&poly).abs() < 0.1 {
                 continue;
             }
