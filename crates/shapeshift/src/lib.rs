@@ -21,7 +21,7 @@ pub mod run;
 pub mod sensing;
 pub mod world;
 
-pub use baselines::{classic, reference};
+pub use baselines::{body_reference, classic, reference};
 pub use planning::{aga, escape, field, params, planner};
 pub use run::{oracle as sim, record, sonar as robotsim, verify};
 pub use sensing::{can, drive, sensors};

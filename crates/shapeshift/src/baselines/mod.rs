@@ -1,4 +1,9 @@
-//! Baselines: the optimal reference planner and Khatib's classic potential field.
+//! Baselines: the optimal reference planners (discs: a lower bound; real bodies on a
+//! lattice: a feasible path) and Khatib's classic potential field.
 
+mod body_lattice;
+pub mod body_reference;
 pub mod classic;
 pub mod reference;
+
+pub use body_reference::{body_path, plan_body_reference, BodyPath, BodyReferenceOptions, NoBodyPath};

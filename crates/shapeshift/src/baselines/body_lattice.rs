@@ -1,0 +1,233 @@
+//! The pose lattice of the body-aware reference planner: its directions, its free-space
+//! distance, and the distance to the goal of a disc on it (the search's heuristic).
+
+use crate::geometry::{distance2_point_segment, point_in_polygon, Aabb, Vec2};
+use crate::world::{Stamp, World};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+use std::f64::consts::PI;
+
+/// The lattice's directions: `axes` over [0, pi) (each with its opposite), their angles
+/// and lengths in lattice units, and the facets of the polygon of unit directions.
+pub(crate) struct Lattice {
+    /// The integer steps along each axis, counter-clockwise from (1, 0).
+    pub axes: Vec<(i32, i32)>,
+    /// The angle of each axis, radians, in [0, pi).
+    pub angle: Vec<f64>,
+    /// The length of each axis's step, lattice units.
+    pub len: Vec<f64>,
+    /// Facet normals `n` of the polygon of unit directions (`n . u = 1` on its vertices).
+    facets: Vec<Vec2>,
+    /// The largest ratio of lattice to Euclidean distance.
+    pub ratio: f64,
+}
+
+impl Lattice {
+    /// The lattice of 8, 16 or 32 headings (any other number: 16).
+    pub fn new(headings: usize) -> Lattice {
+        let quadrant: &[(i32, i32)] = match headings {
+            8 => &[(1, 0), (1, 1)],
+            32 => &[(1, 0), (3, 1), (2, 1), (3, 2), (1, 1), (2, 3), (1, 2), (1, 3)],
+            _ => &[(1, 0), (2, 1), (1, 1), (1, 2)],
+        };
+        let mut axes: Vec<(i32, i32)> = quadrant.to_vec();
+        axes.extend(quadrant.iter().map(|&(x, y)| (-y, x)));
+        let unit = |(x, y): (i32, i32)| Vec2::new(x as f64, y as f64).normalized();
+        let angle = axes.iter().map(|&d| unit(d).angle()).collect();
+        let len = axes.iter().map(|&(x, y)| (x as f64).hypot(y as f64)).collect();
+        let dirs: Vec<Vec2> = axes.iter().map(|&d| unit(d)).chain(axes.iter().map(|&d| unit(d) * -1.0)).collect();
+        let facets: Vec<Vec2> = (0..dirs.len())
+            .map(|k| {
+                let (u, v) = (dirs[k], dirs[(k + 1) % dirs.len()]);
+                (u + v) * (1.0 / (1.0 + u.dot(v)))
+            })
+            .collect();
+        let ratio = facets.iter().map(|n| n.norm()).fold(1.0, f64::max);
+        Lattice { axes, angle, len, facets, ratio }
+    }
+
+    /// The neighbouring axis of `a` counter-clockwise (`up`) or clockwise, and the signed
+    /// rotation to it.
+    pub fn turn(&self, a: usize, up: bool) -> (usize, f64) {
+        let n = self.axes.len();
+        if up {
+            let b = (a + 1) % n;
+            let to = if b == 0 { PI } else { self.angle[b] };
+            (b, to - self.angle[a])
+        } else {
+            let b = (a + n - 1) % n;
+            let from = if a == 0 { PI } else { self.angle[a] };
+            (b, self.angle[b] - from)
+        }
+    }
+
+    /// The lattice's free-space distance of the vector `v`: the length of the shortest
+    /// sum of multiples (integer or not) of its directions making `v`, the gauge of the
+    /// polygon of unit directions; never less than `|v|`, at most `ratio` times it.
+    pub fn norm(&self, v: Vec2) -> f64 {
+        self.facets.iter().map(|n| n.dot(v)).fold(v.norm(), f64::max)
+    }
+}
+
+/// Most lattice points the disc distance table covers; a larger lattice goes without it.
+const MAX_TABLE: usize = 8_000_000;
+
+/// Unknown, free or blocked, per lattice point.
+const UNKNOWN: u8 = 0;
+const FREE: u8 = 1;
+const BLOCKED: u8 = 2;
+
+/// The cost to the goal of a disc of radius `radius` driving the lattice's straight moves
+/// between lattice points whose clearance is at least that radius, finishing by a
+/// straight line from a lattice point within the tolerance: a relaxation of every body
+/// that contains the disc. A backward Dijkstra from the goal, resumed on demand (Silver's
+/// reverse resumable A*, without the heuristic): a query runs it until the point asked
+/// for is settled. Costs are integer units, each move's rounded as the body search rounds
+/// it, so the table is a consistent heuristic of that search.
+pub(crate) struct DiscDistance<'a> {
+    world: &'a World,
+    stamp: Stamp,
+    origin: Vec2,
+    spacing: f64,
+    radius: f64,
+    /// Lattice offsets of the table's first point, and its size.
+    i0: i64,
+    j0: i64,
+    nx: usize,
+    ny: usize,
+    state: Vec<u8>,
+    dist: Vec<u64>,
+    settled: Vec<bool>,
+    heap: BinaryHeap<Reverse<(u64, u32)>>,
+    /// Cost of each direction's step (both ends of every axis), with its offsets.
+    steps: Vec<((i32, i32), u64)>,
+}
+
+/// No path: the table's value for a point the disc cannot reach the goal from.
+pub(crate) const NO_PATH: u64 = u64::MAX;
+
+impl<'a> DiscDistance<'a> {
+    /// The table for `world`'s lattice anchored at `origin` with `spacing`, a disc of
+    /// `radius`, the goal `goal` within `tol`; `step_cost(len)` prices a straight drive of
+    /// `len` metres (also the finish). `None` when the lattice is too large.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        world: &'a World,
+        lat: &Lattice,
+        origin: Vec2,
+        spacing: f64,
+        radius: f64,
+        goal: Vec2,
+        tol: f64,
+        step_cost: impl Fn(f64) -> u64,
+    ) -> Option<DiscDistance<'a>> {
+        let b = world.bounds;
+        let lo = |v: f64, o: f64| ((v - o) / spacing).ceil();
+        let hi = |v: f64, o: f64| ((v - o) / spacing).floor();
+        let (i0, i1) = (lo(b.min.x, origin.x), hi(b.max.x, origin.x));
+        let (j0, j1) = (lo(b.min.y, origin.y), hi(b.max.y, origin.y));
+        let (nx, ny) = (i1 - i0 + 1.0, j1 - j0 + 1.0);
+        if !(nx >= 1.0 && ny >= 1.0 && nx * ny <= MAX_TABLE as f64) {
+            return None;
+        }
+        let (nx, ny) = (nx as usize, ny as usize);
+        let steps = lat
+            .axes
+            .iter()
+            .zip(&lat.len)
+            .flat_map(|(&(x, y), &l)| [((x, y), step_cost(l * spacing)), ((-x, -y), step_cost(l * spacing))])
+            .collect();
+        let mut d = DiscDistance {
+            world,
+            stamp: Stamp::default(),
+            origin,
+            spacing,
+            radius,
+            i0: i0 as i64,
+            j0: j0 as i64,
+            nx,
+            ny,
+            state: vec![UNKNOWN; nx * ny],
+            dist: vec![NO_PATH; nx * ny],
+            settled: vec![false; nx * ny],
+            heap: BinaryHeap::new(),
+            steps,
+        };
+        // the seeds: lattice points within the tolerance, priced by the straight line on
+        let reach = |v: f64, o: f64, r: f64| (((v - o) / spacing).floor() - r, ((v - o) / spacing).ceil() + r);
+        let r = (tol / spacing).ceil().min(nx.max(ny) as f64);
+        let (gi0, gi1) = reach(goal.x, origin.x, r);
+        let (gj0, gj1) = reach(goal.y, origin.y, r);
+        for j in gj0.max(j0) as i64..=gj1.min(j1) as i64 {
+            for i in gi0.max(i0) as i64..=gi1.min(i1) as i64 {
+                let Some(k) = d.index(i, j) else { continue };
+                let p = d.point(i, j);
+                if p.dist(goal) <= tol && d.free(k, p) {
+                    let c = step_cost(p.dist(goal));
+                    if c < d.dist[k] {
+                        d.dist[k] = c;
+                        d.heap.push(Reverse((c, k as u32)));
+                    }
+                }
+            }
+        }
+        Some(d)
+    }
+
+    fn index(&self, i: i64, j: i64) -> Option<usize> {
+        let (x, y) = (i.checked_sub(self.i0)?, j.checked_sub(self.j0)?);
+        (x >= 0 && y >= 0 && (x as usize) < self.nx && (y as usize) < self.ny)
+            .then(|| y as usize * self.nx + x as usize)
+    }
+
+    fn point(&self, i: i64, j: i64) -> Vec2 {
+        self.origin + Vec2::new(i as f64, j as f64) * self.spacing
+    }
+
+    /// Whether the disc at lattice point `k` (at `p`) keeps its radius from everything.
+    fn free(&mut self, k: usize, p: Vec2) -> bool {
+        if self.state[k] == UNKNOWN {
+            let r = self.radius;
+            let mut ok = self.world.bounds.inner_distance(p) >= r;
+            if ok {
+                let obstacles = &self.world.obstacles;
+                let region = Aabb { min: p, max: p }.inflated(r);
+                self.world.for_each_obstacle_in(&region, &mut self.stamp, |o| {
+                    let o = &obstacles[o];
+                    if ok {
+                        ok = !point_in_polygon(p, &o.points)
+                            && o.edges().all(|(a, b)| distance2_point_segment(p, a, b) >= r * r);
+                    }
+                });
+            }
+            self.state[k] = if ok { FREE } else { BLOCKED };
+        }
+        self.state[k] == FREE
+    }
+
+    /// The disc's cost to the goal from lattice point (`i`, `j`) (offsets from the
+    /// origin): [`NO_PATH`] when it has none or the point is off the table.
+    pub fn get(&mut self, i: i32, j: i32) -> u64 {
+        let Some(k) = self.index(i as i64, j as i64) else { return NO_PATH };
+        while !self.settled[k] {
+            let Some(Reverse((c, u))) = self.heap.pop() else { return NO_PATH };
+            let u = u as usize;
+            if self.settled[u] || c > self.dist[u] {
+                continue;
+            }
+            self.settled[u] = true;
+            let (ui, uj) = ((u % self.nx) as i64 + self.i0, (u / self.nx) as i64 + self.j0);
+            for s in 0..self.steps.len() {
+                let ((di, dj), w) = self.steps[s];
+                let (vi, vj) = (ui + di as i64, uj + dj as i64);
+                let Some(v) = self.index(vi, vj) else { continue };
+                let nc = c.saturating_add(w);
+                if nc < self.dist[v] && !self.settled[v] && self.free(v, self.point(vi, vj)) {
+                    self.dist[v] = nc;
+                    self.heap.push(Reverse((nc, v as u32)));
+                }
+            }
+        }
+        self.dist[k]
+    }
+}

@@ -1,0 +1,630 @@
+//! The body-aware reference planner: the shortest path of the robot's real bodies (its
+//! oriented rectangles) over a lattice of poses, every move checked against the world.
+//!
+//! The disc reference ([`crate::reference`]) gives a lower bound on the real bodies'
+//! shortest path; this planner gives a path the bodies can drive, so the two bracket the
+//! real optimum. Its records pass the auditor's body model ([`crate::verify::verify`]).
+//!
+//! # Method
+//!
+//! **States.** A state is a lattice point (the start plus `spacing` times a pair of
+//! integers), an *axis* (one of the lattice's directions, taken with its opposite: a body
+//! is symmetric and may drive either way along its axis, as a tracked robot reverses) and
+//! a configuration. With 16 headings the directions are (1,0), (2,1), (1,1), (1,2),
+//! (0,1), ... and their opposites, 8 axes: every straight move lands on a lattice point.
+//!
+//! **Moves**, each checked with the real body keeping more than the margin
+//! ([`BodyReferenceOptions::margin`], by default the scenario's `safety_margin`) from every
+//! obstacle and wall ([`BodyClearance`]):
+//!
+//! - *drive* forward or backward along the axis to the next lattice point (the body
+//!   sweeps [`crate::geometry::drive_rect`]); cost its length (Length) or its length over
+//!   the configuration's speed (Time);
+//! - *turn* in place to the neighbouring axis (checked by
+//!   [`crate::geometry::turn_clears`]); cost [`BodyReferenceOptions::turn_cost`], which
+//!   only breaks ties toward fewer turns;
+//! - *transform* standing to another allowed configuration (the new body clear at the
+//!   same pose); cost `turn_cost` (Length) or [`BodyReferenceOptions::transform_time`]
+//!   (Time).
+//!
+//! The start pose keeps the scenario's `start_heading`: its first moves turn in place
+//! onto each axis (by the smaller rotation to the nearer end of it) or transform. From a
+//! state within the goal tolerance the search may *finish*: turn to line up with the goal
+//! and drive straight onto it, when that is clear, or else stop where it is (cost as if
+//! it drove on, plus two turns, so an exact finish is preferred).
+//!
+//! **Search.** A* ([`pathfinding::directed::astar::astar`]) on integer costs
+//! (micrometres or microseconds). The heuristic is the lattice's own free-space distance
+//! (the gauge of the polygon of its unit directions, never below the Euclidean distance),
+//! less what the last straight move onto the goal can save, over the fastest speed for
+//! Time: admissible and consistent, so the path is optimal on the lattice up to the tie
+//! costs. A budget ([`BodyReferenceOptions::max_expansions`], optionally a time limit)
+//! ends a search that would take too long: outcome `timeout`, never a hang.
+//!
+//! # Output
+//!
+//! [`plan_body_reference`] gives a [`RunRecord`] (planner `reference-body`): a turn in
+//! place is a step at the same position with the new heading (consecutive turns merged),
+//! a transformation two steps at the same position, and straight drives cut into steps of
+//! at most [`BodyReferenceOptions::max_step`]; each step's heading is the body's heading
+//! during the drive into it. When the lattice holds no path the outcome is `unreachable`
+//! and the start is the only step, as for [`crate::reference::plan_reference`].
+//! [`body_path`] gives the same steps with the search's figures, or why it failed.
+
+use super::body_lattice::{DiscDistance, Lattice, NO_PATH};
+use crate::geometry::{drive_rect, wrap_angle, Vec2};
+use crate::record::{Outcome, RunRecord, Step};
+use crate::reference::Objective;
+use crate::robot::Configuration;
+use crate::scenario::Scenario;
+use crate::world::BodyClearance;
+use std::cell::RefCell;
+use std::f64::consts::{FRAC_PI_2, PI};
+use std::time::Instant;
+
+/// Options of the body-aware reference planner.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BodyReferenceOptions {
+    /// What to minimise. Default [`Objective::Length`].
+    pub objective: Objective,
+    /// Lattice spacing, metres (at least 0.005). Default 0.05.
+    pub spacing: f64,
+    /// Lattice headings: 8, 16 or 32 (any other number counts as 16). Default 16.
+    pub headings: usize,
+    /// Cost of a turn in place by one lattice heading, and under Length of a
+    /// transformation: metres (Length) or seconds (Time). It breaks ties toward fewer
+    /// turns; no record counts it. Default 0.001.
+    pub turn_cost: f64,
+    /// Time of one transformation, seconds: its cost under Time, and the time it takes in
+    /// the Time objective's records. Default 2.0.
+    pub transform_time: f64,
+    /// Clearance every move keeps from obstacles and walls, metres; `None`: the
+    /// scenario's `params.safety_margin`. Default none.
+    pub margin: Option<f64>,
+    /// Most states the search expands before it gives up (outcome `timeout`). Default
+    /// 4 000 000 (some 0.6 GB of search tables at most).
+    pub max_expansions: usize,
+    /// Most wall time of the search, seconds, before it gives up (outcome `timeout`);
+    /// `None`: no limit (the result then depends on nothing but the inputs). Default none.
+    pub time_limit: Option<f64>,
+    /// Longest step of the record, metres (at most 0.5). Default 0.45.
+    pub max_step: f64,
+    /// At most this many steps in the record: a longer path is cut there, with outcome
+    /// `timeout`. `None`: every step. Default none.
+    pub max_steps: Option<usize>,
+}
+
+impl Default for BodyReferenceOptions {
+    fn default() -> Self {
+        BodyReferenceOptions {
+            objective: Objective::Length,
+            spacing: 0.05,
+            headings: 16,
+            turn_cost: 0.001,
+            transform_time: 2.0,
+            margin: None,
+            max_expansions: 4_000_000,
+            time_limit: None,
+            max_step: 0.45,
+            max_steps: None,
+        }
+    }
+}
+
+/// A path of the real bodies.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BodyPath {
+    /// The poses of the run record, from the start.
+    pub steps: Vec<Step>,
+    /// Total length, metres.
+    pub length: f64,
+    /// The objective's value as searched, turn costs included (metres or seconds).
+    pub cost: f64,
+    /// Whether the path ends on the goal itself (else it stops within the goal tolerance:
+    /// no clear straight drive onto the goal was found).
+    pub exact_goal: bool,
+    /// States the search expanded.
+    pub expanded: usize,
+}
+
+/// Why [`body_path`] found no path.
+#[derive(Clone, Debug, PartialEq)]
+pub enum NoBodyPath {
+    /// The search went through every reachable state: the lattice holds no path.
+    Unreachable {
+        /// States expanded.
+        expanded: usize,
+    },
+    /// The budget ran out first.
+    Budget {
+        /// States expanded.
+        expanded: usize,
+        /// Which budget.
+        reason: String,
+    },
+    /// The scenario cannot be searched (say, the start pose is not clear).
+    Invalid(String),
+}
+
+impl std::fmt::Display for NoBodyPath {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            NoBodyPath::Unreachable { expanded } => {
+                write!(f, "no lattice path reaches the goal ({expanded} states expanded)")
+            }
+            NoBodyPath::Budget { expanded, reason } => write!(f, "{reason} ({expanded} states expanded)"),
+            NoBodyPath::Invalid(m) => write!(f, "{m}"),
+        }
+    }
+}
+
+/// Most configurations one search takes.
+const MAX_CONFIGS: usize = 16;
+/// Axis value of the start state (position the start, heading the scenario's).
+const START: u8 = u8::MAX;
+/// Axis value of the goal reached by a straight drive onto it.
+const GOAL_DRIVE: u8 = u8::MAX - 1;
+/// Axis value of the goal reached by stopping within the tolerance.
+const GOAL_STOP: u8 = u8::MAX - 2;
+/// Integer cost units per metre (Length) or second (Time).
+const UNITS: f64 = 1e6;
+
+/// A search state: lattice offsets from the start, axis (or a special value) and
+/// configuration index.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+struct Node {
+    i: i32,
+    j: i32,
+    axis: u8,
+    cfg: u8,
+}
+
+/// The rotation to the nearer end of the axis at `angle`: in (-pi/2, pi/2].
+fn half_turn(angle: f64) -> f64 {
+    let w = wrap_angle(angle);
+    if w > FRAC_PI_2 {
+        w - PI
+    } else if w <= -FRAC_PI_2 {
+        w + PI
+    } else {
+        w
+    }
+}
+
+/// A cost in integer units (rounded; negative, NaN or infinite as 0 or the largest).
+fn units(x: f64) -> u64 {
+    if x.is_nan() || x <= 0.0 {
+        0
+    } else {
+        (x * UNITS).round().min(1e18) as u64
+    }
+}
+
+/// What the search knows that does not change: the lattice, the task, the costs.
+struct Geo<'a> {
+    lat: Lattice,
+    cfgs: Vec<&'a Configuration>,
+    start: Vec2,
+    heading0: f64,
+    goal: Vec2,
+    tol: f64,
+    spacing: f64,
+    margin: f64,
+    time: bool,
+    /// What a metre costs at best (1, or 1 / the fastest speed).
+    per_metre: f64,
+    turn: u64,
+    transform: u64,
+    /// The disc's cost to the goal on the lattice (`None`: the lattice is too large).
+    table: RefCell<Option<DiscDistance<'a>>>,
+}
+
+impl Geo<'_> {
+    /// Whether the disc relaxation can reach the goal from lattice point (`i`, `j`) (true
+    /// without a table).
+    fn hopeful(&self, i: i32, j: i32) -> bool {
+        match self.table.borrow_mut().as_mut() {
+            Some(t) => t.get(i, j) != NO_PATH,
+            None => true,
+        }
+    }
+
+    fn pos(&self, n: &Node) -> Vec2 {
+        self.start + Vec2::new(n.i as f64, n.j as f64) * self.spacing
+    }
+
+    /// The heading of a state's body (modulo pi for lattice states).
+    fn heading(&self, n: &Node) -> f64 {
+        match self.lat.angle.get(n.axis as usize) {
+            Some(&a) => a,
+            None => self.heading0,
+        }
+    }
+
+    /// The cost of driving `len` metres in configuration `cfg`.
+    fn drive_cost(&self, len: f64, cfg: usize) -> u64 {
+        units(if self.time { len / self.cfgs[cfg].speed } else { len })
+    }
+
+    /// A lower bound on the cost from `n` to the goal (see the module documentation).
+    fn heuristic(&self, n: &Node) -> u64 {
+        if n.axis == GOAL_DRIVE || n.axis == GOAL_STOP {
+            return 0;
+        }
+        let v = self.goal - self.pos(n);
+        let lower = v.norm().max(self.lat.norm(v) - (self.lat.ratio - 1.0) * self.tol);
+        let x = lower * self.per_metre * UNITS;
+        let geo = if x.is_finite() && x > 0.0 { x.floor().min(1e18) as u64 } else { 0 };
+        match self.table.borrow_mut().as_mut() {
+            Some(t) => geo.max(t.get(n.i, n.j).min(1 << 60)),
+            None => geo,
+        }
+    }
+}
+
+/// The successors of one state: a fixed array (no allocation per expansion).
+struct Succ {
+    items: [(Node, u64); 2 * MAX_CONFIGS + 8],
+    n: usize,
+}
+
+impl Succ {
+    fn new() -> Succ {
+        Succ { items: [(Node { i: 0, j: 0, axis: 0, cfg: 0 }, 0); 2 * MAX_CONFIGS + 8], n: 0 }
+    }
+    fn push(&mut self, node: Node, cost: u64) {
+        if let Some(slot) = self.items.get_mut(self.n) {
+            *slot = (node, cost);
+            self.n += 1;
+        }
+    }
+}
+
+impl IntoIterator for Succ {
+    type Item = (Node, u64);
+    type IntoIter = std::iter::Take<std::array::IntoIter<(Node, u64), { 2 * MAX_CONFIGS + 8 }>>;
+    fn into_iter(self) -> Self::IntoIter {
+        let n = self.n;
+        self.items.into_iter().take(n)
+    }
+}
+
+/// What the search changes: the clearance queries' scratch space and the budget.
+struct Mover<'a> {
+    bc: BodyClearance<'a>,
+    expanded: usize,
+    max_expansions: usize,
+    deadline: Option<Instant>,
+    stopped: Option<String>,
+}
+
+impl Mover<'_> {
+    /// Whether the budget allows one more expansion.
+    fn charge(&mut self) -> bool {
+        if self.stopped.is_some() {
+            return false;
+        }
+        if self.expanded >= self.max_expansions {
+            self.stopped = Some(format!("the search budget of {} states ran out", self.max_expansions));
+            return false;
+        }
+        if let Some(d) = self.deadline {
+            if self.expanded % 1024 == 0 && Instant::now() >= d {
+                self.stopped = Some("the search's time limit ran out".into());
+                return false;
+            }
+        }
+        self.expanded += 1;
+        true
+    }
+
+    /// The successors of `n`.
+    fn successors(&mut self, g: &Geo, n: &Node) -> Succ {
+        let mut out = Succ::new();
+        if n.axis == GOAL_DRIVE || n.axis == GOAL_STOP || !self.charge() {
+            return out;
+        }
+        let (p, h, c) = (g.pos(n), g.heading(n), n.cfg as usize);
+        let cfg = g.cfgs[c];
+        if n.axis == START {
+            for a in 0..g.lat.axes.len() {
+                let delta = half_turn(g.lat.angle[a] - h);
+                if self.bc.turn_clear(p, h, h + delta, cfg.half_length, cfg.half_width, g.margin) {
+                    out.push(Node { axis: a as u8, ..*n }, if delta.abs() > 1e-12 { g.turn } else { 0 });
+                }
+            }
+        } else {
+            let a = n.axis as usize;
+            let (di, dj) = g.lat.axes[a];
+            for sign in [1, -1] {
+                let (Some(i), Some(j)) = (n.i.checked_add(sign * di), n.j.checked_add(sign * dj)) else { continue };
+                let next = Node { i, j, ..*n };
+                if !g.hopeful(i, j) {
+                    continue;
+                }
+                let r = drive_rect(p, g.pos(&next), cfg.half_length, cfg.half_width);
+                if self.bc.clear(&r, g.margin) {
+                    out.push(next, g.drive_cost(g.lat.len[a] * g.spacing, c));
+                }
+            }
+            for up in [true, false] {
+                let (b, delta) = g.lat.turn(a, up);
+                if self.bc.turn_clear(p, h, h + delta, cfg.half_length, cfg.half_width, g.margin) {
+                    out.push(Node { axis: b as u8, ..*n }, g.turn);
+                }
+            }
+        }
+        for (k, other) in g.cfgs.iter().enumerate() {
+            if k != c && self.bc.stands_clear(p, h, other.half_length, other.half_width, g.margin) {
+                out.push(Node { cfg: k as u8, ..*n }, g.transform);
+            }
+        }
+        if let Some(fin) = self.finish(g, p, h, c) {
+            out.push(fin.0, fin.1);
+        }
+        out
+    }
+
+    /// The move onto the goal from `p` (heading `h`, configuration `c`) within the
+    /// tolerance: a turn and a straight drive when clear, else a stop.
+    fn finish(&mut self, g: &Geo, p: Vec2, h: f64, c: usize) -> Option<(Node, u64)> {
+        let d = p.dist(g.goal);
+        if !(d <= g.tol) {
+            return None;
+        }
+        let node = |axis: u8| Node { i: 0, j: 0, axis, cfg: 0 };
+        if d < 1e-9 {
+            return Some((node(GOAL_DRIVE), 0));
+        }
+        let cfg = g.cfgs[c];
+        let delta = half_turn((g.goal - p).angle() - h);
+        let turn = if delta.abs() > 1e-12 { g.turn } else { 0 };
+        let drive = g.drive_cost(d, c);
+        if self.bc.turn_clear(p, h, h + delta, cfg.half_length, cfg.half_width, g.margin)
+            && self.bc.clear(&drive_rect(p, g.goal, cfg.half_length, cfg.half_width), g.margin)
+        {
+            Some((node(GOAL_DRIVE), drive + turn))
+        } else {
+            Some((node(GOAL_STOP), drive + 2 * g.turn))
+        }
+    }
+}
+
+/// One move of a found path, for the record.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Move {
+    /// Turn in place by this signed angle.
+    Turn(f64),
+    /// Transform to this configuration.
+    Transform(usize),
+    /// Drive straight to `to`; drives of the same `dir` in a row make one leg.
+    Drive { to: Vec2, dir: (i32, i32) },
+}
+
+/// The moves of the node chain `path`.
+fn moves_of(g: &Geo, path: &[Node]) -> Vec<Move> {
+    let mut out = Vec::new();
+    let mut heading = g.heading0;
+    for w in path.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let p = g.pos(&a);
+        if b.axis == GOAL_DRIVE {
+            if p.dist(g.goal) >= 1e-9 {
+                let delta = half_turn((g.goal - p).angle() - heading);
+                if delta.abs() > 1e-12 {
+                    out.push(Move::Turn(delta));
+                }
+                out.push(Move::Drive { to: g.goal, dir: (i32::MAX, i32::MAX) });
+            }
+        } else if b.axis == GOAL_STOP {
+        } else if a.cfg != b.cfg {
+            out.push(Move::Transform(b.cfg as usize));
+        } else if a.axis == START {
+            let delta = half_turn(g.heading(&b) - heading);
+            if delta.abs() > 1e-12 {
+                out.push(Move::Turn(delta));
+                heading += delta;
+            }
+        } else if a.axis != b.axis {
+            let up = g.lat.turn(a.axis as usize, true);
+            let delta = if up.0 == b.axis as usize { up.1 } else { g.lat.turn(a.axis as usize, false).1 };
+            out.push(Move::Turn(delta));
+            heading += delta;
+        } else {
+            let dir = (b.i.saturating_sub(a.i), b.j.saturating_sub(a.j));
+            out.push(Move::Drive { to: g.pos(&b), dir });
+        }
+    }
+    out
+}
+
+/// The record's steps of `moves`: turns in a row merged, legs cut into steps of at most
+/// `max_step`.
+fn steps_of(g: &Geo, moves: &[Move], names: &[String], max_step: f64, ttime: f64) -> Vec<Step> {
+    let (mut pos, mut heading, mut cfg, mut t) = (g.start, g.heading0, 0usize, 0.0);
+    let step =
+        |t: f64, p: Vec2, h: f64, c: usize| Step { t, x: p.x, y: p.y, heading: h, configuration: names[c].clone() };
+    let mut steps = vec![step(0.0, pos, heading, cfg)];
+    let mut k = 0;
+    while k < moves.len() {
+        match moves[k] {
+            Move::Turn(d) => {
+                let mut total = d;
+                while let Some(&Move::Turn(d2)) = moves.get(k + 1) {
+                    if (total + d2).abs() >= 0.9 * PI {
+                        break;
+                    }
+                    total += d2;
+                    k += 1;
+                }
+                heading += total;
+                steps.push(step(t, pos, heading, cfg));
+            }
+            Move::Transform(c) => {
+                cfg = c;
+                t += ttime;
+                steps.push(step(t, pos, heading, cfg));
+            }
+            Move::Drive { to, dir } => {
+                let mut end = to;
+                while let Some(&Move::Drive { to: next, dir: d2 }) = moves.get(k + 1) {
+                    if d2 != dir {
+                        break;
+                    }
+                    end = next;
+                    k += 1;
+                }
+                let len = pos.dist(end);
+                let n = (len / max_step).ceil().max(1.0) as usize;
+                let dt = len / n as f64 / g.cfgs[cfg].speed;
+                for s in 1..=n {
+                    let p = if s == n { end } else { pos + (end - pos) * (s as f64 / n as f64) };
+                    t += dt;
+                    steps.push(step(t, p, heading, cfg));
+                }
+                pos = end;
+            }
+        }
+        k += 1;
+    }
+    steps
+}
+
+/// The search's fixed part for `scenario`, or why it cannot be searched.
+fn prepare<'a>(scenario: &'a Scenario, opts: &BodyReferenceOptions) -> Result<Geo<'a>, NoBodyPath> {
+    let cfgs = scenario.allowed();
+    if cfgs.is_empty() || cfgs.len() > MAX_CONFIGS || cfgs.len() != scenario.configurations.len() {
+        return Err(NoBodyPath::Invalid(format!(
+            "the search takes 1 to {MAX_CONFIGS} configurations the robot has, got {:?}",
+            scenario.configurations
+        )));
+    }
+    let margin = opts.margin.unwrap_or(scenario.params.safety_margin);
+    let numbers = [opts.spacing, opts.turn_cost, opts.transform_time, margin, scenario.goal_tolerance];
+    if !numbers.iter().all(|x| x.is_finite() && *x >= 0.0)
+        || !(scenario.start.is_finite() && scenario.goal.is_finite() && scenario.start_heading.is_finite())
+    {
+        return Err(NoBodyPath::Invalid("non-finite or negative options or scenario numbers".into()));
+    }
+    let time = opts.objective == Objective::Time;
+    let fastest = cfgs.iter().map(|c| c.speed).fold(0.0, f64::max);
+    if time && !(fastest > 0.0 && fastest.is_finite()) {
+        return Err(NoBodyPath::Invalid("the Time objective needs positive speeds".into()));
+    }
+    Ok(Geo {
+        lat: Lattice::new(opts.headings),
+        start: scenario.start,
+        heading0: scenario.start_heading,
+        goal: scenario.goal,
+        tol: scenario.goal_tolerance,
+        spacing: opts.spacing.max(0.005),
+        margin,
+        time,
+        per_metre: if time { 1.0 / fastest } else { 1.0 },
+        turn: units(opts.turn_cost),
+        transform: units(if time { opts.transform_time } else { opts.turn_cost }),
+        table: RefCell::new(None),
+        cfgs,
+    })
+}
+
+/// The shortest path of the real bodies on the lattice (see the module documentation), or
+/// why there is none.
+pub fn body_path(scenario: &Scenario, opts: &BodyReferenceOptions) -> Result<BodyPath, NoBodyPath> {
+    let g = prepare(scenario, opts)?;
+    let mut mv = Mover {
+        bc: BodyClearance::new(&scenario.world),
+        expanded: 0,
+        max_expansions: opts.max_expansions,
+        deadline: opts
+            .time_limit
+            .filter(|s| s.is_finite() && *s >= 0.0)
+            .and_then(|s| Instant::now().checked_add(std::time::Duration::from_secs_f64(s.min(1e9)))),
+        stopped: None,
+    };
+    let c0 = g.cfgs[0];
+    if !mv.bc.stands_clear(g.start, g.heading0, c0.half_length, c0.half_width, g.margin) {
+        return Err(NoBodyPath::Invalid(format!(
+            "the start pose's body ({}) does not keep the margin of {} m from obstacles and walls",
+            c0.name, g.margin
+        )));
+    }
+    let radius = g.cfgs.iter().map(|c| c.half_length.min(c.half_width)).fold(f64::INFINITY, f64::min) + g.margin;
+    let step_cost = |len: f64| units(len * g.per_metre);
+    let table = DiscDistance::new(&scenario.world, &g.lat, g.start, g.spacing, radius, g.goal, g.tol, step_cost);
+    *g.table.borrow_mut() = table;
+    if !g.hopeful(0, 0) {
+        return Err(NoBodyPath::Unreachable { expanded: 0 });
+    }
+    let start = Node { i: 0, j: 0, axis: START, cfg: 0 };
+    let found = pathfinding::directed::astar::astar(
+        &start,
+        |n| mv.successors(&g, n),
+        |n| g.heuristic(n),
+        |n| n.axis == GOAL_DRIVE || n.axis == GOAL_STOP,
+    );
+    let expanded = mv.expanded;
+    let Some((path, cost)) = found else {
+        return Err(match mv.stopped {
+            Some(reason) => NoBodyPath::Budget { expanded, reason },
+            None => NoBodyPath::Unreachable { expanded },
+        });
+    };
+    let max_step = if opts.max_step.is_finite() && opts.max_step > 0.0 { opts.max_step.min(0.5) } else { 0.45 };
+    let ttime = if g.time { opts.transform_time } else { 0.0 };
+    let steps = steps_of(&g, &moves_of(&g, &path), &scenario.configurations, max_step, ttime);
+    let length = steps.windows(2).map(|w| w[0].pos().dist(w[1].pos())).sum();
+    let exact_goal = path.last().is_some_and(|n| n.axis == GOAL_DRIVE);
+    Ok(BodyPath { steps, length, cost: cost as f64 / UNITS, exact_goal, expanded })
+}
+
+/// The body-aware reference planner's run record (planner `reference-body`, seed 0):
+/// the path of [`body_path`] as steps; outcome `unreachable` (no path on the lattice, or
+/// the scenario cannot be searched) or `timeout` (the budget ran out) with the start as
+/// the only step.
+///
+/// ```
+/// use shapeshift::body_reference::{plan_body_reference, BodyReferenceOptions};
+/// use shapeshift::record::Outcome;
+/// use shapeshift::scenario::Scenario;
+/// let sc = Scenario::from_toml(
+///     "name = \"open\"\nbounds = [0.0, 0.0, 12.0, 6.0]\nstart = [1.0, 3.0]\ngoal = [11.0, 3.0]\n",
+///     "open.toml",
+/// )
+/// .unwrap();
+/// let rec = plan_body_reference(&sc, &BodyReferenceOptions::default());
+/// assert_eq!(rec.outcome, Outcome::Reached);
+/// assert!((rec.path_length - 10.0).abs() < 1e-9); // straight along a lattice axis
+/// assert!(shapeshift::verify::verify(&sc, &rec).is_empty());
+/// ```
+pub fn plan_body_reference(scenario: &Scenario, opts: &BodyReferenceOptions) -> RunRecord {
+    let names = &scenario.configurations;
+    let record = |outcome: Outcome, steps: Vec<Step>| {
+        RunRecord::from_steps(&scenario.name, "reference-body", names.clone(), 0, outcome, steps, Vec::new())
+    };
+    match body_path(scenario, opts) {
+        Ok(path) => {
+            let mut steps = path.steps;
+            let mut outcome = Outcome::Reached;
+            if let Some(limit) = opts.max_steps {
+                if steps.len() > limit.max(1) {
+                    steps.truncate(limit.max(1));
+                    outcome = Outcome::Timeout;
+                }
+            }
+            record(outcome, steps)
+        }
+        Err(why) => {
+            let outcome =
+                if matches!(why, NoBodyPath::Budget { .. }) { Outcome::Timeout } else { Outcome::Unreachable };
+            let start = Step {
+                t: 0.0,
+                x: scenario.start.x,
+                y: scenario.start.y,
+                heading: scenario.start_heading,
+                configuration: names.first().cloned().unwrap_or_default(),
+            };
+            record(outcome, vec![start])
+        }
+    }
+}
