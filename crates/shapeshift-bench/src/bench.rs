@@ -12,6 +12,7 @@
 //! Arena).
 
 use shapeshift::aga::GaMode;
+use shapeshift::body_reference::{plan_body_reference, BodyReferenceOptions};
 use shapeshift::classic::{run_classic, ClassicParams};
 use shapeshift::randworld::{generate, RandomSpec};
 use shapeshift::record::{Outcome, RunRecord};
@@ -29,8 +30,12 @@ pub enum PlannerKind {
     Fixed,
     /// Khatib's classic potential field ([`shapeshift::classic`]).
     Classic,
-    /// The length- or time-optimal reference planner ([`shapeshift::reference`]).
+    /// The length- or time-optimal reference planner ([`shapeshift::reference`]): discs,
+    /// a lower bound on the real bodies' shortest path.
     Reference,
+    /// The body-aware reference planner ([`shapeshift::body_reference`]): the real bodies
+    /// on a lattice of poses, a path they can drive. Not in the default benchmark.
+    ReferenceBody,
     /// The paper's method on the robot's own sonar memory, realistic sensor noise
     /// ([`shapeshift::robotsim::run_sonar`]; its records say planner `paper`, perception
     /// `sonar`). Not in the default benchmark: a run takes about a thousand times longer.
@@ -39,8 +44,14 @@ pub enum PlannerKind {
 
 impl PlannerKind {
     /// Every planner, in the benchmark's order.
-    pub const ALL: [PlannerKind; 5] =
-        [PlannerKind::Paper, PlannerKind::Fixed, PlannerKind::Classic, PlannerKind::Reference, PlannerKind::Sonar];
+    pub const ALL: [PlannerKind; 6] = [
+        PlannerKind::Paper,
+        PlannerKind::Fixed,
+        PlannerKind::Classic,
+        PlannerKind::Reference,
+        PlannerKind::ReferenceBody,
+        PlannerKind::Sonar,
+    ];
 
     /// The name used on the command line and in records.
     pub fn name(self) -> &'static str {
@@ -49,13 +60,14 @@ impl PlannerKind {
             PlannerKind::Fixed => "fixed",
             PlannerKind::Classic => "classic",
             PlannerKind::Reference => "reference",
+            PlannerKind::ReferenceBody => "reference-body",
             PlannerKind::Sonar => "paper-sonar",
         }
     }
 
     /// How the auditor models the robot's body on this planner's runs: the reference
     /// planner's discs give a lower bound on the real bodies' shortest path and are audited
-    /// as discs; every other planner drives the real bodies.
+    /// as discs; every other planner (the body-aware reference too) drives the real bodies.
     pub fn body_model(self) -> shapeshift::verify::BodyModel {
         match self {
             PlannerKind::Reference => shapeshift::verify::BodyModel::Disc,
@@ -116,6 +128,15 @@ pub fn run_planner(kind: PlannerKind, scenario: &Scenario, o: &PlanOptions) -> R
             let mut rec = plan_reference(
                 scenario,
                 &ReferenceOptions { objective: o.objective, max_steps, ..ReferenceOptions::default() },
+            );
+            rec.seed = o.seed;
+            rec
+        }
+        PlannerKind::ReferenceBody => {
+            let max_steps = Some(o.max_steps.unwrap_or(scenario.params.max_steps));
+            let mut rec = plan_body_reference(
+                scenario,
+                &BodyReferenceOptions { objective: o.objective, max_steps, ..BodyReferenceOptions::default() },
             );
             rec.seed = o.seed;
             rec
@@ -344,6 +365,10 @@ pub struct Row {
     pub optimal_length: Option<f64>,
     /// `path_length / optimal_length` of a reached run.
     pub ratio: Option<f64>,
+    /// `path_length` over the body-aware reference's path length on the same instance,
+    /// of a reached run, when the benchmark ran that planner there and it arrived (set by
+    /// [`fill_body_ratios`]).
+    pub ratio_body: Option<f64>,
     /// Poses in the run record.
     pub steps: usize,
     /// Transformations.
@@ -359,6 +384,22 @@ pub struct Row {
     pub violations: usize,
     /// Planning time, microseconds (the only column that differs between runs).
     pub time_us: u64,
+}
+
+/// Fills in every row's [`Row::ratio_body`]: its length over that of the body-aware
+/// reference's reached run on the same world, configuration set and seed (the first such
+/// run when seeds differ only in their number: the planner uses no seed). Rows of an
+/// instance where that planner did not run, or did not arrive, keep `None`.
+pub fn fill_body_ratios(rows: &mut [Row]) {
+    let body: Vec<((String, String), f64)> = rows
+        .iter()
+        .filter(|r| r.planner == PlannerKind::ReferenceBody && r.outcome == Outcome::Reached)
+        .map(|r| ((r.world.clone(), r.configs.clone()), r.path_length))
+        .collect();
+    for r in rows.iter_mut() {
+        let len = body.iter().find(|(k, _)| k.0 == r.world && k.1 == r.configs).map(|b| b.1);
+        r.ratio_body = len.filter(|&l| l > 0.0 && r.outcome == Outcome::Reached).map(|l| r.path_length / l);
+    }
 }
 
 /// Runs one job: the planner (timed), then the auditor.
@@ -382,6 +423,7 @@ pub fn run_job(instances: &[Instance], job: &Job) -> Row {
         path_length: rec.path_length,
         optimal_length: inst.optimal_length,
         ratio: inst.optimal_length.filter(|&o| reached && o > 0.0).map(|o| rec.path_length / o),
+        ratio_body: None,
         steps: rec.steps.len(),
         transformations: rec.transformations.len(),
         escapes: rec.escapes.len(),
@@ -405,11 +447,10 @@ fn csv_field(s: &str) -> String {
 }
 
 /// The header of `results.csv`.
-pub const CSV_HEADER: &str =
-    "suite,world,configs,planner,seed,outcome,path_length,optimal_length,ratio,steps,transformations,escapes,violations,time_us";
+pub const CSV_HEADER: &str = "suite,world,configs,planner,seed,outcome,path_length,optimal_length,ratio,ratio_body,steps,transformations,escapes,violations,time_us";
 
-/// `results.csv`: one row per run, in job order. Lengths in metres (4 decimals); `ratio`
-/// and `optimal_length` empty where undefined; `time_us` (planning time, µs) last, the
+/// `results.csv`: one row per run, in job order. Lengths in metres (4 decimals); `ratio`,
+/// `ratio_body` and `optimal_length` empty where undefined; `time_us` (planning time, µs) last, the
 /// only column that changes from one run of the benchmark to the next.
 pub fn results_csv(rows: &[Row]) -> String {
     let mut s = String::from(CSV_HEADER);
@@ -417,7 +458,7 @@ pub fn results_csv(rows: &[Row]) -> String {
     for r in rows {
         writeln!(
             s,
-            "{},{},{},{},{},{},{:.4},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{:.4},{},{},{},{},{},{},{},{}",
             r.suite,
             csv_field(&r.world),
             csv_field(&r.configs),
@@ -427,6 +468,7 @@ pub fn results_csv(rows: &[Row]) -> String {
             r.path_length,
             opt(r.optimal_length, 4),
             opt(r.ratio, 4),
+            opt(r.ratio_body, 4),
             r.steps,
             r.transformations,
             r.escapes,
@@ -477,6 +519,8 @@ pub struct Stats {
     pub median_ratio: Option<f64>,
     /// 90th percentile of the length ratio of the reached runs.
     pub p90_ratio: Option<f64>,
+    /// Median ratio to the body-aware reference ([`Row::ratio_body`]) of the reached runs.
+    pub median_ratio_body: Option<f64>,
     /// Median planning time, microseconds.
     pub median_time_us: Option<f64>,
     /// Runs the auditor found fault with.
@@ -496,6 +540,7 @@ pub fn stats<'a>(rows: impl IntoIterator<Item = &'a Row>) -> Stats {
         reached_solvable: rows.iter().filter(|r| r.optimal_length.is_some() && r.outcome == Outcome::Reached).count(),
         median_ratio: median(&ratios),
         p90_ratio: percentile(&ratios, 90.0),
+        median_ratio_body: median(&rows.iter().filter_map(|r| r.ratio_body).collect::<Vec<f64>>()),
         median_time_us: median(&times),
         unclean: rows.iter().filter(|r| r.violations > 0).count(),
     }
@@ -541,7 +586,10 @@ pub fn summary_md(rows: &[Row], command: &str) -> String {
     writeln!(
         s,
         "Ratio: path length over the reference planner's shortest path for the same world and \
-         configuration set (reached runs only). Success: runs that reached the target; on \
+         configuration set (reached runs only); that planner's discs make it a lower bound. \
+         Ratio (body): path length over the body-aware reference's (`reference-body`: the \
+         real bodies on a lattice, a path they can drive), where the benchmark ran it and it \
+         arrived. Success: runs that reached the target; on \
          worlds the reference proves unreachable no planner can, so those are counted apart. \
          Planning time: wall time of the planner call on one core.\n"
     )
@@ -552,9 +600,12 @@ pub fn summary_md(rows: &[Row], command: &str) -> String {
             writeln!(s, "| suite | world | configurations | planner | runs | success | median ratio | p90 ratio | escapes (median) | median planning time |").unwrap();
             writeln!(s, "|---|---|---|---|---|---|---|---|---|---|").unwrap();
         } else {
-            writeln!(s, "| suite | planner | runs | success | median ratio | p90 ratio | median planning time |")
-                .unwrap();
-            writeln!(s, "|---|---|---|---|---|---|---|").unwrap();
+            writeln!(
+                s,
+                "| suite | planner | runs | success | median ratio | p90 ratio | median ratio (body) | median planning time |"
+            )
+            .unwrap();
+            writeln!(s, "|---|---|---|---|---|---|---|---|").unwrap();
         }
         let gs = groups(rows, |r| {
             if by_world {
@@ -601,13 +652,14 @@ pub fn summary_md(rows: &[Row], command: &str) -> String {
             } else {
                 writeln!(
                     s,
-                    "| {} | {} | {} | {} | {} | {} | {} |",
+                    "| {} | {} | {} | {} | {} | {} | {} | {} |",
                     k.0,
                     k.3.name(),
                     st.runs,
                     success,
                     ratio_text(st.median_ratio),
                     ratio_text(st.p90_ratio),
+                    ratio_text(st.median_ratio_body),
                     time_text(st.median_time_us)
                 )
                 .unwrap();
@@ -755,6 +807,14 @@ pub fn ompl_log(rows: &[&Row], meta: &LogMeta, instance: &Instance) -> String {
                 vec![("k_att", c.k_att.to_string()), ("eta", c.eta.to_string()), ("rho0", c.rho0.to_string())]
             }
             PlannerKind::Reference => vec![("objective", "length".into())],
+            PlannerKind::ReferenceBody => {
+                let b = BodyReferenceOptions::default();
+                vec![
+                    ("objective", "length".into()),
+                    ("lattice spacing", b.spacing.to_string()),
+                    ("headings", b.headings.to_string()),
+                ]
+            }
             PlannerKind::Sonar => vec![
                 ("configuration switching", "Table1".into()),
                 ("escape", "adaptive_GA".into()),

@@ -33,6 +33,7 @@ fn every_planner_gives_a_record_that_passes_verify() {
         ("reference", &[][..]),
         ("reference", &["--objective", "time"][..]),
         ("reference", &["--objective", "length"][..]),
+        ("reference-body", &[][..]),
     ] {
         let out = tmp(&format!("fig5-{planner}-{}.json", extra.len()));
         let mut args = vec!["--planner", planner];
@@ -43,7 +44,7 @@ fn every_planner_gives_a_record_that_passes_verify() {
         assert_eq!(j["configurations"], serde_json::json!(["T", "d", "L"]));
         let reached = j["outcome"] == "reached";
         assert_eq!(o.status.code(), Some(if reached { 0 } else { 1 }), "{planner}: {}", text(&o));
-        if planner == "reference" {
+        if planner.starts_with("reference") {
             assert!(reached, "{}", text(&o));
             assert!(text(&o).contains("planner        reference"));
         }
@@ -137,7 +138,7 @@ fn bench_gives_the_same_results_with_one_or_two_threads() {
     let header = a.lines().next().unwrap();
     assert_eq!(
         header,
-        "suite,world,configs,planner,seed,outcome,path_length,optimal_length,ratio,steps,transformations,escapes,violations,time_us"
+        "suite,world,configs,planner,seed,outcome,path_length,optimal_length,ratio,ratio_body,steps,transformations,escapes,violations,time_us"
     );
     let rows: Vec<Vec<&str>> = a.lines().skip(1).map(|l| l.split(',').collect()).collect();
     for suite in ["paper", "traps", "random"] {
@@ -152,7 +153,9 @@ fn bench_gives_the_same_results_with_one_or_two_threads() {
     }
     // the summary tables and stdout
     let s = std::fs::read_to_string(d1.join("summary.md")).unwrap();
-    assert!(s.contains("| suite | planner | runs | success | median ratio | p90 ratio | median planning time |"));
+    assert!(s.contains(
+        "| suite | planner | runs | success | median ratio | p90 ratio | median ratio (body) | median planning time |"
+    ));
     assert!(
         s.contains("| paper | paper |") && s.contains("| traps | classic |") && s.contains("| random | reference |")
     );
@@ -194,6 +197,45 @@ fn bench_configs_and_planners_select_the_runs() {
     assert!(rows[2].starts_with("paper,paper-fig2,T,paper,0,"), "{}", rows[2]);
     assert!(rows.iter().all(|r| r.contains(",T,") || r.contains(",\"T,L\",")));
     assert!(!rows.iter().any(|r| r.contains(",classic,") || r.contains(",fixed,")));
+}
+
+#[test]
+fn bench_ratios_to_the_body_reference() {
+    let (o, d) = bench(
+        "body",
+        "2",
+        &[
+            "--suite",
+            "paper",
+            "--seeds",
+            "1",
+            "--planners",
+            "reference,reference-body",
+            "--configs",
+            "T,d,L",
+            "--quiet",
+        ],
+    );
+    let a = std::fs::read_to_string(d.join("results.csv")).unwrap();
+    let header: Vec<&str> = a.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<&str>> = a.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    // 4 worlds x 2 planners, every run audited clean with its own body model
+    assert_eq!(rows.len(), 8);
+    for r in &rows {
+        assert_eq!(r[col("outcome")], "reached", "{r:?}");
+        assert_eq!(r[col("violations")], "0", "{r:?}");
+        let body: f64 = r[col("ratio_body")].parse().unwrap();
+        match r[col("planner")] {
+            // its own ratio is one; the discs' lower bound is no longer than the bodies' path
+            "reference-body" => assert_eq!(r[col("ratio_body")], "1.0000"),
+            _ => assert!(body <= 1.0 + 1e-3, "{r:?}"),
+        }
+    }
+    let s = std::fs::read_to_string(d.join("summary.md")).unwrap();
+    let line = s.lines().find(|l| l.starts_with("| paper | reference-body |")).unwrap();
+    assert!(line.contains("| 1.000 |"), "{line}");
+    assert!(text(&o).contains("| paper | reference-body |"));
 }
 
 /// `paper-sonar` benchmarks the paper's method on its sonar memory beside the oracle: every

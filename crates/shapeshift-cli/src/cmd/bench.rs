@@ -21,7 +21,8 @@ pub struct Args {
     #[arg(long, default_value_t = DEFAULT_SEEDS)]
     seeds: u64,
     /// The planners, comma-separated, in the order of the tables: paper, fixed, classic,
-    /// reference, and paper-sonar (the paper's method on its own sonar memory, realistic
+    /// reference, reference-body (the body-aware reference: a lattice search, not in the
+    /// default) and paper-sonar (the paper's method on its own sonar memory, realistic
     /// noise; slow, so not in the default).
     #[arg(long, default_value = "paper,fixed,classic,reference")]
     planners: String,
@@ -135,7 +136,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     }
     let jobs = bench::jobs(&instances, &planners);
     let pb = bar(jobs.len(), "runs");
-    let rows: Vec<Row> = pool.install(|| {
+    let mut rows: Vec<Row> = pool.install(|| {
         jobs.par_iter()
             .map(|j| {
                 let r = bench::run_job(&instances, j);
@@ -145,6 +146,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             .collect()
     });
     pb.finish_and_clear();
+    bench::fill_body_ratios(&mut rows);
     let total = t0.elapsed().as_secs_f64();
 
     // outputs

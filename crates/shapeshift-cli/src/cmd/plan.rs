@@ -33,10 +33,11 @@ pub struct Args {
     no_escape: bool,
     /// Which planner: paper (the paper's method), fixed (the same without configuration
     /// switching: the first configuration only), classic (Khatib's potential field),
-    /// reference (optimal, with full knowledge of the world).
+    /// reference (optimal, with full knowledge of the world, the bodies as discs: a lower
+    /// bound), reference-body (the real bodies on a lattice of poses: a path they can drive).
     #[arg(long, value_enum, default_value_t = PlannerArg::Paper)]
     planner: PlannerArg,
-    /// What the reference planner minimises: path length or travel time.
+    /// What the reference planners minimise: path length or travel time.
     #[arg(long, value_enum)]
     objective: Option<ObjectiveArg>,
     /// How the robot perceives the world: oracle (the world's polygons inside the
@@ -84,8 +85,10 @@ pub enum PlannerArg {
     Fixed,
     /// Khatib's classic potential field.
     Classic,
-    /// The length- or time-optimal reference planner.
+    /// The length- or time-optimal reference planner (discs).
     Reference,
+    /// The body-aware reference planner (the real bodies on a lattice).
+    ReferenceBody,
 }
 
 /// `--objective` values.
@@ -136,9 +139,10 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         PlannerArg::Fixed => PlannerKind::Fixed,
         PlannerArg::Classic => PlannerKind::Classic,
         PlannerArg::Reference => PlannerKind::Reference,
+        PlannerArg::ReferenceBody => PlannerKind::ReferenceBody,
     };
-    if a.objective.is_some() && kind != PlannerKind::Reference {
-        anyhow::bail!("--objective applies to --planner reference only");
+    if a.objective.is_some() && !matches!(kind, PlannerKind::Reference | PlannerKind::ReferenceBody) {
+        anyhow::bail!("--objective applies to --planner reference and reference-body only");
     }
     if (a.ga.is_some() || a.no_escape) && !matches!(kind, PlannerKind::Paper | PlannerKind::Fixed) {
         anyhow::bail!("--ga and --no-escape apply to --planner paper and fixed only");
@@ -213,8 +217,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let files: Vec<(&std::path::Path, &[u8])> =
         json.iter().chain(pic.iter()).map(|(p, text)| (p.as_path(), text.as_bytes())).collect();
     super::write_files_atomic(&files)?;
-    // the run audited, as `verify` would: a path that touches an obstacle is no success
-    let violations = shapeshift::verify::verify(&sc, &rec);
+    // the run audited, as `verify` would (the disc reference as discs, as `verify --disc`):
+    // a path that touches an obstacle is no success
+    let violations = shapeshift::verify::verify_with(&sc, &rec, kind.body_model());
     match violations.first() {
         None => outln!("auditor        clean"),
         Some(first) => outln!("auditor        {} violation(s), first: {first}", violations.len()),

@@ -23,12 +23,12 @@ pub(crate) struct Lattice {
 }
 
 impl Lattice {
-    /// The lattice of 8, 16 or 32 headings (any other number: 16).
+    /// The lattice of 8, 16 or 32 headings (any other number: 32).
     pub fn new(headings: usize) -> Lattice {
         let quadrant: &[(i32, i32)] = match headings {
             8 => &[(1, 0), (1, 1)],
-            32 => &[(1, 0), (3, 1), (2, 1), (3, 2), (1, 1), (2, 3), (1, 2), (1, 3)],
-            _ => &[(1, 0), (2, 1), (1, 1), (1, 2)],
+            16 => &[(1, 0), (2, 1), (1, 1), (1, 2)],
+            _ => &[(1, 0), (3, 1), (2, 1), (3, 2), (1, 1), (2, 3), (1, 2), (1, 3)],
         };
         let mut axes: Vec<(i32, i32)> = quadrant.to_vec();
         axes.extend(quadrant.iter().map(|&(x, y)| (-y, x)));
@@ -229,5 +229,69 @@ impl<'a> DiscDistance<'a> {
             }
         }
         self.dist[k]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_lattice_norm_lies_between_the_line_and_its_direction_error() {
+        for headings in [8, 16, 32] {
+            let lat = Lattice::new(headings);
+            assert_eq!(lat.axes.len(), headings / 2);
+            // the turns between neighbouring axes go once round half a circle
+            let half: f64 = (0..lat.axes.len()).map(|a| lat.turn(a, true).1).sum();
+            assert!((half - PI).abs() < 1e-12);
+            for a in 0..lat.axes.len() {
+                let (b, d) = lat.turn(a, true);
+                assert_eq!(lat.turn(b, false), (a, -d));
+                assert!(d > 0.0);
+                // exact along a direction
+                let (x, y) = lat.axes[a];
+                let v = Vec2::new(x as f64, y as f64) * 3.0;
+                assert!((lat.norm(v) - v.norm()).abs() < 1e-12);
+                assert!((lat.norm(v * -1.0) - v.norm()).abs() < 1e-12);
+            }
+            for k in 0..360 {
+                let v = Vec2::from_angle(k as f64 * PI / 180.0) * 2.5;
+                let n = lat.norm(v);
+                assert!(n >= v.norm() - 1e-12 && n <= lat.ratio * v.norm() + 1e-12);
+            }
+        }
+        // (1,0) then (2,1): 26.57 degrees apart
+        assert!((Lattice::new(16).ratio - 1.0 / (0.5f64.atan() / 2.0).cos()).abs() < 1e-12);
+        // half-way between (1,0) and (1,1): a combination of the two
+        let lat = Lattice::new(8);
+        let v = Vec2::new(2.0, 1.0);
+        assert!((lat.norm(v) - (1.0 + 2f64.sqrt())).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_disc_distance_goes_round_a_wall() {
+        // a wall across the middle with a gap at the top: the disc goes through it
+        let wall = crate::world::Obstacle::new(vec![
+            Vec2::new(4.9, 0.0),
+            Vec2::new(5.1, 0.0),
+            Vec2::new(5.1, 8.0),
+            Vec2::new(4.9, 8.0),
+        ]);
+        let world = World::new(Aabb { min: Vec2::new(0.0, 0.0), max: Vec2::new(10.0, 10.0) }, vec![wall]);
+        let lat = Lattice::new(16);
+        let (start, goal) = (Vec2::new(2.0, 2.0), Vec2::new(8.0, 2.0));
+        let cost = |len: f64| (len * 1e6).round() as u64;
+        let mut d = DiscDistance::new(&world, &lat, start, 0.1, 0.3, goal, 0.05, cost).unwrap();
+        let at_start = d.get(0, 0) as f64 / 1e6;
+        // over the wall's top: no shorter than by its corners, no longer than by points
+        // 0.3 m above them, give or take the lattice's direction error and spacing
+        let by_corners = 2.0 * 2.9f64.hypot(6.0) + 0.2;
+        let above = 2.0 * 2.9f64.hypot(6.3) + 0.2;
+        assert!(at_start >= by_corners && at_start < above * lat.ratio + 0.3, "{at_start}");
+        // inside the wall, and off the table: no path
+        assert_eq!(d.get(30, 0), NO_PATH);
+        assert_eq!(d.get(-1000, 0), NO_PATH);
+        // the goal itself costs nothing
+        assert_eq!(d.get(60, 0), 0);
     }
 }

@@ -11,7 +11,8 @@
 //! integers), an *axis* (one of the lattice's directions, taken with its opposite: a body
 //! is symmetric and may drive either way along its axis, as a tracked robot reverses) and
 //! a configuration. With 16 headings the directions are (1,0), (2,1), (1,1), (1,2),
-//! (0,1), ... and their opposites, 8 axes: every straight move lands on a lattice point.
+//! (0,1), ... and their opposites, 8 axes; with 32 (the default) also (3,1), (3,2), (2,3),
+//! (1,3), ...: every straight move lands on a lattice point.
 //!
 //! **Moves**, each checked with the real body keeping more than the margin
 //! ([`BodyReferenceOptions::margin`], by default the scenario's `safety_margin`) from every
@@ -67,9 +68,12 @@ use std::time::Instant;
 pub struct BodyReferenceOptions {
     /// What to minimise. Default [`Objective::Length`].
     pub objective: Objective,
-    /// Lattice spacing, metres (at least 0.005). Default 0.05.
+    /// Lattice spacing, metres (at least 0.005). Default 0.1: on the benchmark's random
+    /// worlds 0.05 m is 3.5 times slower for paths 0.2% shorter (docs/body-reference.md).
     pub spacing: f64,
-    /// Lattice headings: 8, 16 or 32 (any other number counts as 16). Default 16.
+    /// Lattice headings: 8, 16 or 32 (any other number counts as 32). Default 32: paths
+    /// within 1.3% of the straight line in the open (16 headings: 2.8%), and on the
+    /// random worlds shorter and fewer unreachable than 16 headings at 0.05 m, in less time.
     pub headings: usize,
     /// Cost of a turn in place by one lattice heading, and under Length of a
     /// transformation: metres (Length) or seconds (Time). It breaks ties toward fewer
@@ -98,8 +102,8 @@ impl Default for BodyReferenceOptions {
     fn default() -> Self {
         BodyReferenceOptions {
             objective: Objective::Length,
-            spacing: 0.05,
-            headings: 16,
+            spacing: 0.1,
+            headings: 32,
             turn_cost: 0.001,
             transform_time: 2.0,
             margin: None,
@@ -369,7 +373,7 @@ impl Mover<'_> {
     /// tolerance: a turn and a straight drive when clear, else a stop.
     fn finish(&mut self, g: &Geo, p: Vec2, h: f64, c: usize) -> Option<(Node, u64)> {
         let d = p.dist(g.goal);
-        if !(d <= g.tol) {
+        if d.is_nan() || d > g.tol {
             return None;
         }
         let node = |axis: u8| Node { i: 0, j: 0, axis, cfg: 0 };
@@ -501,9 +505,8 @@ fn prepare<'a>(scenario: &'a Scenario, opts: &BodyReferenceOptions) -> Result<Ge
     }
     let margin = opts.margin.unwrap_or(scenario.params.safety_margin);
     let numbers = [opts.spacing, opts.turn_cost, opts.transform_time, margin, scenario.goal_tolerance];
-    if !numbers.iter().all(|x| x.is_finite() && *x >= 0.0)
-        || !(scenario.start.is_finite() && scenario.goal.is_finite() && scenario.start_heading.is_finite())
-    {
+    let finite = scenario.start.is_finite() && scenario.goal.is_finite() && scenario.start_heading.is_finite();
+    if !(finite && numbers.iter().all(|x| x.is_finite() && *x >= 0.0)) {
         return Err(NoBodyPath::Invalid("non-finite or negative options or scenario numbers".into()));
     }
     let time = opts.objective == Objective::Time;
@@ -626,5 +629,50 @@ pub fn plan_body_reference(scenario: &Scenario, opts: &BodyReferenceOptions) -> 
             };
             record(outcome, vec![start])
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn half_turns_go_to_the_nearer_end_of_an_axis() {
+        for k in -40..=40 {
+            let a = k as f64 * 0.2;
+            let h = half_turn(a);
+            assert!(h > -FRAC_PI_2 - 1e-12 && h <= FRAC_PI_2 + 1e-12);
+            // the same axis: a multiple of pi away
+            let m = (a - h) / PI;
+            assert!((m - m.round()).abs() < 1e-9, "{a} {h}");
+        }
+        assert_eq!(units(-1.0), 0);
+        assert_eq!(units(f64::NAN), 0);
+        assert_eq!(units(1.5), 1_500_000);
+    }
+
+    #[test]
+    fn turns_and_transformations_become_steps_at_one_place() {
+        let sc = Scenario::from_toml(
+            "name = \"open\"\nbounds = [0.0, 0.0, 12.0, 8.0]\nstart = [2.0, 4.0]\ngoal = [10.0, 6.0]\nstart_heading = 3.0\n",
+            "open.toml",
+        )
+        .unwrap();
+        let path = body_path(&sc, &BodyReferenceOptions::default()).unwrap();
+        let steps = &path.steps;
+        assert_eq!((steps[0].heading, steps[0].configuration.as_str()), (3.0, "T"));
+        for w in steps.windows(2) {
+            let moved = w[0].pos().dist(w[1].pos());
+            assert!(moved <= 0.45 + 1e-9);
+            // a step changes its place, its heading or its configuration, one at a time
+            let turned = (w[0].heading - w[1].heading).abs() > 1e-12;
+            let changed = w[0].configuration != w[1].configuration;
+            assert_eq!((moved > 1e-12) as u8 + turned as u8 + changed as u8, 1, "{:?}", w);
+        }
+        // the first turn goes to the nearer end of an axis (from 3.0 rad to pi: reversing)
+        assert!((steps[1].heading - 3.0).abs() < FRAC_PI_2);
+        assert!(path.exact_goal);
+        let last = steps.last().unwrap();
+        assert!((last.x, last.y) == (10.0, 6.0));
     }
 }

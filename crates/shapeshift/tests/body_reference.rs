@@ -1,0 +1,186 @@
+//! The body-aware reference planner (`reference-body`): its records pass the auditor's body
+//! model on every built-in scenario and on seeded random worlds, it is never shorter than
+//! the disc reference (a lower bound), and a long body that cannot turn where a disc can is
+//! routed another way or not at all.
+
+use shapeshift::body_reference::{body_path, plan_body_reference, BodyReferenceOptions, NoBodyPath};
+use shapeshift::randworld::{generate, RandomSpec};
+use shapeshift::record::{Outcome, RunRecord};
+use shapeshift::reference::{shortest_path, Objective, ReferenceOptions};
+use shapeshift::scenario::Scenario;
+use shapeshift::verify::verify;
+
+/// The record's length, plus what it stops short of the goal.
+fn to_goal(sc: &Scenario, rec: &RunRecord) -> f64 {
+    rec.path_length + rec.steps.last().unwrap().pos().dist(sc.goal)
+}
+
+/// A reached, body-clean record no shorter than the disc reference's path (a lower bound
+/// for bodies at least as long as they are wide; the tolerance leaves room for T, whose
+/// half-length is less than its half-width, and for the record's rounding).
+fn check_reached(sc: &Scenario, rec: &RunRecord, what: &str) {
+    assert_eq!(rec.planner, "reference-body");
+    assert_eq!(rec.outcome, Outcome::Reached, "{what}");
+    let v = verify(sc, rec);
+    assert!(v.is_empty(), "{what}: {v:?}");
+    let disc = shortest_path(sc, &ReferenceOptions::default()).expect("the disc reference reaches it").length;
+    assert!(to_goal(sc, rec) >= disc - 0.02, "{what}: {} < disc {disc}", to_goal(sc, rec));
+}
+
+#[test]
+fn every_builtin_scenario_gives_a_body_clean_path_no_shorter_than_the_discs() {
+    for name in shapeshift::builtin::names() {
+        let sc = shapeshift::builtin::get(name).unwrap();
+        let rec = plan_body_reference(&sc, &BodyReferenceOptions::default());
+        check_reached(&sc, &rec, name);
+        // each step's heading is the body's during the drive into it: along the step
+        for w in rec.steps.windows(2) {
+            let d = w[1].pos() - w[0].pos();
+            if d.norm() > 1e-9 {
+                let off = (d.angle() - w[1].heading).sin().abs();
+                assert!(off < 1e-9, "{name}: a step drives {off} off its heading");
+            }
+        }
+    }
+}
+
+#[test]
+fn seeded_random_worlds_give_body_clean_records() {
+    let mut reached = 0;
+    let mut runs = 0;
+    for (k, (density, configs)) in [(0.05, "T,d,L"), (0.10, "T,d,L"), (0.10, "T,d"), (0.15, "T,d")].iter().enumerate() {
+        for seed in 0..3u64 {
+            let spec = RandomSpec {
+                width: 20.0,
+                height: 10.0,
+                density: *density,
+                barriers: 1,
+                configurations: configs.split(',').map(String::from).collect(),
+                ..RandomSpec::default()
+            };
+            let name = format!("small-{k}-s{seed}");
+            let sc = generate(&spec, seed, &name).unwrap().scenario;
+            let rec = plan_body_reference(&sc, &BodyReferenceOptions::default());
+            runs += 1;
+            match rec.outcome {
+                Outcome::Reached => {
+                    check_reached(&sc, &rec, &name);
+                    reached += 1;
+                }
+                Outcome::Unreachable => {
+                    assert_eq!(rec.steps.len(), 1, "{name}");
+                    assert!(verify(&sc, &rec).is_empty(), "{name}");
+                }
+                o => panic!("{name}: outcome {o:?}"),
+            }
+        }
+    }
+    assert!(reached * 2 > runs, "reached {reached} of {runs}");
+}
+
+#[test]
+fn on_an_empty_world_the_path_is_within_the_lattice_direction_error_of_the_line() {
+    let sc = Scenario::from_toml(
+        "name = \"empty\"\nbounds = [0.0, 0.0, 14.0, 9.0]\nstart = [1.5, 1.5]\ngoal = [12.0, 7.3]\nstart_heading = 1.0\n",
+        "empty.toml",
+    )
+    .unwrap();
+    let line = sc.start.dist(sc.goal);
+    let coarse = BodyReferenceOptions { headings: 16, ..BodyReferenceOptions::default() };
+    let path = body_path(&sc, &coarse).unwrap();
+    assert!(path.exact_goal);
+    // 16 headings: at most 1 / cos(half the widest angle between neighbours) = 1.0275
+    let widest = (2.0f64.atan2(1.0) - 1.0f64.atan2(1.0)).max(1.0f64.atan2(2.0));
+    assert!(path.length >= line - 1e-9 && path.length <= line / (widest / 2.0).cos() + 1e-9, "{}", path.length);
+    let rec = plan_body_reference(&sc, &coarse);
+    assert!((rec.path_length - path.length).abs() < 1e-9);
+    assert!(verify(&sc, &rec).is_empty());
+    // the default 32 headings come closer
+    let fine = body_path(&sc, &BodyReferenceOptions::default()).unwrap();
+    assert!(fine.length <= path.length + 0.01 && fine.length <= line * 1.014, "{}", fine.length);
+}
+
+/// An L-shaped corridor 1 m wide: along x from the start, then up to the goal. A body
+/// 0.3 x 2.6 m cannot go round its corner (at 45 degrees, straddling the corner, it has at
+/// most 2.23 m; along the diagonal 1.41 m), one 0.6 x 0.8 m turns in it (a disc of 0.586 m
+/// fits the corner, its half-diagonal and margin need 0.52 m); both fit the corridor lined
+/// up.
+fn corridor(configs: &str) -> Scenario {
+    let text = format!(
+        "name = \"corner\"
+bounds = [0.5, 0.5, 5.0, 6.0]
+start = [2.2, 1.0]
+goal = [4.5, 4.5]
+start_heading = 0.0
+configurations = [{configs}]
+[[obstacles]]
+points = [[0.5, 1.5], [4.0, 1.5], [4.0, 6.0], [0.5, 6.0]]
+[robot]
+[[robot.configuration]]
+name = \"d\"
+half_width = 0.3
+half_length = 0.4
+speed = 0.5
+[[robot.configuration]]
+name = \"L\"
+half_width = 0.15
+half_length = 1.3
+speed = 0.4
+"
+    );
+    Scenario::from_toml(&text, "corner.toml").unwrap()
+}
+
+#[test]
+fn a_long_body_that_cannot_turn_where_a_disc_can_is_routed_otherwise_or_not_at_all() {
+    // the disc of L's half-width goes round the corner; L's body cannot
+    let only_l = corridor("\"L\"");
+    assert!(shortest_path(&only_l, &ReferenceOptions::default()).is_some());
+    let why = body_path(&only_l, &BodyReferenceOptions::default()).unwrap_err();
+    assert!(matches!(why, NoBodyPath::Unreachable { .. }), "{why}");
+    let rec = plan_body_reference(&only_l, &BodyReferenceOptions::default());
+    assert_eq!((rec.outcome, rec.steps.len()), (Outcome::Unreachable, 1));
+    // d turns in the corner
+    let only_d = corridor("\"d\"");
+    check_reached(&only_d, &plan_body_reference(&only_d, &BodyReferenceOptions::default()), "d");
+    // starting as L, the robot changes to d before the corner (the disc reference, which
+    // needs no change, stays L all the way)
+    let both = corridor("\"L\", \"d\"");
+    let disc = shortest_path(&both, &ReferenceOptions::default()).unwrap();
+    assert_eq!(disc.transformations(), 0);
+    let rec = plan_body_reference(&both, &BodyReferenceOptions::default());
+    check_reached(&both, &rec, "L, d");
+    assert!(!rec.transformations.is_empty());
+    let corner = shapeshift::geometry::Vec2::new(4.5, 1.0);
+    let nearest = rec.steps.iter().min_by(|a, b| a.pos().dist(corner).total_cmp(&b.pos().dist(corner))).unwrap();
+    assert_eq!(nearest.configuration, "d");
+}
+
+#[test]
+fn the_time_objective_and_the_budgets_give_clean_records() {
+    let sc = shapeshift::builtin::get("two-gaps").unwrap();
+    let opts = BodyReferenceOptions { objective: Objective::Time, ..BodyReferenceOptions::default() };
+    let rec = plan_body_reference(&sc, &opts);
+    assert_eq!(rec.outcome, Outcome::Reached);
+    assert!(verify(&sc, &rec).is_empty());
+    let length = plan_body_reference(&sc, &BodyReferenceOptions::default());
+    let changes = |r: &RunRecord| r.transformations.len() as f64;
+    assert!(rec.travel_time <= length.travel_time + 2.0 * changes(&length) + 1e-6);
+    // a budget of ten states runs out: timeout, the start as the only step
+    let tight = BodyReferenceOptions { max_expansions: 10, ..BodyReferenceOptions::default() };
+    let rec = plan_body_reference(&sc, &tight);
+    assert_eq!((rec.outcome, rec.steps.len()), (Outcome::Timeout, 1));
+    assert!(verify(&sc, &rec).is_empty());
+    let rec =
+        plan_body_reference(&sc, &BodyReferenceOptions { time_limit: Some(0.0), ..BodyReferenceOptions::default() });
+    assert_eq!(rec.outcome, Outcome::Timeout);
+    // the record's step budget cuts the path
+    let cut = plan_body_reference(&sc, &BodyReferenceOptions { max_steps: Some(5), ..BodyReferenceOptions::default() });
+    assert_eq!((cut.outcome, cut.steps.len()), (Outcome::Timeout, 5));
+    // nonsense options give a reason, not a panic
+    for bad in [f64::NAN, -1.0, f64::INFINITY] {
+        let o = BodyReferenceOptions { spacing: bad, ..BodyReferenceOptions::default() };
+        assert!(matches!(body_path(&sc, &o), Err(NoBodyPath::Invalid(_))));
+        assert_eq!(plan_body_reference(&sc, &o).outcome, Outcome::Unreachable);
+    }
+}
