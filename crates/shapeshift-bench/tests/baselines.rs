@@ -5,12 +5,13 @@ use shapeshift::builtin;
 use shapeshift::randworld::{generate, RandomSpec};
 use shapeshift::record::{Outcome, RunRecord};
 use shapeshift::scenario::Scenario;
-use shapeshift::verify::verify;
+use shapeshift::verify::verify_with;
 use shapeshift_bench::bench::{run_planner, PlanOptions, PlannerKind};
 
 fn audited(kind: PlannerKind, sc: &Scenario, seed: u64) -> RunRecord {
     let rec = run_planner(kind, sc, &PlanOptions { seed, ..PlanOptions::default() });
-    let v = verify(sc, &rec);
+    // each planner with its own body model (the reference's discs, the others' rectangles)
+    let v = verify_with(sc, &rec, kind.body_model());
     assert!(v.is_empty(), "{} on {} [{}]: {:?}", kind.name(), sc.name, sc.configurations.join(","), v);
     assert_eq!(rec.planner, kind.name());
     assert_eq!(rec.seed, seed);

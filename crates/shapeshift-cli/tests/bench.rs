@@ -219,7 +219,15 @@ fn bench_ratios_to_the_body_reference() {
     let a = std::fs::read_to_string(d.join("results.csv")).unwrap();
     let header: Vec<&str> = a.lines().next().unwrap().split(',').collect();
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
-    let rows: Vec<Vec<&str>> = a.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    // the configuration set is quoted ("T,d,L"): split around it
+    let rows: Vec<Vec<&str>> = a
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let (head, rest) = l.split_once(",\"T,d,L\",").unwrap();
+            head.split(',').chain(["T,d,L"]).chain(rest.split(',')).collect()
+        })
+        .collect();
     // 4 worlds x 2 planners, every run audited clean with its own body model
     assert_eq!(rows.len(), 8);
     for r in &rows {
