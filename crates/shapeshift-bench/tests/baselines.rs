@@ -11,7 +11,7 @@ use shapeshift_bench::bench::{run_planner, PlanOptions, PlannerKind};
 
 fn audited(kind: PlannerKind, sc: &Scenario, seed: u64) -> RunRecord {
     let rec = run_planner(kind, sc, &PlanOptions { seed, ..PlanOptions::default() });
-    // each with the body model it moves (the reference's and the classic field's discs)
+    // each planner with its own body model (the reference's discs, the others' rectangles)
     let v = verify_with(sc, &rec, kind.body_model());
     assert!(v.is_empty(), "{} on {} [{}]: {:?}", kind.name(), sc.name, sc.configurations.join(","), v);
     assert_eq!(rec.planner, kind.name());
