@@ -85,11 +85,13 @@ pub struct PlanOptions {
     pub ga: Option<GaMode>,
     /// What the reference planner minimises.
     pub objective: Objective,
+    /// A wall-clock bound on each run (paper, fixed): see `RunOptions::time_limit`.
+    pub time_limit: Option<std::time::Duration>,
 }
 
 impl Default for PlanOptions {
     fn default() -> Self {
-        PlanOptions { seed: 0, max_steps: None, escape: None, ga: None, objective: Objective::Length }
+        PlanOptions { seed: 0, max_steps: None, escape: None, ga: None, objective: Objective::Length, time_limit: None }
     }
 }
 
@@ -102,6 +104,7 @@ pub fn run_planner(kind: PlannerKind, scenario: &Scenario, o: &PlanOptions) -> R
         planner: planner.into(),
         escape: o.escape,
         ga: o.ga,
+        time_limit: o.time_limit,
     };
     match kind {
         PlannerKind::Paper => shapeshift::sim::run(scenario, &sim_opts("paper")),
@@ -391,8 +394,14 @@ pub struct Row {
 
 /// Runs one job: the planner (timed), then the auditor.
 pub fn run_job(instances: &[Instance], job: &Job) -> Row {
+    run_job_with(instances, job, None)
+}
+
+/// [`run_job`] with a wall-clock bound on the paper and fixed planners' runs (a run cut
+/// by it ends `timeout`; see `RunOptions::time_limit`).
+pub fn run_job_with(instances: &[Instance], job: &Job, time_limit: Option<std::time::Duration>) -> Row {
     let inst = &instances[job.instance];
-    let opts = PlanOptions { seed: job.seed, ..PlanOptions::default() };
+    let opts = PlanOptions { seed: job.seed, time_limit, ..PlanOptions::default() };
     let t0 = std::time::Instant::now();
     let rec = match (&inst.reference, job.planner) {
         (Some(prepared), PlannerKind::Reference) => {

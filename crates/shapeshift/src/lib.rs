@@ -13,6 +13,7 @@
 #![deny(missing_docs)]
 
 pub mod baselines;
+pub mod fuzz;
 pub mod geometry;
 pub mod perception;
 pub mod planning;

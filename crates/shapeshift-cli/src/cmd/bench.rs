@@ -58,6 +58,10 @@ pub struct Args {
     /// No progress bar (there is none anyway when stderr is not a terminal).
     #[arg(long)]
     quiet: bool,
+    /// A wall-clock bound on each paper and fixed run, seconds: a run cut by it ends
+    /// `timeout` (the results then depend on the machine).
+    #[arg(long, value_name = "SECONDS")]
+    time_limit: Option<f64>,
 }
 
 fn hostname() -> String {
@@ -233,11 +237,12 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         instances.extend(map_instances(&a, scen, &sets, &seeds)?);
     }
     let jobs = bench::jobs(&instances, &planners);
+    let time_limit = super::time_limit(a.time_limit)?;
     let pb = bar(jobs.len(), "runs");
     let rows: Vec<Row> = pool.install(|| {
         jobs.par_iter()
             .map(|j| {
-                let r = bench::run_job(&instances, j);
+                let r = bench::run_job_with(&instances, j, time_limit);
                 pb.inc(1);
                 r
             })

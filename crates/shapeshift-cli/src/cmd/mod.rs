@@ -28,13 +28,14 @@ enum Staged {
 /// Writes each `(path, contents)`: first every regular file to a temporary file beside it
 /// (a symbolic link is followed, its target is written), then devices and pipes, then the
 /// renames. A failure before the renames leaves every old file as it was, so a failed run
-/// never leaves a half-written file or destroys an old one.
+/// never leaves a half-written file or destroys an old one; nor does SIGINT or SIGTERM
+/// (see [`crate::interrupt`]): the temporary files are removed.
 pub fn write_files_atomic(files: &[(&Path, &[u8])]) -> anyhow::Result<()> {
     let mut staged: Vec<(Staged, &[u8])> = Vec::new();
     let cleanup = |staged: &[(Staged, &[u8])]| {
         for (s, _) in staged {
             if let Staged::Rename { tmp, .. } = s {
-                let _ = std::fs::remove_file(tmp);
+                crate::interrupt::remove_temp(tmp);
             }
         }
     };
@@ -55,9 +56,10 @@ pub fn write_files_atomic(files: &[(&Path, &[u8])]) -> anyhow::Result<()> {
             }
         }
     }
+    crate::interrupt::hold_outputs();
     for (s, _) in &staged {
         if let Staged::Rename { tmp, to } = s {
-            if let Err(e) = std::fs::rename(tmp, to) {
+            if let Err(e) = crate::interrupt::rename_temp(tmp, to) {
                 cleanup(&staged);
                 anyhow::bail!("{}: cannot write: {e}", to.display());
             }
@@ -85,11 +87,29 @@ fn stage(path: &Path, contents: &[u8]) -> anyhow::Result<Staged> {
     let dir = target.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let name = target.file_name().with_context(|| format!("{}: not a file name", path.display()))?;
     let tmp = dir.join(format!(".{}.tmp{}", name.to_string_lossy(), std::process::id()));
-    if let Err(e) = std::fs::write(&tmp, contents) {
-        let _ = std::fs::remove_file(&tmp);
+    let written = crate::interrupt::create_temp(&tmp).and_then(|mut f| {
+        use std::io::Write;
+        f.write_all(contents)?;
+        f.flush()
+    });
+    if let Err(e) = written {
+        crate::interrupt::remove_temp(&tmp);
         anyhow::bail!("{}: cannot write: {e}", path.display());
     }
     Ok(Staged::Rename { tmp, to: target })
+}
+
+/// The largest `--time-limit`, seconds (ten days).
+pub const MAX_TIME_LIMIT: f64 = 864_000.0;
+
+/// `--time-limit SECONDS` as a duration: positive, finite, at most [`MAX_TIME_LIMIT`].
+pub fn time_limit(seconds: Option<f64>) -> anyhow::Result<Option<std::time::Duration>> {
+    let Some(s) = seconds else { return Ok(None) };
+    anyhow::ensure!(
+        s.is_finite() && s > 0.0 && s <= MAX_TIME_LIMIT,
+        "--time-limit must be more than 0 and at most {MAX_TIME_LIMIT} seconds, got {s}"
+    );
+    Ok(Some(std::time::Duration::from_secs_f64(s)))
 }
 
 /// Loads a built-in scenario or a scenario file, with `--configs` applied.

@@ -57,6 +57,11 @@ pub struct Args {
     /// others at their defaults; `--noise` still replaces the noise).
     #[arg(long)]
     sonar: Option<std::path::PathBuf>,
+    /// A wall-clock bound on the run, seconds (paper and fixed planners): when it has
+    /// passed the run ends with outcome `timeout` (exit 1). Where the run is cut depends
+    /// on the machine, so the record does too.
+    #[arg(long, value_name = "SECONDS")]
+    time_limit: Option<f64>,
     /// The map's flags.
     #[command(flatten)]
     map: super::map_args::MapArgs,
@@ -145,6 +150,10 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     if a.objective.is_some() && kind != PlannerKind::Reference {
         anyhow::bail!("--objective applies to --planner reference only");
     }
+    let time_limit = super::time_limit(a.time_limit)?;
+    if time_limit.is_some() && (!matches!(kind, PlannerKind::Paper | PlannerKind::Fixed) || a.perception == PerceptionArg::Sonar) {
+        anyhow::bail!("--time-limit applies to --planner paper and fixed (oracle perception) only");
+    }
     if (a.ga.is_some() || a.no_escape) && !matches!(kind, PlannerKind::Paper | PlannerKind::Fixed) {
         anyhow::bail!("--ga and --no-escape apply to --planner paper and fixed only");
     }
@@ -157,6 +166,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             Some(ObjectiveArg::Time) => shapeshift::reference::Objective::Time,
             _ => shapeshift::reference::Objective::Length,
         },
+        time_limit,
     };
     let sonar = a.perception == PerceptionArg::Sonar;
     if !sonar && (a.noise.is_some() || a.record_sensors || a.sonar.is_some()) {

@@ -21,11 +21,16 @@ pub struct RunOptions {
     pub escape: Option<bool>,
     /// Override of the GA's mode (`--ga`). Default `None`.
     pub ga: Option<GaMode>,
+    /// A wall-clock bound on the run (`--time-limit`): when it has passed, the run ends
+    /// with outcome `timeout` at the next step. The record holds no time of the clock, but
+    /// where a run is cut depends on the machine: with a limit, the same seed may give a
+    /// different (shorter) record. Default `None`.
+    pub time_limit: Option<std::time::Duration>,
 }
 
 impl Default for RunOptions {
     fn default() -> Self {
-        RunOptions { seed: 0, max_steps: None, planner: "paper".into(), escape: None, ga: None }
+        RunOptions { seed: 0, max_steps: None, planner: "paper".into(), escape: None, ga: None, time_limit: None }
     }
 }
 
@@ -79,6 +84,7 @@ pub fn run_collecting(
     opts: &RunOptions,
     mut snapshots: Option<&mut Vec<EscapeSnapshot>>,
 ) -> RunRecord {
+    let deadline = opts.time_limit.and_then(|d| std::time::Instant::now().checked_add(d));
     let allowed: Vec<_> = scenario.allowed().into_iter().cloned().collect();
     let mut params = scenario.params.clone();
     if let Some(e) = opts.escape {
@@ -121,7 +127,7 @@ pub fn run_collecting(
             }
             break Outcome::Reached;
         }
-        if steps.len() > max_steps {
+        if steps.len() > max_steps || deadline.is_some_and(|d| std::time::Instant::now() >= d) {
             break Outcome::Timeout;
         }
         let via = follow.as_ref().and_then(|f| f.aim(pose.pos, &esc));

@@ -209,6 +209,12 @@ impl RunRecord {
         s
     }
 
+    /// Reads a record from its JSON text (as [`RunRecord::to_json`] writes it, or any
+    /// JSON of the same fields).
+    pub fn from_json(text: &str) -> Result<RunRecord, serde_json::Error> {
+        serde_json::from_str(text)
+    }
+
     /// The configurations used, in order of first use.
     pub fn configurations_used(&self) -> Vec<String> {
         let mut out: Vec<String> = Vec::new();

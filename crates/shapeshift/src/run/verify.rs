@@ -374,16 +374,36 @@ pub fn verify_with(scenario: &Scenario, record: &RunRecord, body: BodyModel) -> 
             bad(Some(i), "non-finite number".into());
             return out;
         }
+        if scenario.robot.get(&s.configuration).is_none() {
+            let known: Vec<&str> = scenario.robot.configurations.iter().map(|c| c.name.as_str()).collect();
+            bad(Some(i), format!("configuration {:?} is not one of the robot's ({})", s.configuration, known.join(", ")));
+            continue;
+        }
         if !allowed.contains(&s.configuration) {
             bad(Some(i), format!("configuration {} is not allowed here", s.configuration));
             continue;
         }
         if i > 0 {
-            if s.t < steps[i - 1].t {
-                bad(Some(i), format!("time runs backwards: {} after {}", s.t, steps[i - 1].t));
+            let prev = &steps[i - 1];
+            if s.t < prev.t {
+                bad(Some(i), format!("time runs backwards: {} after {}", s.t, prev.t));
             }
-            if s.configuration != steps[i - 1].configuration {
-                transformations.push((i, steps[i - 1].configuration.clone(), s.configuration.clone()));
+            if s.configuration != prev.configuration {
+                transformations.push((i, prev.configuration.clone(), s.configuration.clone()));
+                // a transformation is made standing: a new pose at the same place
+                let moved = ((s.x - prev.x).powi(2) + (s.y - prev.y).powi(2)).sqrt();
+                if moved > 1e-9 {
+                    bad(
+                        Some(i),
+                        format!(
+                            "changes configuration from {} to {} while moving ({moved:.4} m from step {}): \
+                             a transformation is made standing",
+                            prev.configuration,
+                            s.configuration,
+                            i - 1
+                        ),
+                    );
+                }
             }
         }
         let here = (s.x, s.y);
@@ -414,11 +434,16 @@ pub fn verify_with(scenario: &Scenario, record: &RunRecord, body: BodyModel) -> 
     if claimed != transformations {
         bad(None, format!("transformations listed {:?} but the steps change at {:?}", claimed, transformations));
     }
-    if (length - record.path_length).abs() > 1e-6 * length.max(1.0) {
+    for e in &record.escapes {
+        if e.step >= steps.len() {
+            bad(None, format!("an escape at step {} but the record has {} steps", e.step, steps.len()));
+        }
+    }
+    if !((length - record.path_length).abs() <= 1e-6 * length.max(1.0)) {
         bad(None, format!("path_length {} but the steps add up to {length}", record.path_length));
     }
     let last = steps.last().unwrap();
-    if (record.travel_time - last.t).abs() > 1e-9 * last.t.max(1.0) {
+    if !((record.travel_time - last.t).abs() <= 1e-9 * last.t.max(1.0)) {
         bad(None, format!("travel_time {} but the last step is at t = {}", record.travel_time, last.t));
     }
     let to_goal = ((last.x - scenario.goal.x).powi(2) + (last.y - scenario.goal.y).powi(2)).sqrt();
@@ -494,5 +519,90 @@ mod tests {
         assert!((convex_polygon(&hull, &square) - 1.0).abs() < 1e-12);
         let inside = [(0.5, 0.5), (0.6, 0.5), (0.6, 0.6)];
         assert_eq!(convex_polygon(&hull, &inside), 0.0);
+    }
+
+    /// A 10 m square with one box, the robot in `configs` (L: 0.8 m half-length, 0.18 m
+    /// half-width; T: 0.40 and 0.45).
+    fn world_with(configs: &str, bx: [f64; 4]) -> Scenario {
+        let text = format!(
+            "name = \"box\"\nbounds = [0.0, 0.0, 10.0, 10.0]\nstart = [5.0, 5.0]\ngoal = [9.0, 9.0]\n\
+             start_heading = 0.0\nconfigurations = {configs}\n\
+             [[obstacles]]\npoints = [[{0}, {1}], [{2}, {1}], [{2}, {3}], [{0}, {3}]]\n",
+            bx[0], bx[1], bx[2], bx[3]
+        );
+        Scenario::from_toml(&text, "box").unwrap()
+    }
+
+    fn rec_of(configs: &[&str], steps: Vec<Step>) -> RunRecord {
+        let c = configs.iter().map(|s| s.to_string()).collect();
+        RunRecord::from_steps("box", "paper", c, 0, Outcome::Stuck, steps, vec![])
+    }
+
+    fn at(t: f64, x: f64, cfg: &str) -> Step {
+        Step { t, x, y: 5.0, heading: 0.0, configuration: cfg.into() }
+    }
+
+    #[test]
+    fn a_transformation_pose_is_checked_for_both_bodies() {
+        // a box 0.3 m above the robot: L's 0.18 m half-width fits, T's 0.45 m does not
+        let sc = world_with("[\"L\", \"T\"]", [4.5, 5.3, 5.5, 5.5]);
+        let ok = rec_of(&["L", "T"], vec![at(0.0, 5.0, "L"), at(1.0, 5.2, "L")]);
+        assert!(verify(&sc, &ok).is_empty(), "{:?}", verify(&sc, &ok));
+        let into_t = rec_of(&["L", "T"], vec![at(0.0, 5.0, "L"), at(3.0, 5.0, "T")]);
+        let v = verify(&sc, &into_t);
+        assert_eq!(v.len(), 1, "{v:?}");
+        assert_eq!(v[0].step, Some(1));
+        assert!(v[0].message.contains("with the body of T"), "{}", v[0]);
+        // a box 0.6 m ahead: T's 0.40 m half-length fits, L's 0.8 m does not (the old
+        // body is checked where it stands, the new one where it starts from)
+        let sc = world_with("[\"T\", \"L\"]", [5.6, 4.9, 5.8, 5.1]);
+        let into_l = rec_of(&["T", "L"], vec![at(0.0, 5.0, "T"), at(3.0, 5.0, "L"), at(4.0, 4.6, "L")]);
+        let v = verify(&sc, &into_l);
+        assert!(!v.is_empty() && v.iter().all(|x| x.step == Some(1)), "{v:?}");
+        assert!(v[0].message.contains("with the body of L"), "{}", v[0]);
+        let stay_t = rec_of(&["T", "L"], vec![at(0.0, 5.0, "T"), at(1.0, 4.8, "T")]);
+        assert!(verify(&sc, &stay_t).is_empty(), "{:?}", verify(&sc, &stay_t));
+    }
+
+    #[test]
+    fn a_change_of_configuration_while_moving_is_rejected() {
+        let sc = world_with("[\"T\", \"L\"]", [8.0, 8.0, 8.5, 8.5]);
+        let rec = rec_of(&["T", "L"], vec![at(0.0, 5.0, "T"), at(1.0, 4.7, "L"), at(2.0, 4.5, "L")]);
+        let v = verify(&sc, &rec);
+        assert_eq!(v.len(), 1, "{v:?}");
+        assert_eq!(v[0].step, Some(1));
+        assert!(v[0].message.contains("from T to L while moving"), "{}", v[0]);
+        // standing, then moving, is clean
+        let rec = rec_of(&["T", "L"], vec![at(0.0, 5.0, "T"), at(3.0, 5.0, "L"), at(4.0, 4.5, "L")]);
+        assert!(verify(&sc, &rec).is_empty(), "{:?}", verify(&sc, &rec));
+    }
+
+    #[test]
+    fn a_configuration_the_robot_lacks_is_named_with_its_step() {
+        let sc = world_with("[\"T\", \"L\"]", [8.0, 8.0, 8.5, 8.5]);
+        let rec = rec_of(&["T", "L"], vec![at(0.0, 5.0, "T"), at(1.0, 5.0, "X"), at(2.0, 4.5, "X")]);
+        let v = verify(&sc, &rec);
+        assert!(v.iter().any(|x| x.step == Some(1) && x.message.contains("\"X\" is not one of the robot's")), "{v:?}");
+        assert!(v.iter().any(|x| x.step == Some(2)), "{v:?}");
+        // one the robot has but the scenario does not allow
+        let rec = rec_of(&["T", "L"], vec![at(0.0, 5.0, "T"), at(1.0, 5.0, "d")]);
+        let v = verify(&sc, &rec);
+        assert!(v.iter().any(|x| x.step == Some(1) && x.message.contains("d is not allowed")), "{v:?}");
+    }
+
+    #[test]
+    fn an_escape_beyond_the_steps_is_rejected() {
+        let sc = world_with("[\"T\", \"L\"]", [8.0, 8.0, 8.5, 8.5]);
+        let mut rec = rec_of(&["T", "L"], vec![at(0.0, 5.0, "T"), at(1.0, 4.7, "T")]);
+        rec.escapes.push(crate::record::Escape {
+            step: 7,
+            reason: "oscillation".into(),
+            generations: 0,
+            evaluations: 0,
+            via_points: vec![],
+            best_fitness: vec![],
+        });
+        let v = verify(&sc, &rec);
+        assert!(v.iter().any(|x| x.message.contains("escape at step 7")), "{v:?}");
     }
 }

@@ -193,6 +193,12 @@ pub(crate) fn read_text(path: &std::path::Path) -> Result<(String, String), Scen
     Ok((text, file))
 }
 
+/// The most obstacles a scenario file may hold.
+pub const MAX_OBSTACLES: usize = 100_000;
+
+/// The most obstacle vertices a scenario file may hold, all obstacles together.
+pub const MAX_VERTICES: usize = 1_000_000;
+
 /// The largest scenario or options file read, bytes (64 MiB: a polygon of a million
 /// vertices is about 30 MiB).
 pub const MAX_INPUT_BYTES: u64 = 64 << 20;
@@ -311,15 +317,34 @@ impl Scenario {
 
         // obstacles
         let mut obstacles = Vec::new();
+        let mut vertices = 0usize;
         for (k, o) in raw.obstacles.iter().enumerate() {
             let pts_sp = &o.get_ref().points;
-            let mut pts = Vec::new();
+            if k == MAX_OBSTACLES {
+                bad(o.span(), format!("more than {MAX_OBSTACLES} obstacles: this tool reads at most that many"));
+                break;
+            }
+            vertices += pts_sp.get_ref().len();
+            if vertices > MAX_VERTICES {
+                bad(
+                    pts_sp.span(),
+                    format!("more than {MAX_VERTICES} obstacle vertices in the file (at obstacle {})", k + 1),
+                );
+                break;
+            }
+            let mut pts: Vec<Vec2> = Vec::new();
             let mut ok = true;
             for p in pts_sp.get_ref() {
                 match point(p, &format!("obstacle {} vertex", k + 1), &mut bad) {
+                    // a vertex repeated (or the first written again to close the outline)
+                    // adds nothing to the polygon
+                    Some(v) if pts.last() == Some(&v) => {}
                     Some(v) => pts.push(v),
                     None => ok = false,
                 }
+            }
+            if pts.len() > 1 && pts.first() == pts.last() {
+                pts.pop();
             }
             if !ok {
                 continue;

@@ -17,5 +17,5 @@ pub use map::{is_map_path, load_map, Map, MapKind, MapOptions, DEFAULT_TOLERANCE
 pub use movingai::{check_scen, load_movingai, load_scen, parse_map, parse_scen, ScenQuery};
 pub use pgm::decode_pgm;
 pub use png_image::decode_png;
-pub use ros::{load_ros, read_yaml, RosMapMeta, RosMode};
+pub use ros::{load_ros, parse_yaml, read_yaml, RosMapMeta, RosMode};
 pub use trace::{outline, pieces, polygons, simplify, Piece, MAX_SPAN};

@@ -123,7 +123,14 @@ fn number(key: &str, v: &str, line: usize, file: &str) -> Result<f64, MapError> 
 pub fn read_yaml(path: &Path) -> Result<RosMapMeta, MapError> {
     let file = path.display().to_string();
     let text = super::error::read_text(path, MAX_YAML_BYTES)?;
-    let entries = parse_lines(&text, &file)?;
+    parse_yaml(&text, &file, path.parent().unwrap_or(Path::new("")))
+}
+
+/// Parses and checks map YAML text (`file` names it in errors); the image's path is taken
+/// relative to `dir`, the YAML's folder (not read here).
+pub fn parse_yaml(text: &str, file: &str, dir: &Path) -> Result<RosMapMeta, MapError> {
+    let file = file.to_string();
+    let entries = parse_lines(text, &file)?;
     let mut image = None;
     let (mut resolution, mut origin, mut negate) = (None, None, false);
     let (mut occ, mut free, mut mode) = (None, None, RosMode::Trinary);
@@ -194,7 +201,6 @@ pub fn read_yaml(path: &Path) -> Result<RosMapMeta, MapError> {
             format!("free_thresh {free_thresh} must be below occupied_thresh {occupied_thresh}"),
         ));
     }
-    let dir = path.parent().unwrap_or(Path::new(""));
     Ok(RosMapMeta { image: dir.join(image), resolution, origin, negate, occupied_thresh, free_thresh, mode })
 }
 

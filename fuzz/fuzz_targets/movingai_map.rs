@@ -1,0 +1,8 @@
+#![no_main]
+//! Fuzz target `movingai_map`: `shapeshift::fuzz::movingai_map`, the entry point the stable smoke test
+//! (crates/shapeshift/tests/fuzz_smoke.rs) feeds too.
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    let _ = shapeshift::fuzz::movingai_map(data);
+});

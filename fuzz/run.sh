@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# fuzz/run.sh TARGET SECONDS: fuzz one target (scenario_toml, record_json, sonar_toml,
+# movingai_map, movingai_scen, pgm, png, map_yaml, or all) for SECONDS.
+# With a nightly toolchain and cargo-fuzz: `cargo +nightly fuzz run`, the seeds from
+# fuzz/corpus/TARGET. Without: the stable smoke loop (crates/shapeshift/tests/fuzz_smoke.rs,
+# the same entry points, seeded mutations) for the same time, which prints its executions.
+set -euo pipefail
+target="${1:?usage: fuzz/run.sh TARGET SECONDS}"
+seconds="${2:?usage: fuzz/run.sh TARGET SECONDS}"
+here="$(cd "$(dirname "$0")" && pwd)"
+if rustup toolchain list 2>/dev/null | grep -q '^nightly' && cargo +nightly fuzz --version >/dev/null 2>&1 \
+    && [ "$target" != all ]; then
+    cd "$here"
+    mkdir -p "corpus/$target"
+    exec cargo +nightly fuzz run "$target" "corpus/$target" -- -max_total_time="$seconds"
+fi
+if ! rustup toolchain list 2>/dev/null | grep -q '^nightly'; then
+    echo "fuzz/run.sh: no nightly toolchain: running the stable smoke loop for ${seconds} s instead"
+else
+    echo "fuzz/run.sh: cargo-fuzz not installed (cargo install cargo-fuzz), or TARGET all: running the stable smoke loop for ${seconds} s instead"
+fi
+cd "$here/.."
+SHAPESHIFT_FUZZ_TARGET="$target" SHAPESHIFT_FUZZ_SECONDS="$seconds" \
+    cargo test -p shapeshift --test fuzz_smoke -- --ignored fuzz_for_a_while --nocapture
