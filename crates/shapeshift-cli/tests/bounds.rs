@@ -61,7 +61,7 @@ fn too_many_obstacles_exit_2_naming_the_line() {
 
 #[test]
 fn too_many_vertices_exit_2_naming_the_line() {
-    // one comb of 2 x 500 001 vertices (far more than the limit)
+    // one band of 2 x (MAX_VERTICES / 2 + 1) vertices
     let mut s = HEAD.to_string();
     s.push_str("[[obstacles]]\npoints = [");
     let n = shapeshift::scenario::MAX_VERTICES / 2 + 1;
@@ -76,6 +76,7 @@ fn too_many_vertices_exit_2_naming_the_line() {
     std::fs::write(&f, &s).unwrap();
     let o = run(&["check", f.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
-    let want = format!("{}:6: more than 1000000 obstacle vertices", f.display());
+    let most = shapeshift::scenario::MAX_VERTICES;
+    let want = format!("{}:6: more than {most} obstacle vertices", f.display());
     assert!(text(&o).contains(&want), "want {want}: {}", text(&o));
 }

@@ -46,7 +46,11 @@ fn seeds(name: &str) -> Vec<Vec<u8>> {
     let mut out: Vec<Vec<u8>> = match name {
         "scenario_toml" => {
             let mut v = files_in(&manifest().join("scenarios"), &["toml"]);
-            v.extend(shapeshift::builtin::names().iter().map(|n| shapeshift::builtin::get(n).unwrap().to_toml().into_bytes()));
+            v.extend(
+                shapeshift::builtin::names()
+                    .iter()
+                    .map(|n| shapeshift::builtin::get(n).unwrap().to_toml().into_bytes()),
+            );
             v
         }
         "record_json" => ["paper-fig4", "paper-fig5"]

@@ -35,6 +35,16 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             map.scenario(&map.name, s, g, robot)?
         }
     };
+    // a file the scenario loader would refuse is not written
+    let (most_obstacles, most_vertices) = (shapeshift::scenario::MAX_OBSTACLES, shapeshift::scenario::MAX_VERTICES);
+    let vertices: usize = sc.world.obstacles.iter().map(|o| o.points.len()).sum();
+    anyhow::ensure!(
+        sc.world.obstacles.len() <= most_obstacles && vertices <= most_vertices,
+        "{}: traces into {} polygons of {vertices} vertices, more than a scenario file may hold \
+         ({most_obstacles} obstacles, {most_vertices} vertices): plan on the map itself",
+        map.file,
+        sc.world.obstacles.len()
+    );
     let g = &map.grid;
     sc.description = format!(
         "traced from {}: {} x {} cells of {} m, {} obstacle cells, {} polygons",

@@ -151,7 +151,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         anyhow::bail!("--objective applies to --planner reference only");
     }
     let time_limit = super::time_limit(a.time_limit)?;
-    if time_limit.is_some() && (!matches!(kind, PlannerKind::Paper | PlannerKind::Fixed) || a.perception == PerceptionArg::Sonar) {
+    if time_limit.is_some()
+        && (!matches!(kind, PlannerKind::Paper | PlannerKind::Fixed) || a.perception == PerceptionArg::Sonar)
+    {
         anyhow::bail!("--time-limit applies to --planner paper and fixed (oracle perception) only");
     }
     if (a.ga.is_some() || a.no_escape) && !matches!(kind, PlannerKind::Paper | PlannerKind::Fixed) {

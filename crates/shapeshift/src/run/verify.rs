@@ -376,7 +376,10 @@ pub fn verify_with(scenario: &Scenario, record: &RunRecord, body: BodyModel) -> 
         }
         if scenario.robot.get(&s.configuration).is_none() {
             let known: Vec<&str> = scenario.robot.configurations.iter().map(|c| c.name.as_str()).collect();
-            bad(Some(i), format!("configuration {:?} is not one of the robot's ({})", s.configuration, known.join(", ")));
+            bad(
+                Some(i),
+                format!("configuration {:?} is not one of the robot's ({})", s.configuration, known.join(", ")),
+            );
             continue;
         }
         if !allowed.contains(&s.configuration) {
@@ -439,11 +442,11 @@ pub fn verify_with(scenario: &Scenario, record: &RunRecord, body: BodyModel) -> 
             bad(None, format!("an escape at step {} but the record has {} steps", e.step, steps.len()));
         }
     }
-    if !((length - record.path_length).abs() <= 1e-6 * length.max(1.0)) {
+    if record.path_length.is_nan() || (length - record.path_length).abs() > 1e-6 * length.max(1.0) {
         bad(None, format!("path_length {} but the steps add up to {length}", record.path_length));
     }
     let last = steps.last().unwrap();
-    if !((record.travel_time - last.t).abs() <= 1e-9 * last.t.max(1.0)) {
+    if record.travel_time.is_nan() || (record.travel_time - last.t).abs() > 1e-9 * last.t.max(1.0) {
         bad(None, format!("travel_time {} but the last step is at t = {}", record.travel_time, last.t));
     }
     let to_goal = ((last.x - scenario.goal.x).powi(2) + (last.y - scenario.goal.y).powi(2)).sqrt();

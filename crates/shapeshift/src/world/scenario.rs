@@ -197,7 +197,7 @@ pub(crate) fn read_text(path: &std::path::Path) -> Result<(String, String), Scen
 pub const MAX_OBSTACLES: usize = 100_000;
 
 /// The most obstacle vertices a scenario file may hold, all obstacles together.
-pub const MAX_VERTICES: usize = 1_000_000;
+pub const MAX_VERTICES: usize = 500_000;
 
 /// The largest scenario or options file read, bytes (64 MiB: a polygon of a million
 /// vertices is about 30 MiB).
