@@ -62,6 +62,8 @@ pub struct Navigator<'s> {
     esc: EscapeParams,
     planner: Planner<'s>,
     max_steps: usize,
+    /// When the run's time limit ([`RunOptions::time_limit`]) passes.
+    deadline: Option<std::time::Instant>,
     narrowest: f64,
     rng: rand_chacha::ChaCha8Rng,
     memory: Memory,
@@ -95,6 +97,7 @@ impl<'s> Navigator<'s> {
         Ok(Navigator {
             scenario,
             max_steps: opts.max_steps.unwrap_or(params.max_steps),
+            deadline: opts.time_limit.and_then(|d| std::time::Instant::now().checked_add(d)),
             narrowest,
             rng: rand_chacha::ChaCha8Rng::seed_from_u64(opts.seed),
             memory: Memory::new(esc.visit_cell),
@@ -150,7 +153,7 @@ impl<'s> Navigator<'s> {
             }
             return Command { transform: None, next: last, outcome: Some(Outcome::Reached) };
         }
-        if self.trail.len() > self.max_steps {
+        if self.trail.len() > self.max_steps || self.deadline.is_some_and(|d| std::time::Instant::now() >= d) {
             return Command { transform: None, next: None, outcome: Some(Outcome::Timeout) };
         }
         let via = self.follow.as_ref().and_then(|f| f.aim(pose.pos, &self.esc));
