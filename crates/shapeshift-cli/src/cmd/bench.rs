@@ -14,7 +14,7 @@ pub const DEFAULT_SEEDS: u64 = 20;
 /// Arguments of `bench`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Which suite: paper, traps, random or all (default all; not with --scen).
+    /// Which suite: paper, traps, random, clutter or all (default all; not with --scen).
     #[arg(long)]
     suite: Option<String>,
     /// Seeds 0..N per world (the random suite draws one world per seed; default 20, with
@@ -174,7 +174,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let suites: Vec<Suite> = match a.suite.as_deref().unwrap_or("all") {
         _ if on_map => Vec::new(),
         "all" => Suite::ALL.to_vec(),
-        s => vec![Suite::parse(s).with_context(|| format!("--suite {s}: expected paper, traps, random or all"))?],
+        s => vec![Suite::parse(s).with_context(|| format!("--suite {s}: expected paper, traps, random, clutter or all"))?],
     };
     let n_seeds = a.seeds.unwrap_or(if on_map { 1 } else { DEFAULT_SEEDS });
     if n_seeds == 0 || n_seeds > 100_000 {
