@@ -13,6 +13,7 @@ macro_rules! out {
 }
 
 mod cmd;
+mod raster;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -42,6 +43,12 @@ enum Command {
     Bench(cmd::bench::Args),
     /// Write a map's traced polygons as a scenario file.
     Convert(cmd::convert::Args),
+    /// Draw a saved run record as SVG and/or PNG.
+    Render(cmd::render::Args),
+    /// Write a saved run as one self-contained HTML page that plays it back.
+    Replay(cmd::replay::Args),
+    /// Regenerate the paper's figures (PNG and SVG) and a table of their runs.
+    Figures(cmd::figures::Args),
     /// Print the sonar run's options at their defaults, as TOML for `plan --sonar`.
     SonarOptions(cmd::sonar_options::Args),
 }
@@ -88,5 +95,8 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Bench(a) => cmd::bench::run(a),
         Command::Convert(a) => cmd::convert::run(a),
         Command::SonarOptions(a) => cmd::sonar_options::run(a),
+        Command::Render(a) => cmd::render::run(a),
+        Command::Figures(a) => cmd::figures::run(a),
+        Command::Replay(a) => cmd::replay::run(a),
     }
 }

@@ -3,9 +3,12 @@
 pub mod bench;
 pub mod check;
 pub mod convert;
+pub mod figures;
 pub mod ga_compare;
 pub mod map_args;
 pub mod plan;
+pub mod render;
+pub mod replay;
 pub mod scenarios;
 pub mod sonar_options;
 pub mod verify;
@@ -102,4 +105,49 @@ pub fn load_scenario(name: &str, configs: Option<&str>) -> anyhow::Result<shapes
         }
         None => Ok(sc),
     }
+}
+
+/// Reads a run record (JSON); a bad file is an error naming it (and the line).
+pub fn load_record(path: &Path) -> anyhow::Result<shapeshift::record::RunRecord> {
+    use anyhow::Context;
+    // a record of ten million steps is about 1.3 GiB
+    let bytes = shapeshift::scenario::read_at_most(path, 2 << 30)
+        .with_context(|| format!("{}: cannot read", path.display()))?;
+    let text = String::from_utf8(bytes).map_err(|e| anyhow::anyhow!("{}: not UTF-8 text: {e}", path.display()))?;
+    serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{}:{}: not a run record: {e}", path.display(), e.line()))
+}
+
+/// The picture outputs of a run: the SVG text to `svg` and the same drawing as PNG to
+/// `png`, each when asked for, as `(path, bytes)` for [`write_files_atomic`].
+pub fn pictures(
+    sc: &shapeshift::scenario::Scenario,
+    rec: &shapeshift::record::RunRecord,
+    opts: &shapeshift::render::SvgOptions,
+    svg: Option<&Path>,
+    png: Option<&Path>,
+) -> anyhow::Result<Vec<(std::path::PathBuf, Vec<u8>)>> {
+    let mut out = Vec::new();
+    if svg.is_none() && png.is_none() {
+        return Ok(out);
+    }
+    let text = shapeshift::render::svg(sc, Some(rec), &sc.params, opts);
+    if let Some(p) = png {
+        out.push((p.to_path_buf(), crate::raster::png(&text)?));
+    }
+    if let Some(p) = svg {
+        out.push((p.to_path_buf(), text.into_bytes()));
+    }
+    Ok(out)
+}
+
+/// Fails when two outputs name the same file.
+pub fn distinct_outputs(named: &[(&str, Option<&Path>)]) -> anyhow::Result<()> {
+    for (i, (a, pa)) in named.iter().enumerate() {
+        for (b, pb) in &named[i + 1..] {
+            if let (Some(pa), Some(pb)) = (pa, pb) {
+                anyhow::ensure!(pa != pb, "{a} and {b} both name {}", pa.display());
+            }
+        }
+    }
+    Ok(())
 }

@@ -22,6 +22,9 @@ pub struct Args {
     /// Write an SVG picture of the run here.
     #[arg(long)]
     svg: Option<std::path::PathBuf>,
+    /// Write the same picture as PNG here.
+    #[arg(long)]
+    png: Option<std::path::PathBuf>,
     /// Upper bound on control steps.
     #[arg(long)]
     max_steps: Option<usize>,
@@ -132,9 +135,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         let most = shapeshift::params::MAX_STEPS_LIMIT;
         anyhow::ensure!((1..=most).contains(&n), "--max-steps must be 1 to {most}, got {n}");
     }
-    if let (Some(o), Some(s)) = (&a.out, &a.svg) {
-        anyhow::ensure!(o != s, "--out and --svg both name {}", o.display());
-    }
+    super::distinct_outputs(&[("--out", a.out.as_deref()), ("--svg", a.svg.as_deref()), ("--png", a.png.as_deref())])?;
     use shapeshift_bench::bench::PlannerKind;
     let kind = match a.planner {
         PlannerArg::Paper => PlannerKind::Paper,
@@ -169,6 +170,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let mut sonar_run = None;
     // the body model the run is audited with: the one the planner moved
     let mut model = kind.body_model();
+    let mut pic_opts = shapeshift::render::SvgOptions::default();
     let rec = if sonar {
         let mut so = match &a.sonar {
             Some(path) => shapeshift::robotsim::SonarOptions::from_file(path)?,
@@ -180,6 +182,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             None => {}
         }
         so.record_sensors |= a.record_sensors;
+        pic_opts.sonar_max_range = Some(so.sensors.sonar.max_range);
         let problems = so.problems_on(&sc);
         anyhow::ensure!(problems.is_empty(), "{}: {}", a.scenario, problems.join("; "));
         let ro = shapeshift::sim::RunOptions {
@@ -215,11 +218,11 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         outln!("bus            {} frames, load {:.1} %", run.frame_count, 100.0 * run.bus_load);
         outln!("estimate error {:.3} m at worst (at a plan)", run.worst_estimate_error);
     }
-    // both outputs or neither: a bad --svg path must not cost the old --out file
-    let json = a.out.as_ref().map(|p| (p, rec.to_json()));
-    let pic = a.svg.as_ref().map(|p| (p, shapeshift::render::svg(&sc, Some(&rec), &sc.params, &Default::default())));
+    // every output or none: a bad --svg path must not cost the old --out file
+    let json = a.out.as_ref().map(|p| (p.clone(), rec.to_json().into_bytes()));
+    let pics = super::pictures(&sc, &rec, &pic_opts, a.svg.as_deref(), a.png.as_deref())?;
     let files: Vec<(&std::path::Path, &[u8])> =
-        json.iter().chain(pic.iter()).map(|(p, text)| (p.as_path(), text.as_bytes())).collect();
+        json.iter().chain(pics.iter()).map(|(p, b)| (p.as_path(), b.as_slice())).collect();
     super::write_files_atomic(&files)?;
     // the run audited, as `verify` would, with the body model the planner moved: a path
     // that touches an obstacle is no success. A planner of discs (the reference's lower

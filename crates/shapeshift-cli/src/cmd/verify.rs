@@ -1,6 +1,5 @@
 //! `shapeshift verify`: audit a run record against its scenario.
 
-use anyhow::Context;
 use shapeshift::verify::BodyModel;
 use std::process::ExitCode;
 
@@ -27,12 +26,7 @@ pub struct Args {
 
 /// Runs `verify`: exit 0 when clean, 1 with every violation listed.
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
-    // a record of ten million steps is about 1.3 GiB
-    let bytes = shapeshift::scenario::read_at_most(&a.record, 2 << 30)
-        .with_context(|| format!("{}: cannot read", a.record.display()))?;
-    let text = String::from_utf8(bytes).map_err(|e| anyhow::anyhow!("{}: not UTF-8 text: {e}", a.record.display()))?;
-    let record: shapeshift::record::RunRecord = serde_json::from_str(&text)
-        .map_err(|e| anyhow::anyhow!("{}:{}: not a run record: {e}", a.record.display(), e.line()))?;
+    let record = super::load_record(&a.record)?;
     let sc = match &a.configs {
         Some(list) => super::map_args::load_any(&a.scenario, &a.map, Some(list))?,
         // the record's own list: a bad one is the record's fault, not a flag's
