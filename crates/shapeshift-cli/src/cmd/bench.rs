@@ -171,11 +171,13 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     if on_map && a.suite.is_some() {
         anyhow::bail!("--suite and --scen exclude each other: --scen benchmarks the map's queries");
     }
-    let suites: Vec<Suite> = match a.suite.as_deref().unwrap_or("all") {
-        _ if on_map => Vec::new(),
-        "all" => Suite::ALL.to_vec(),
-        s => vec![Suite::parse(s).with_context(|| format!("--suite {s}: expected paper, traps, random, clutter or all"))?],
-    };
+    let suites: Vec<Suite> =
+        match a.suite.as_deref().unwrap_or("all") {
+            _ if on_map => Vec::new(),
+            "all" => Suite::ALL.to_vec(),
+            s => vec![Suite::parse(s)
+                .with_context(|| format!("--suite {s}: expected paper, traps, random, clutter or all"))?],
+        };
     let n_seeds = a.seeds.unwrap_or(if on_map { 1 } else { DEFAULT_SEEDS });
     if n_seeds == 0 || n_seeds > 100_000 {
         anyhow::bail!("--seeds must be 1 to 100000");
