@@ -100,12 +100,9 @@ pub struct MemoryParams {
     /// A return whose arc passes a hit seen again from elsewhere at least this often is
     /// explained by that surface: the rest of its arc adds no new hits, though it still
     /// refreshes (and may confirm) the hits it passes, tentative ones included (0: never
-    /// explained). Refreshing only hits already seen again left a convex corner's tip,
-    /// kept once tentatively, to expire while the returns through it were explained by the
-    /// walls beside it (paper-fig4 seed 106 grazed so); with tentative ones refreshed too,
-    /// over the built-in scenarios (realistic noise) 772 and 773 of 780 runs arrive on
-    /// seeds 0-59 and 60-119 (772 and 770 before), paper-fig2 with T only no longer
-    /// grazes on seeds 0-19, and 82 of 90 random worlds arrive (80). Default 5.
+    /// explained). Tentative hits are refreshed too: otherwise a convex corner's tip, kept
+    /// once tentatively, expires while the returns through it are explained by the walls
+    /// beside it, and the robot drives into the tip. Default 5.
     pub explained_by: u8,
     /// A reading without echo after one without echo ([`SonarMemory::insert_no_echo`])
     /// keeps the hits seen again from elsewhere at least this often and last seen within

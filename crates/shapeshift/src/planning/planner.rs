@@ -51,8 +51,9 @@ const LINE_UP_NEAR: f64 = 0.3;
 /// A robot on the centre line heading off it by more than this turns in place, radians.
 const LINE_UP_TURN: f64 = 0.1;
 
-/// A narrow gap the robot is lining up with (`Planner::line_up`): its middle, the unit normal through it pointing the way the robot passes,
-/// and how far past the middle the line is followed.
+/// A narrow gap the robot is lining up with (`Planner::line_up`): its middle, the unit
+/// normal through it pointing the way the robot passes, and how far past the middle the
+/// line is followed.
 #[derive(Clone, Copy, Debug)]
 struct LineUp {
     mid: Vec2,
@@ -148,6 +149,8 @@ pub struct Planner<'w> {
     reverse: bool,
     /// See [`Planner::set_bodies`].
     bodies: bool,
+    /// The largest half-diagonal of the allowed bodies.
+    largest_reach: f64,
     /// The narrow gap being lined up with.
     lineup: Option<LineUp>,
     /// The last poses with no move forward.
@@ -191,6 +194,7 @@ impl<'w> Planner<'w> {
             gap_allowance: 0.0,
             reverse: true,
             bodies: true,
+            largest_reach: configs.iter().map(|c| c.half_length.hypot(c.half_width)).fold(0.0, f64::max),
             lineup: None,
             dead_ends: VecDeque::with_capacity(DEAD_ENDS),
             recent: (0..RECENT_STEPS).map(|_| Vec::with_capacity(64)).collect(),
@@ -689,13 +693,19 @@ impl<'w> Planner<'w> {
         l.mid + l.normal * (along + LINE_UP_LEAD)
     }
 
-    /// Whether the robot stands near `l`'s centre line, before its gap, heading for `aim`
-    /// (the point ahead on the line).
-    fn lined_up(&self, pose: &Pose, l: LineUp, aim: Vec2) -> bool {
+    /// Where the robot stands on `l`'s centre line: whether it is before the gap and near
+    /// the line, and how far its heading is off the way to `aim` (the point ahead on the
+    /// line), radians.
+    fn on_line(pose: &Pose, l: LineUp, aim: Vec2) -> (bool, f64) {
         let d = pose.pos - l.mid;
-        d.dot(l.normal) <= 0.0
-            && d.cross(l.normal).abs() <= LINE_UP_NEAR
-            && wrap_angle((aim - pose.pos).angle() - pose.heading).abs() < LINE_UP_TURN
+        let near = d.dot(l.normal) <= 0.0 && d.cross(l.normal).abs() <= LINE_UP_NEAR;
+        (near, wrap_angle((aim - pose.pos).angle() - pose.heading).abs())
+    }
+
+    /// Whether the robot stands near `l`'s centre line, before its gap, heading for `aim`.
+    fn lined_up(&self, pose: &Pose, l: LineUp, aim: Vec2) -> bool {
+        let (near, off) = Self::on_line(pose, l, aim);
+        near && off < LINE_UP_TURN
     }
 
     /// While lining up: a turn in place toward `aim` (the point ahead on the centre line),
@@ -703,12 +713,11 @@ impl<'w> Planner<'w> {
     /// the body of `config` can make the turn.
     fn turn_onto_line(&self, pose: &Pose, config: usize, aim: Vec2) -> Option<Pose> {
         let l = self.lineup?;
-        let d = pose.pos - l.mid;
-        let (along, lateral) = (d.dot(l.normal), d.cross(l.normal).abs());
-        let heading = (aim - pose.pos).angle();
-        if along > 0.0 || lateral > LINE_UP_NEAR || wrap_angle(heading - pose.heading).abs() < LINE_UP_TURN {
+        let (near, off) = Self::on_line(pose, l, aim);
+        if !near || off < LINE_UP_TURN {
             return None;
         }
+        let heading = (aim - pose.pos).angle();
         let cfg = &self.configs[config];
         let clearance = |r: &OrientedRect| self.body_clearance(r);
         turn_clears(
@@ -751,7 +760,7 @@ impl<'w> Planner<'w> {
     /// The largest half-diagonal of the allowed bodies: no part of a body is farther from
     /// its pose.
     fn largest_reach(&self) -> f64 {
-        self.configs.iter().map(|c| c.half_length.hypot(c.half_width)).fold(0.0, f64::max)
+        self.largest_reach
     }
 
     /// Whether the body of configuration `c` turning in place at `pose` to `heading` (along
