@@ -28,6 +28,9 @@ pub enum PlannerKind {
     Paper,
     /// The paper's method with configuration switching off: the first configuration only.
     Fixed,
+    /// The paper's method routed over everything it has sensed ([`shapeshift::route`],
+    /// `[planner.route] mode = "memory"`); its records say planner `paper-memory`.
+    PaperMemory,
     /// Khatib's classic potential field ([`shapeshift::classic`]).
     Classic,
     /// The length- or time-optimal reference planner ([`shapeshift::reference`]): discs,
@@ -44,9 +47,10 @@ pub enum PlannerKind {
 
 impl PlannerKind {
     /// Every planner, in the benchmark's order.
-    pub const ALL: [PlannerKind; 6] = [
+    pub const ALL: [PlannerKind; 7] = [
         PlannerKind::Paper,
         PlannerKind::Fixed,
+        PlannerKind::PaperMemory,
         PlannerKind::Classic,
         PlannerKind::Reference,
         PlannerKind::ReferenceBody,
@@ -58,6 +62,7 @@ impl PlannerKind {
         match self {
             PlannerKind::Paper => "paper",
             PlannerKind::Fixed => "fixed",
+            PlannerKind::PaperMemory => "paper-memory",
             PlannerKind::Classic => "classic",
             PlannerKind::Reference => "reference",
             PlannerKind::ReferenceBody => "reference-body",
@@ -72,7 +77,7 @@ impl PlannerKind {
     /// discs.
     pub fn body_model(self) -> shapeshift::verify::BodyModel {
         match self {
-            PlannerKind::Paper | PlannerKind::Fixed | PlannerKind::ReferenceBody => {
+            PlannerKind::Paper | PlannerKind::Fixed | PlannerKind::PaperMemory | PlannerKind::ReferenceBody => {
                 shapeshift::verify::BodyModel::Rectangle
             }
             // a lower bound, Khatib's field of a disc robot, the sonar robot planning as
@@ -102,11 +107,21 @@ pub struct PlanOptions {
     pub objective: Objective,
     /// A wall-clock bound on each run (paper, fixed): see `RunOptions::time_limit`.
     pub time_limit: Option<std::time::Duration>,
+    /// Override of the route mode (paper, fixed): see `RunOptions::route`.
+    pub route: Option<shapeshift::route::RouteMode>,
 }
 
 impl Default for PlanOptions {
     fn default() -> Self {
-        PlanOptions { seed: 0, max_steps: None, escape: None, ga: None, objective: Objective::Length, time_limit: None }
+        PlanOptions {
+            seed: 0,
+            max_steps: None,
+            escape: None,
+            ga: None,
+            objective: Objective::Length,
+            time_limit: None,
+            route: None,
+        }
     }
 }
 
@@ -120,9 +135,14 @@ pub fn run_planner(kind: PlannerKind, scenario: &Scenario, o: &PlanOptions) -> R
         escape: o.escape,
         ga: o.ga,
         time_limit: o.time_limit,
+        route: o.route,
     };
     match kind {
         PlannerKind::Paper => shapeshift::sim::run(scenario, &sim_opts("paper")),
+        PlannerKind::PaperMemory => shapeshift::sim::run(
+            scenario,
+            &RunOptions { route: Some(shapeshift::route::RouteMode::Memory), ..sim_opts("paper-memory") },
+        ),
         PlannerKind::Fixed => {
             let mut one = scenario.clone();
             one.configurations.truncate(1);
@@ -941,6 +961,11 @@ pub fn ompl_log(rows: &[&Row], meta: &LogMeta, instance: &Instance) -> String {
             PlannerKind::Fixed => {
                 vec![("configuration switching", "off".into()), ("escape", "adaptive_GA".into())]
             }
+            PlannerKind::PaperMemory => vec![
+                ("configuration switching", "Table1".into()),
+                ("escape", "adaptive_GA".into()),
+                ("route", "memory".into()),
+            ],
             PlannerKind::Classic => {
                 let c = ClassicParams::default();
                 vec![("k_att", c.k_att.to_string()), ("eta", c.eta.to_string()), ("rho0", c.rho0.to_string())]

@@ -23,7 +23,7 @@ pub mod sensing;
 pub mod world;
 
 pub use baselines::{body_reference, classic, reference};
-pub use planning::{aga, escape, field, params, planner};
+pub use planning::{aga, escape, field, params, planner, route};
 pub use run::{navigator, oracle as sim, record, sonar as robotsim, verify};
 pub use sensing::{can, drive, sensors};
 pub use world::{builtin, randworld, robot, scenario};

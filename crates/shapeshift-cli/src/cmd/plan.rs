@@ -36,6 +36,11 @@ pub struct Args {
     /// The bare field: no local-minimum escape.
     #[arg(long)]
     no_escape: bool,
+    /// How the paper's planner chooses its way: local (the paper's Figure 2 choice among
+    /// the gaps in view) or memory (the shortest route over everything sensed so far).
+    /// Default: the scenario's `[planner.route] mode`, local unless set.
+    #[arg(long, value_enum)]
+    route: Option<RouteArg>,
     /// Which planner: paper (the paper's method), fixed (the same without configuration
     /// switching: the first configuration only), classic (Khatib's potential field),
     /// reference (optimal, with full knowledge of the world, the bodies as discs: a lower
@@ -104,6 +109,15 @@ pub enum PlannerArg {
     ReferenceBody,
 }
 
+/// `--route` values.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum RouteArg {
+    /// The paper's local choice among the gaps in view.
+    Local,
+    /// The shortest route over everything sensed so far.
+    Memory,
+}
+
 /// `--objective` values.
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum ObjectiveArg {
@@ -161,6 +175,11 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     {
         anyhow::bail!("--time-limit applies to --planner paper and fixed (oracle perception) only");
     }
+    if a.route.is_some()
+        && (!matches!(kind, PlannerKind::Paper | PlannerKind::Fixed) || a.perception == PerceptionArg::Sonar)
+    {
+        anyhow::bail!("--route applies to --planner paper and fixed (oracle perception) only");
+    }
     if (a.ga.is_some() || a.no_escape) && !matches!(kind, PlannerKind::Paper | PlannerKind::Fixed) {
         anyhow::bail!("--ga and --no-escape apply to --planner paper and fixed only");
     }
@@ -174,6 +193,10 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             _ => shapeshift::reference::Objective::Length,
         },
         time_limit,
+        route: a.route.map(|r| match r {
+            RouteArg::Local => shapeshift::route::RouteMode::Local,
+            RouteArg::Memory => shapeshift::route::RouteMode::Memory,
+        }),
     };
     let sonar = a.perception == PerceptionArg::Sonar;
     if !sonar && (a.noise.is_some() || a.record_sensors || a.sonar.is_some()) {
@@ -222,6 +245,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     outln!("planner        {}", rec.planner);
     outln!("configurations {}", sc.configurations.join(","));
     outln!("outcome        {}", rec.outcome.as_str());
+    if let Some(why) = &rec.reason {
+        outln!("reason         {why}");
+    }
     outln!("path length    {:.3} m", rec.path_length);
     outln!("travel time    {:.1} s", rec.travel_time);
     outln!("steps          {}", rec.steps.len());

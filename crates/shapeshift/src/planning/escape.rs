@@ -160,6 +160,8 @@ pub struct Memory {
     edges: BTreeMap<u64, (f64, f64)>,
     visits: BTreeMap<(i64, i64), u32>,
     cell: f64,
+    /// Gaps found too narrow for every allowed configuration, as segments that close them.
+    closed: Vec<(Vec2, Vec2)>,
 }
 
 fn full_edge(world: &World, key: u64) -> Option<(Vec2, Vec2)> {
@@ -185,25 +187,73 @@ fn param_on(a: Vec2, b: Vec2, p: Vec2) -> f64 {
 impl Memory {
     /// An empty memory counting visits in cells of `cell` metres.
     pub fn new(cell: f64) -> Self {
-        Memory { edges: BTreeMap::new(), visits: BTreeMap::new(), cell }
+        Memory { edges: BTreeMap::new(), visits: BTreeMap::new(), cell, closed: Vec::new() }
     }
 
     /// Adds what was seen: clipped parts of edges, by key (see `Planner::seen_edges`).
     pub fn observe(&mut self, world: &World, seen: impl Iterator<Item = (u64, Vec2, Vec2)>) {
+        self.observe_into(world, seen, None);
+    }
+
+    /// [`Memory::observe`], appending to `new` the parts of edges not remembered before.
+    pub fn observe_new(
+        &mut self,
+        world: &World,
+        seen: impl Iterator<Item = (u64, Vec2, Vec2)>,
+        new: &mut Vec<(Vec2, Vec2)>,
+    ) {
+        self.observe_into(world, seen, Some(new));
+    }
+
+    fn observe_into(
+        &mut self,
+        world: &World,
+        seen: impl Iterator<Item = (u64, Vec2, Vec2)>,
+        mut new: Option<&mut Vec<(Vec2, Vec2)>>,
+    ) {
+        const GROWN: f64 = 1e-9;
         for (key, ca, cb) in seen {
             let Some((a, b)) = full_edge(world, key) else { continue };
             let (t0, t1) = {
                 let (x, y) = (param_on(a, b, ca), param_on(a, b, cb));
                 (x.min(y), x.max(y))
             };
-            self.edges
-                .entry(key)
-                .and_modify(|e| {
+            let at = |t: f64| a + (b - a) * t;
+            match self.edges.get_mut(&key) {
+                Some(e) => {
+                    if let Some(out) = new.as_deref_mut() {
+                        if t0 < e.0 - GROWN {
+                            out.push((at(t0), at(e.0)));
+                        }
+                        if t1 > e.1 + GROWN {
+                            out.push((at(e.1), at(t1)));
+                        }
+                    }
                     e.0 = e.0.min(t0);
                     e.1 = e.1.max(t1);
-                })
-                .or_insert((t0, t1));
+                }
+                None => {
+                    if let Some(out) = new.as_deref_mut() {
+                        out.push((at(t0), at(t1)));
+                    }
+                    self.edges.insert(key, (t0, t1));
+                }
+            }
         }
+    }
+
+    /// Remembers the gap `p`-`q` as closed (no allowed configuration fits it), unless it
+    /// is already; returns whether it is new.
+    pub fn close_gap(&mut self, p: Vec2, q: Vec2) -> bool {
+        const SAME: f64 = 0.05;
+        let known = self
+            .closed
+            .iter()
+            .any(|&(a, b)| (a.dist(p) < SAME && b.dist(q) < SAME) || (a.dist(q) < SAME && b.dist(p) < SAME));
+        if !known {
+            self.closed.push((p, q));
+        }
+        !known
     }
 
     fn cell_of(&self, p: Vec2) -> (i64, i64) {
@@ -232,6 +282,7 @@ impl Memory {
                 out.push((p, q));
             }
         }
+        out.extend(self.closed.iter().copied());
     }
 
     /// Number of remembered edges.

@@ -5,3 +5,4 @@ pub mod escape;
 pub mod field;
 pub mod params;
 pub mod planner;
+pub mod route;

@@ -78,6 +78,8 @@ pub struct PlannerParams {
     pub max_steps: usize,
     /// Local-minimum detection and the GA escape (`[planner.escape]`).
     pub escape: crate::escape::EscapeParams,
+    /// The route over what was sensed (`[planner.route]`).
+    pub route: crate::route::RouteParams,
 }
 
 impl Default for PlannerParams {
@@ -112,6 +114,7 @@ impl Default for PlannerParams {
             stuck_window: 150,
             max_steps: 5000,
             escape: Default::default(),
+            route: Default::default(),
         }
     }
 }
@@ -168,6 +171,7 @@ impl PlannerParams {
             out.push("planner.route_candidates must be at least 1".into());
         }
         out.extend(self.escape.problems());
+        out.extend(self.route.problems());
         if self.stuck_window == 0 {
             out.push("planner.stuck_window must be at least 1".into());
         }

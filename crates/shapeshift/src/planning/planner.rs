@@ -161,6 +161,10 @@ pub struct Planner<'w> {
     recent_fields: [Option<OrientedRect>; RECENT_STEPS],
     /// The slot of `recent` and `recent_fields` written last.
     recent_at: usize,
+    /// See [`Planner::set_target`].
+    target: Option<(Vec2, f64)>,
+    /// The pose [`Planner::look`] perceived at, for the step that follows it.
+    looked: Option<Pose>,
 }
 
 impl<'w> Planner<'w> {
@@ -200,7 +204,57 @@ impl<'w> Planner<'w> {
             recent: (0..RECENT_STEPS).map(|_| Vec::with_capacity(64)).collect(),
             recent_fields: [None; RECENT_STEPS],
             recent_at: 0,
+            target: None,
+            looked: None,
         }
+    }
+
+    /// The point the route leads to next and the way on from it to the target, metres
+    /// (a route over memory, [`crate::route`]); the step aims there instead of at the
+    /// target, choosing among the corners and gaps in view when something blocks the way.
+    /// `None` (the default) is the paper's own route choice toward the target.
+    pub fn set_target(&mut self, target: Option<(Vec2, f64)>) {
+        self.target = target;
+    }
+
+    /// The target set by [`Planner::set_target`].
+    pub fn target(&self) -> Option<(Vec2, f64)> {
+        self.target
+    }
+
+    /// Where the route leads: the target of [`Planner::set_target`], else the goal.
+    fn route_goal(&self) -> Vec2 {
+        self.target.map_or(self.goal, |t| t.0)
+    }
+
+    /// The way from `w` to the goal along the route.
+    fn rest_from(&self, w: Vec2) -> f64 {
+        match self.target {
+            Some((t, rest)) => w.dist(t) + rest,
+            None => w.dist(self.goal),
+        }
+    }
+
+    /// Perceives at `pose` ahead of the step from it (which then does not perceive again),
+    /// so that what is seen there can update a route first: the visible edges
+    /// ([`Planner::seen_edges`]) and the gaps ([`Planner::closed_gaps`]).
+    pub fn look(&mut self, pose: &Pose, sensed: Option<&[(u64, Vec2, Vec2)]>) {
+        self.perceive(pose, sensed);
+        self.looked = Some(*pose);
+    }
+
+    fn perceive(&mut self, pose: &Pose, sensed: Option<&[(u64, Vec2, Vec2)]>) {
+        self.sense(pose, sensed);
+        if self.bodies {
+            self.remember_recent(pose);
+        }
+        self.find_gaps(pose.pos);
+    }
+
+    /// After perceiving: the gaps among the nearest obstacles that no allowed configuration
+    /// fits (closed for routing), as their two closest points.
+    pub fn closed_gaps(&self) -> impl Iterator<Item = (Vec2, Vec2)> + '_ {
+        self.gaps.iter().filter(move |g| !self.routable(g.width)).map(|g| (g.p, g.q))
     }
 
     /// Whether the robot moves its real bodies (true, the default): each configuration's
@@ -519,12 +573,13 @@ impl<'w> Planner<'w> {
     fn choose_aim(&mut self, pos: Vec2) -> Vec2 {
         let p = &self.params;
         let r = self.narrowest() + p.safety_margin;
-        if self.segment_clear(pos, self.goal, r) {
+        let goal = self.route_goal();
+        if self.segment_clear(pos, goal, r) {
             self.aim = None;
             self.side = 0.0;
-            return self.goal;
+            return goal;
         }
-        let to_goal = self.goal - pos;
+        let to_goal = goal - pos;
         // between full route searches, keep a sub-goal that is still ahead and clear
         if self.route_age < p.route_period {
             match self.aim {
@@ -535,7 +590,7 @@ impl<'w> Planner<'w> {
                 // the last search found no clear route: the field alone, until the next one
                 None => {
                     self.route_age += 1;
-                    return self.goal;
+                    return goal;
                 }
                 _ => {}
             }
@@ -580,7 +635,7 @@ impl<'w> Planner<'w> {
                     }
                     let u = ray * (1.0 / len);
                     let w = end + u.perp() * (-side * off) + u * off;
-                    let mut cost = pos.dist(w) + w.dist(self.goal);
+                    let mut cost = pos.dist(w) + self.rest_from(w);
                     if self.side != 0.0 && to_goal.cross(w - pos) * self.side < 0.0 {
                         cost += p.side_commitment;
                     }
@@ -592,7 +647,7 @@ impl<'w> Planner<'w> {
         for g in &self.gaps {
             if self.routable(g.width) {
                 let m = (g.p + g.q) * 0.5;
-                let mut cost = pos.dist(m) + m.dist(self.goal);
+                let mut cost = pos.dist(m) + self.rest_from(m);
                 if self.side != 0.0 && to_goal.cross(m - pos) * self.side < 0.0 {
                     cost += p.side_commitment;
                 }
@@ -616,7 +671,7 @@ impl<'w> Planner<'w> {
         let kept = self.aim.filter(|&w| {
             w.dist(pos) > 0.3
                 && self.segment_clear(pos, w, r)
-                && best_clear.is_none_or(|(c, _)| pos.dist(w) + w.dist(self.goal) <= c + p.route_hysteresis)
+                && best_clear.is_none_or(|(c, _)| pos.dist(w) + self.rest_from(w) <= c + p.route_hysteresis)
         });
         let aim = kept.or(best_clear.map(|(_, w)| w));
         self.aim = aim;
@@ -626,7 +681,7 @@ impl<'w> Planner<'w> {
                 self.side = side;
             }
         }
-        aim.unwrap_or(self.goal)
+        aim.unwrap_or(goal)
     }
 
     /// The nearest gap the robot is in, or that the way toward `aim` crosses within `range`.
@@ -730,6 +785,20 @@ impl<'w> Planner<'w> {
             clearance,
         )
         .then_some(Pose { pos: pose.pos, heading })
+    }
+
+    /// A turn in place at `pose` to `heading` for the body of `config`, if it clears what
+    /// is in view (the robot looks that way: its visibility field turns with it).
+    pub fn turn_toward(&self, pose: &Pose, config: usize, heading: f64) -> Option<Pose> {
+        let cfg = &self.configs[config];
+        let clearance = |r: &OrientedRect| self.body_clearance(r);
+        let m = self.params.safety_margin;
+        let fits = if self.bodies {
+            turn_clears(pose.pos, pose.heading, heading, cfg.half_length, cfg.half_width, m, clearance)
+        } else {
+            self.visible_clearance() >= cfg.half_width + m
+        };
+        fits.then_some(Pose { pos: pose.pos, heading })
     }
 
     /// Eq. 5/7: the penalty at `q` is the attraction along the route through the aim plus
@@ -876,7 +945,11 @@ impl<'w> Planner<'w> {
         let p = &self.params;
         let cfg = &self.configs[c];
         let step = (cfg.speed * p.dt).min(p.max_step);
-        let route_rest = if aim == self.goal { 0.0 } else { aim.dist(self.goal) };
+        let route_rest = match self.target {
+            Some((t, rest)) if aim == t => rest,
+            _ if aim == self.goal => 0.0,
+            _ => self.rest_from(aim),
+        };
         let cutoff2 = p.repulsion_cutoff * p.repulsion_cutoff;
         let mut best: Option<(f64, Pose)> = None;
         let h = Vec2::from_angle(pose.heading);
@@ -983,11 +1056,9 @@ impl<'w> Planner<'w> {
         via: Option<Vec2>,
         sensed: Option<&[(u64, Vec2, Vec2)]>,
     ) -> StepResult {
-        self.sense(pose, sensed);
-        if self.bodies {
-            self.remember_recent(pose);
+        if self.looked.take() != Some(*pose) {
+            self.perceive(pose, sensed);
         }
-        self.find_gaps(pose.pos);
         let seen = self.views.iter().filter(|v| !v.virtual_).count();
         // virtual edges' distances
         for v in self.views.iter_mut().filter(|v| v.virtual_) {

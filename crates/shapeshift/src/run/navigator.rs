@@ -39,9 +39,19 @@ use crate::params::PlannerParams;
 use crate::planner::{Planner, Pose};
 use crate::record::{Escape, Outcome};
 use crate::robot::Configuration;
+use crate::route::{RouteGrid, RouteMode};
 use crate::scenario::{Scenario, ScenarioError};
 use crate::sim::{EscapeSnapshot, RunOptions};
 use rand::SeedableRng;
+
+/// A robot facing more than this away from its route's next corner turns to look, radians.
+const LOOK_TURN: f64 = 0.35;
+
+/// A new aim more than this off the last one's direction is a switch of sides, radians.
+const SAME_WAY: f64 = 0.5;
+
+/// The reason an unreachable run gives.
+const UNREACHABLE: &str = "every way to the target the robot has sensed is closed to every allowed configuration";
 
 /// What the robot does next, from [`Navigator::step`].
 #[derive(Clone, Debug, PartialEq)]
@@ -76,6 +86,16 @@ pub struct Navigator<'s> {
     best: f64,
     since_best: usize,
     snapshots: Option<Vec<EscapeSnapshot>>,
+    /// The route over memory ([`RouteMode::Memory`]).
+    route: Option<RouteGrid>,
+    /// What was newly sensed at this step (edges' new parts, newly closed gaps).
+    fresh: Vec<(Vec2, Vec2)>,
+    /// Why the run ended unreachable.
+    reason: Option<String>,
+    /// The route's corner aimed at last, and the way on from it.
+    aim: Option<(Vec2, f64)>,
+    /// Where the robot last turned to look along its route, and which way.
+    looked: Option<(Vec2, f64)>,
 }
 
 impl<'s> Navigator<'s> {
@@ -90,6 +110,9 @@ impl<'s> Navigator<'s> {
         }
         if let Some(m) = opts.ga {
             params.escape.ga.mode = m;
+        }
+        if let Some(m) = opts.route {
+            params.route.mode = m;
         }
         let esc = params.escape.clone();
         let planner = Planner::new(&scenario.world, &params, &allowed, scenario.goal);
@@ -109,6 +132,11 @@ impl<'s> Navigator<'s> {
             best: scenario.start.dist(scenario.goal),
             since_best: 0,
             snapshots: None,
+            route: (params.route.mode == RouteMode::Memory).then(RouteGrid::default),
+            fresh: Vec::new(),
+            reason: None,
+            looked: None,
+            aim: None,
             allowed,
             params,
             esc,
@@ -137,6 +165,16 @@ impl<'s> Navigator<'s> {
         &self.escapes
     }
 
+    /// Why the run ended [`Outcome::Unreachable`], if it did.
+    pub fn reason(&self) -> Option<&str> {
+        self.reason.as_deref()
+    }
+
+    /// How many times the route over memory has been planned (0 with the local route).
+    pub fn replans(&self) -> usize {
+        self.route.as_ref().map_or(0, |r| r.builds())
+    }
+
     /// Takes the escapes made so far.
     pub fn take_escapes(&mut self) -> Vec<Escape> {
         std::mem::take(&mut self.escapes)
@@ -156,9 +194,13 @@ impl<'s> Navigator<'s> {
         if self.trail.len() > self.max_steps || self.deadline.is_some_and(|d| std::time::Instant::now() >= d) {
             return Command { transform: None, next: None, outcome: Some(Outcome::Timeout) };
         }
+        if self.route.is_some() && !self.update_route(pose) {
+            self.reason = Some(UNREACHABLE.into());
+            return Command { transform: None, next: None, outcome: Some(Outcome::Unreachable) };
+        }
         let via = self.follow.as_ref().and_then(|f| f.aim(pose.pos, &self.esc));
         let r = self.planner.step_toward(pose, config, via);
-        if self.esc.enabled {
+        if self.esc.enabled && self.route.is_none() {
             self.memory.observe(&sc.world, self.planner.seen_edges());
         }
         let transform = (r.config != config).then(|| {
@@ -173,14 +215,94 @@ impl<'s> Navigator<'s> {
                 self.memory.visit(next.pos, 1);
             }
         }
-        let trapped = r.next.is_none().then_some("no move");
+        let mut next = r.next;
+        if next.is_none() {
+            // no way forward in view: look along the route, where nothing was seen yet
+            next = self.look_along_route(pose, r.config);
+            if let Some(n) = next {
+                self.trail.push(n.pos);
+            }
+        }
+        let trapped = next.is_none().then_some("no move");
         let outcome = self.after_move(here, trapped);
-        Command { transform, next: r.next, outcome }
+        Command { transform, next, outcome }
+    }
+
+    /// Perceives at `pose`, remembers what is new, replans the route over memory when that
+    /// touches it, and sets the planner's target to the route's next corner; false when
+    /// memory proves the target out of reach.
+    fn update_route(&mut self, pose: &Pose) -> bool {
+        let sc = self.scenario;
+        let Some(route) = self.route.as_mut() else { return true };
+        self.planner.look(pose, None);
+        self.fresh.clear();
+        self.memory.observe_new(&sc.world, self.planner.seen_edges(), &mut self.fresh);
+        for (p, q) in self.planner.closed_gaps() {
+            if self.memory.close_gap(p, q) {
+                self.fresh.push((p, q));
+            }
+        }
+        let stale = route.builds() == 0 || !route.covers(pose.pos) || route.touches_route(pose.pos, &self.fresh);
+        let clearance = self.narrowest + self.params.safety_margin;
+        let (ahead, carrot) = (self.params.route.aim_ahead, self.params.route.carrot);
+        let mut aim = if stale { None } else { route.aim(pose.pos, ahead, carrot) };
+        if aim.is_none() {
+            self.segments.clear();
+            self.memory.segments_near(&sc.world, pose.pos, f64::INFINITY, &mut self.segments);
+            route.build(&sc.world.bounds, &self.segments, pose.pos, sc.goal, clearance, &self.params.route);
+            aim = route.aim(pose.pos, ahead, carrot);
+            // a longer way now: progress is judged afresh along it
+            self.best = route.cost(pose.pos);
+            self.since_best = 0;
+            self.detector.reset();
+        }
+        // keep to the side chosen: a route round the other side of what blocks the way
+        // replaces it only when clearly shorter (new sightings tip the balance back and
+        // forth between two nearly equal ways)
+        if let (Some((new, _)), Some((old, old_rest))) = (aim, self.aim) {
+            let (u, w) = (new - pose.pos, old - pose.pos);
+            let turned = u.dot(w) < u.norm() * w.norm() * SAME_WAY.cos();
+            let still = w.norm() > 0.5 && route.straight(pose.pos, old) && route.cost(old).is_finite();
+            let detour = w.norm() + route.cost(old) - route.cost(pose.pos);
+            if turned && still && detour <= self.params.route_hysteresis {
+                aim = Some((old, route.cost(old).min(old_rest + 1e9)));
+            }
+        }
+        self.aim = aim;
+        self.planner.set_target(aim);
+        aim.is_some()
+    }
+
+    /// A turn in place toward the route's next corner when the robot faces more than
+    /// [`LOOK_TURN`] away from it and has not looked that way from here yet.
+    fn look_along_route(&mut self, pose: &Pose, config: usize) -> Option<Pose> {
+        let aim = self.planner.target()?.0;
+        let heading = (aim - pose.pos).angle();
+        let off = crate::geometry::wrap_angle(heading - pose.heading).abs();
+        let done = self.looked.is_some_and(|(p, h)| {
+            p.dist(pose.pos) < 0.05 && crate::geometry::wrap_angle(h - heading).abs() < LOOK_TURN
+        });
+        if off < LOOK_TURN || done {
+            return None;
+        }
+        let turned = self.planner.turn_toward(pose, config, heading)?;
+        self.looked = Some((pose.pos, heading));
+        Some(turned)
+    }
+
+    /// How far the robot still has to go from `pos`: along the route over memory, or
+    /// straight with the local route.
+    fn to_go(&self, pos: Vec2) -> f64 {
+        let straight = pos.dist(self.scenario.goal);
+        match &self.route {
+            Some(r) => Some(r.cost(pos)).filter(|c| c.is_finite()).unwrap_or(straight),
+            None => straight,
+        }
     }
 
     /// Trap detection and escapes after a move to `pos`: `Some(Stuck)` when the run ends.
     fn after_move(&mut self, pos: Vec2, mut trapped: Option<&'static str>) -> Option<Outcome> {
-        let d = pos.dist(self.scenario.goal);
+        let d = self.to_go(pos);
         if d < self.best - 0.05 {
             self.best = d;
             self.since_best = 0;

@@ -26,11 +26,21 @@ pub struct RunOptions {
     /// where a run is cut depends on the machine: with a limit, the same seed may give a
     /// different (shorter) record. Default `None`.
     pub time_limit: Option<std::time::Duration>,
+    /// Override of `planner.route.mode` (`--route`). Default `None`.
+    pub route: Option<crate::route::RouteMode>,
 }
 
 impl Default for RunOptions {
     fn default() -> Self {
-        RunOptions { seed: 0, max_steps: None, planner: "paper".into(), escape: None, ga: None, time_limit: None }
+        RunOptions {
+            seed: 0,
+            max_steps: None,
+            planner: "paper".into(),
+            escape: None,
+            ga: None,
+            time_limit: None,
+            route: None,
+        }
     }
 }
 
@@ -142,7 +152,7 @@ fn run_navigator(
     };
     let escapes = nav.take_escapes();
     let snapshots = nav.take_snapshots();
-    let rec = RunRecord::from_steps(
+    let mut rec = RunRecord::from_steps(
         &scenario.name,
         &opts.planner,
         scenario.configurations.clone(),
@@ -151,5 +161,6 @@ fn run_navigator(
         steps,
         escapes,
     );
+    rec.reason = nav.reason().map(str::to_string);
     Ok((rec, snapshots))
 }

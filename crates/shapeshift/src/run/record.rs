@@ -125,6 +125,10 @@ pub struct RunRecord {
     /// Per-step sensor readings and pose estimates (sonar runs with `--record-sensors`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sensing: Option<Sensing>,
+    /// Why the run ended as it did, when the planner says (an `unreachable` run: what
+    /// proved the target out of reach).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
 }
 
 /// One sonar return, where the ranger really was.
@@ -199,6 +203,7 @@ impl RunRecord {
             escapes,
             perception: None,
             sensing: None,
+            reason: None,
         }
     }
 

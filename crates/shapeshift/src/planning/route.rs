@@ -1,0 +1,450 @@
+//! The route on memory: the shortest way to the target around everything the robot has
+//! sensed so far, unknown space counted free.
+//!
+//! The route is a cost-to-go over a grid of square cells, computed from the target
+//! (Dijkstra, 8 neighbours) around the remembered obstacle segments grown by the narrowest
+//! allowed configuration's clearance (and never by less than half a cell's diagonal, so a
+//! segment closes every cell it passes through and no route crosses it). That is the reference planner's
+//! [`crate::reference::Objective::Length`] rule on what was sensed: a narrower disc is free
+//! wherever a wider one is, so the shortest way for any sequence of configurations is the
+//! narrowest one's, and Table 1 picks the configuration at each gap on the way. The grid is
+//! slightly optimistic (a cell is open when its centre is at least the clearance less half
+//! a cell from every segment): it never closes a gap the narrowest configuration fits, and
+//! the planner, which checks every move exactly, closes those it does not (they come back
+//! as closed-gap segments, see [`crate::escape::Memory::close_gap`]).
+//!
+//! The grid covers the box of what was sensed, the robot and the target (a shortest way
+//! never leaves the convex hull of the obstacles, its start and its end), so its size
+//! follows the sensed world, not the map's. It is rebuilt only when something new is
+//! sensed on or beside the route the robot would follow: an obstacle elsewhere cannot
+//! lengthen that route, so it stays the shortest.
+//!
+//! ```
+//! use shapeshift::geometry::{Aabb, Vec2};
+//! use shapeshift::route::{RouteGrid, RouteParams};
+//! let v = Vec2::new;
+//! let bounds = Aabb { min: v(0.0, 0.0), max: v(20.0, 10.0) };
+//! // a wall across the arena, open above y = 8
+//! let wall = [(v(10.0, 0.0), v(10.0, 8.0))];
+//! let mut grid = RouteGrid::default();
+//! grid.build(&bounds, &wall, v(2.0, 2.0), v(18.0, 2.0), 0.3, &RouteParams::default());
+//! // round the wall's end: 2 * hypot(8, 6.3) = 20.4 m, which 8 neighbours a cell
+//! // overestimate by up to 8 %
+//! let cost = grid.cost(v(2.0, 2.0));
+//! assert!(cost > 20.3 && cost < 20.4 * 1.083, "{cost}");
+//! // the field aims at the end of the wall, not through it
+//! let aim = grid.aim(v(2.0, 2.0), 20.0, 2.0).unwrap();
+//! assert!(aim.0.y > 7.5 && aim.0.x > 9.0 && aim.0.x < 11.0, "{:?}", aim);
+//! ```
+
+use crate::geometry::{distance2_point_segment, Aabb, Vec2};
+use crate::params::require_positive;
+use serde::{Deserialize, Serialize};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+/// How the robot chooses its way between the obstacles.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RouteMode {
+    /// The shortest route over everything sensed so far ([`RouteGrid`]); the field aims at
+    /// its next corner.
+    Memory,
+    /// The paper's local choice (Figure 2) among the gaps and corners in view only.
+    #[default]
+    Local,
+}
+
+/// The route's coefficients (the `[planner.route]` table).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RouteParams {
+    /// `memory` or `local` (see [`RouteMode`]). Default `local`.
+    pub mode: RouteMode,
+    /// Side of the route grid's square cells, metres. Default 0.2.
+    pub cell: f64,
+    /// Most cells in the route grid; a larger sensed area gets larger cells. Default 1000000.
+    pub max_cells: usize,
+    /// The field aims at the farthest point of the route within this distance that the
+    /// robot can reach straight over what it remembers, metres. Default 6.0.
+    pub aim_ahead: f64,
+    /// The aim lies at least this far along the route, metres: past a corner the route
+    /// hugs at the narrowest body's clearance, nearer than a wider body can go. Default 2.0.
+    pub carrot: f64,
+}
+
+impl Default for RouteParams {
+    fn default() -> Self {
+        RouteParams { mode: RouteMode::Local, cell: 0.2, max_cells: 1_000_000, aim_ahead: 8.0, carrot: 3.0 }
+    }
+}
+
+impl RouteParams {
+    /// Problems with the values, one message each (empty when all is well).
+    pub fn problems(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        require_positive(
+            &mut out,
+            "planner.route.",
+            &[("cell", self.cell), ("aim_ahead", self.aim_ahead), ("carrot", self.carrot)],
+        );
+        if self.max_cells < 4 {
+            out.push(format!("planner.route.max_cells must be at least 4, got {}", self.max_cells));
+        }
+        out
+    }
+}
+
+/// A cost ordered by `total_cmp`, for the heap.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Cost(f64);
+impl Eq for Cost {}
+impl PartialOrd for Cost {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Cost {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&o.0)
+    }
+}
+
+const NEIGHBOURS: [(i64, i64); 8] = [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1)];
+
+/// The cost-to-go to the target over a grid around remembered segments (see the module
+/// docs). Buffers are kept between builds.
+#[derive(Clone, Debug, Default)]
+pub struct RouteGrid {
+    origin: Vec2,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    /// Distance from each cell's centre to the nearest segment or wall, capped.
+    clear: Vec<f32>,
+    /// Cost-to-go from each cell's centre.
+    dist: Vec<f64>,
+    /// Cells whose clearance is at least this are open.
+    open_at: f32,
+    goal: Vec2,
+    heap: BinaryHeap<Reverse<(Cost, u32)>>,
+    path: Vec<Vec2>,
+    builds: usize,
+}
+
+impl RouteGrid {
+    /// Computes the cost-to-go to `goal` within `bounds` around `segments`, each grown by
+    /// `clearance`, over the box of the segments, `from` and `goal`.
+    pub fn build(
+        &mut self,
+        bounds: &Aabb,
+        segments: &[(Vec2, Vec2)],
+        from: Vec2,
+        goal: Vec2,
+        clearance: f64,
+        p: &RouteParams,
+    ) {
+        self.builds += 1;
+        self.goal = goal;
+        let mut bb = Aabb::of_points(&[from, goal]);
+        for &(a, b) in segments {
+            for q in [a, b] {
+                bb.min.x = bb.min.x.min(q.x);
+                bb.min.y = bb.min.y.min(q.y);
+                bb.max.x = bb.max.x.max(q.x);
+                bb.max.y = bb.max.y.max(q.y);
+            }
+        }
+        let bb = bb.inflated(clearance + 4.0 * p.cell);
+        let min = Vec2::new(bb.min.x.max(bounds.min.x), bb.min.y.max(bounds.min.y));
+        let max = Vec2::new(bb.max.x.min(bounds.max.x), bb.max.y.min(bounds.max.y));
+        let (w, h) = ((max.x - min.x).max(0.0), (max.y - min.y).max(0.0));
+        let cell = p.cell.max((w * h / p.max_cells as f64).sqrt());
+        self.cell = cell;
+        self.origin = min;
+        self.nx = ((w / cell).ceil() as usize).max(1);
+        self.ny = ((h / cell).ceil() as usize).max(1);
+        let n = self.nx * self.ny;
+        let cap = (clearance + 2.0 * cell) as f32;
+        self.clear.clear();
+        self.clear.resize(n, cap);
+        // a segment closes at least every cell it passes through (within half a diagonal of
+        // the cell's centre): a barrier 8-neighbour moves cannot cross
+        self.open_at = (clearance - 0.5 * cell).max(cell * (0.5 * std::f64::consts::SQRT_2 + 1e-6)) as f32;
+        for j in 0..self.ny {
+            for i in 0..self.nx {
+                let c = self.centre(i, j);
+                let k = j * self.nx + i;
+                self.clear[k] = self.clear[k].min(bounds.inner_distance(c) as f32);
+            }
+        }
+        let reach = cap as f64;
+        for &(a, b) in segments {
+            let (i0, j0) = self.index_of(Vec2::new(a.x.min(b.x) - reach, a.y.min(b.y) - reach));
+            let (i1, j1) = self.index_of(Vec2::new(a.x.max(b.x) + reach, a.y.max(b.y) + reach));
+            for j in j0..=j1 {
+                for i in i0..=i1 {
+                    let d = distance2_point_segment(self.centre(i, j), a, b).sqrt() as f32;
+                    let k = j * self.nx + i;
+                    if d < self.clear[k] {
+                        self.clear[k] = d;
+                    }
+                }
+            }
+        }
+        self.flood();
+    }
+
+    /// Dijkstra from the target's cell over the open cells.
+    fn flood(&mut self) {
+        let (nx, ny) = (self.nx, self.ny);
+        self.dist.clear();
+        self.dist.resize(nx * ny, f64::INFINITY);
+        self.heap.clear();
+        let (gi, gj) = self.index_of(self.goal);
+        let g = gj * nx + gi;
+        self.dist[g] = self.goal.dist(self.centre(gi, gj));
+        self.heap.push(Reverse((Cost(self.dist[g]), g as u32)));
+        let diag = self.cell * std::f64::consts::SQRT_2;
+        while let Some(Reverse((Cost(d), k))) = self.heap.pop() {
+            let k = k as usize;
+            if d > self.dist[k] {
+                continue;
+            }
+            let (i, j) = ((k % nx) as i64, (k / nx) as i64);
+            for (di, dj) in NEIGHBOURS {
+                let (a, c) = (i + di, j + dj);
+                if a < 0 || c < 0 || a >= nx as i64 || c >= ny as i64 {
+                    continue;
+                }
+                let m = c as usize * nx + a as usize;
+                if self.clear[m] < self.open_at {
+                    continue;
+                }
+                let nd = d + if di != 0 && dj != 0 { diag } else { self.cell };
+                if nd < self.dist[m] {
+                    self.dist[m] = nd;
+                    self.heap.push(Reverse((Cost(nd), m as u32)));
+                }
+            }
+        }
+    }
+
+    /// How many times the grid has been built.
+    pub fn builds(&self) -> usize {
+        self.builds
+    }
+
+    /// Whether the grid has been built and covers `p`.
+    pub fn covers(&self, p: Vec2) -> bool {
+        self.nx > 0
+            && p.x >= self.origin.x
+            && p.y >= self.origin.y
+            && p.x <= self.origin.x + self.nx as f64 * self.cell
+            && p.y <= self.origin.y + self.ny as f64 * self.cell
+    }
+
+    fn centre(&self, i: usize, j: usize) -> Vec2 {
+        Vec2::new(self.origin.x + (i as f64 + 0.5) * self.cell, self.origin.y + (j as f64 + 0.5) * self.cell)
+    }
+
+    fn index_of(&self, p: Vec2) -> (usize, usize) {
+        let i = ((p.x - self.origin.x) / self.cell).floor().max(0.0) as usize;
+        let j = ((p.y - self.origin.y) / self.cell).floor().max(0.0) as usize;
+        (i.min(self.nx - 1), j.min(self.ny - 1))
+    }
+
+    /// The cell to leave `p` from: its own, or when that is closed or cut off, the
+    /// neighbour (within two cells) with the least cost-to-go plus the way to it.
+    fn entry(&self, p: Vec2) -> Option<(usize, f64)> {
+        if self.nx == 0 {
+            return None;
+        }
+        let (i, j) = self.index_of(p);
+        let k = j * self.nx + i;
+        if self.dist[k].is_finite() && self.clear[k] >= self.open_at {
+            return Some((k, self.dist[k] + p.dist(self.centre(i, j))));
+        }
+        let mut best: Option<(usize, f64)> = None;
+        for dj in -2i64..=2 {
+            for di in -2i64..=2 {
+                let (a, c) = (i as i64 + di, j as i64 + dj);
+                if a < 0 || c < 0 || a >= self.nx as i64 || c >= self.ny as i64 {
+                    continue;
+                }
+                let m = c as usize * self.nx + a as usize;
+                let v = self.dist[m] + p.dist(self.centre(a as usize, c as usize));
+                if v.is_finite() && best.is_none_or(|(_, b)| v < b) {
+                    best = Some((m, v));
+                }
+            }
+        }
+        best
+    }
+
+    /// The cost-to-go from `p`, metres (infinite when the remembered obstacles cut `p`
+    /// off from the target, or before the first build).
+    pub fn cost(&self, p: Vec2) -> f64 {
+        self.entry(p).map_or(f64::INFINITY, |(_, v)| v)
+    }
+
+    /// The route from `p` down the cost-to-go, as cell centres, for up to `length` metres
+    /// (ending at the target when nearer); empty when `p` is cut off.
+    pub fn path(&mut self, p: Vec2, length: f64) -> &[Vec2] {
+        self.path.clear();
+        let Some((mut k, _)) = self.entry(p) else { return &self.path };
+        let nx = self.nx as i64;
+        let mut walked = 0.0;
+        loop {
+            let (i, j) = ((k as i64 % nx), (k as i64 / nx));
+            let here = self.centre(i as usize, j as usize);
+            walked += self.path.last().map_or(0.0, |q: &Vec2| q.dist(here));
+            self.path.push(here);
+            if walked >= length {
+                break;
+            }
+            let mut best = (self.dist[k], k);
+            for (di, dj) in NEIGHBOURS {
+                let (a, c) = (i + di, j + dj);
+                if a < 0 || c < 0 || a >= nx || c >= self.ny as i64 {
+                    continue;
+                }
+                let m = (c * nx + a) as usize;
+                if self.dist[m] < best.0 {
+                    best = (self.dist[m], m);
+                }
+            }
+            if best.1 == k {
+                // the target's cell
+                if here.dist(self.goal) > 1e-9 {
+                    self.path.push(self.goal);
+                }
+                break;
+            }
+            k = best.1;
+        }
+        &self.path
+    }
+
+    /// Whether the straight way `a`-`b` stays on open cells (sampled every half cell).
+    pub fn straight(&self, a: Vec2, b: Vec2) -> bool {
+        self.straight_at(a, b, self.open_at)
+    }
+
+    /// Whether the straight way `a`-`b` stays on cells whose clearance is at least `at`.
+    fn straight_at(&self, a: Vec2, b: Vec2, at: f32) -> bool {
+        let n = ((a.dist(b) / (0.5 * self.cell)).ceil() as usize).max(1);
+        (0..=n).all(|s| {
+            let q = a + (b - a) * (s as f64 / n as f64);
+            let (i, j) = self.index_of(q);
+            self.clear[j * self.nx + i] >= at
+        })
+    }
+
+    /// Where the field should aim from `p`: the farthest point of the route within `ahead`
+    /// metres in sight from `p` (no remembered segment crosses the way to it), and at
+    /// least `carrot` metres along the route, with the cost-to-go from there. It lies
+    /// past the route's next corner, which the robot then goes round with its own body's
+    /// clearance. `None` when `p` is cut off from the target.
+    pub fn aim(&mut self, p: Vec2, ahead: f64, carrot: f64) -> Option<(Vec2, f64)> {
+        self.entry(p)?;
+        let sight = (self.cell * 0.5 * std::f64::consts::SQRT_2) as f32;
+        let len = self.path(p, ahead).len();
+        let mut best = 0;
+        for i in 1..len {
+            if !self.straight_at(p, self.path[i], sight) {
+                break;
+            }
+            best = i;
+        }
+        // round a corner the route hugs (at the narrowest body's clearance, nearer than a
+        // wider body can go): aim at least `carrot` metres along it, past the corner
+        let mut walked = p.dist(self.path[0]);
+        for i in 1..len {
+            if i > best && walked >= carrot {
+                break;
+            }
+            walked += self.path[i - 1].dist(self.path[i]);
+            best = best.max(i);
+        }
+        let q = self.path[best];
+        let rest = if q == self.goal { 0.0 } else { self.cost(q) };
+        Some((q, rest))
+    }
+
+    /// Whether a new segment `a`-`b` comes within the clearance (plus a cell) of the route
+    /// from `p`: only then can it lengthen that route.
+    pub fn touches_route(&mut self, p: Vec2, segments: &[(Vec2, Vec2)]) -> bool {
+        if segments.is_empty() {
+            return false;
+        }
+        let r = self.open_at as f64 + 2.0 * self.cell;
+        let r2 = r * r;
+        self.path(p, f64::INFINITY);
+        let path = &self.path;
+        segments.iter().any(|&(a, b)| {
+            let bb = Aabb::of_points(&[a, b]).inflated(r);
+            path.iter().any(|&q| bb.contains(q) && distance2_point_segment(q, a, b) < r2)
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn v(x: f64, y: f64) -> Vec2 {
+        Vec2::new(x, y)
+    }
+
+    fn arena() -> Aabb {
+        Aabb { min: v(0.0, 0.0), max: v(20.0, 10.0) }
+    }
+
+    #[test]
+    fn open_space_costs_the_straight_distance() {
+        let mut g = RouteGrid::default();
+        g.build(&arena(), &[], v(2.0, 5.0), v(18.0, 5.0), 0.3, &RouteParams::default());
+        approx::assert_abs_diff_eq!(g.cost(v(2.0, 5.0)), 16.0, epsilon = 0.3);
+        let (aim, rest) = g.aim(v(2.0, 5.0), 100.0, 2.0).unwrap();
+        assert_eq!(aim, v(18.0, 5.0));
+        assert_eq!(rest, 0.0);
+    }
+
+    #[test]
+    fn a_closed_wall_cuts_off_the_target() {
+        let mut g = RouteGrid::default();
+        let wall = [(v(10.0, 0.0), v(10.0, 10.0))];
+        g.build(&arena(), &wall, v(2.0, 5.0), v(18.0, 5.0), 0.3, &RouteParams::default());
+        assert!(g.cost(v(2.0, 5.0)).is_infinite());
+        assert!(g.aim(v(2.0, 5.0), 6.0, 2.0).is_none());
+    }
+
+    #[test]
+    fn a_gap_the_clearance_fits_stays_open_and_a_narrower_one_closes() {
+        let p = RouteParams::default();
+        for (gap, open) in [(0.62, true), (0.35, false)] {
+            let wall = [(v(10.0, 0.0), v(10.0, 5.0 - gap / 2.0)), (v(10.0, 5.0 + gap / 2.0), v(10.0, 10.0))];
+            let mut g = RouteGrid::default();
+            g.build(&arena(), &wall, v(2.0, 5.0), v(18.0, 5.0), 0.3, &p);
+            assert_eq!(g.cost(v(2.0, 5.0)).is_finite(), open, "gap {gap}");
+        }
+    }
+
+    #[test]
+    fn the_grid_covers_only_what_was_sensed_around_the_robot_and_target() {
+        let big = Aabb { min: v(0.0, 0.0), max: v(4000.0, 4000.0) };
+        let mut g = RouteGrid::default();
+        g.build(&big, &[(v(10.0, 9.0), v(10.0, 11.0))], v(5.0, 10.0), v(15.0, 10.0), 0.3, &RouteParams::default());
+        assert!(g.nx * g.ny < 10_000, "{} x {}", g.nx, g.ny);
+        assert!(g.cost(v(5.0, 10.0)) > 10.0);
+    }
+
+    #[test]
+    fn only_a_new_segment_on_the_route_touches_it() {
+        let mut g = RouteGrid::default();
+        g.build(&arena(), &[], v(2.0, 5.0), v(18.0, 5.0), 0.3, &RouteParams::default());
+        assert!(g.touches_route(v(2.0, 5.0), &[(v(10.0, 4.0), v(10.0, 6.0))]));
+        assert!(!g.touches_route(v(2.0, 5.0), &[(v(10.0, 8.0), v(10.0, 9.0))]));
+    }
+}
