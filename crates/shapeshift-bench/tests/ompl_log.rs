@@ -296,7 +296,7 @@ fn our_log_follows_the_grammar_and_carries_every_run() {
     assert_eq!(log.runs_per_planner, Some(2));
     assert_eq!(log.enums, vec![vec!["outcome", "reached", "stuck", "timeout", "unreachable"]]);
     let names: Vec<&str> = log.planners.iter().map(|p| p.name.as_str()).collect();
-    assert_eq!(names, ["paper", "fixed", "classic", "reference", "reference-body", "paper-sonar"]);
+    assert_eq!(names, ["paper", "fixed", "paper-memory", "classic", "reference", "reference-body", "paper-sonar"]);
     for p in &log.planners {
         let props: Vec<(&str, &str)> = p.properties.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
         assert_eq!(props, OMPL_PROPERTIES.to_vec());
@@ -319,7 +319,7 @@ fn our_log_follows_the_grammar_and_carries_every_run() {
         }
     }
     // the reference's ratio is one; the classic field does not arrive here
-    let reference = &log.planners[3];
+    let reference = log.planners.iter().find(|p| p.name == "reference").unwrap();
     assert!(reference.runs.iter().all(|r| (r[7].parse::<f64>().unwrap() - 1.0).abs() < 1e-9));
 }
 
