@@ -15,6 +15,7 @@
 
 use crate::aga::{self, GaParams, GaResult};
 use crate::geometry::{Aabb, SweptSegment, Vec2};
+use crate::route::Cost;
 use crate::world::World;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -486,18 +487,8 @@ pub fn segments_off_path(segments: &[(Vec2, Vec2)], path: &[Vec2], radii: &[f64]
         .collect()
 }
 
-/// A total order on non-NaN floats for the heap.
-#[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
-struct Ordered(f64);
-impl Eq for Ordered {}
-#[allow(clippy::derive_ord_xor_partial_ord)]
-impl Ord for Ordered {
-    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
-        self.0.total_cmp(&o.0)
-    }
-}
-fn ordered(x: f64) -> Ordered {
-    Ordered(x)
+fn ordered(x: f64) -> Cost {
+    Cost(x)
 }
 
 /// The escape problem posed to the GA at one trap.

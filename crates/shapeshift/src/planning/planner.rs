@@ -772,19 +772,7 @@ impl<'w> Planner<'w> {
         if !near || off < LINE_UP_TURN {
             return None;
         }
-        let heading = (aim - pose.pos).angle();
-        let cfg = &self.configs[config];
-        let clearance = |r: &OrientedRect| self.body_clearance(r);
-        turn_clears(
-            pose.pos,
-            pose.heading,
-            heading,
-            cfg.half_length,
-            cfg.half_width,
-            self.params.safety_margin,
-            clearance,
-        )
-        .then_some(Pose { pos: pose.pos, heading })
+        self.turn_toward(pose, config, (aim - pose.pos).angle())
     }
 
     /// A turn in place at `pose` to `heading` for the body of `config`, if it clears what
@@ -945,11 +933,7 @@ impl<'w> Planner<'w> {
         let p = &self.params;
         let cfg = &self.configs[c];
         let step = (cfg.speed * p.dt).min(p.max_step);
-        let route_rest = match self.target {
-            Some((t, rest)) if aim == t => rest,
-            _ if aim == self.goal => 0.0,
-            _ => self.rest_from(aim),
-        };
+        let route_rest = if aim == self.goal { 0.0 } else { self.rest_from(aim) };
         let cutoff2 = p.repulsion_cutoff * p.repulsion_cutoff;
         let mut best: Option<(f64, Pose)> = None;
         let h = Vec2::from_angle(pose.heading);

@@ -95,9 +95,9 @@ impl RouteParams {
     }
 }
 
-/// A cost ordered by `total_cmp`, for the heap.
+/// A cost ordered by `total_cmp`, for the heaps of the grid searches.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Cost(f64);
+pub(crate) struct Cost(pub(crate) f64);
 impl Eq for Cost {}
 impl PartialOrd for Cost {
     fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {

@@ -259,13 +259,13 @@ impl<'s> Navigator<'s> {
         // keep to the side chosen: a route round the other side of what blocks the way
         // replaces it only when clearly shorter (new sightings tip the balance back and
         // forth between two nearly equal ways)
-        if let (Some((new, _)), Some((old, old_rest))) = (aim, self.aim) {
+        if let (Some((new, _)), Some((old, _))) = (aim, self.aim) {
             let (u, w) = (new - pose.pos, old - pose.pos);
             let turned = u.dot(w) < u.norm() * w.norm() * SAME_WAY.cos();
             let still = w.norm() > 0.5 && route.straight(pose.pos, old) && route.cost(old).is_finite();
             let detour = w.norm() + route.cost(old) - route.cost(pose.pos);
             if turned && still && detour <= self.params.route_hysteresis {
-                aim = Some((old, route.cost(old).min(old_rest + 1e9)));
+                aim = Some((old, route.cost(old)));
             }
         }
         self.aim = aim;
