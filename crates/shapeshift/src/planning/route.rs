@@ -2,12 +2,14 @@
 //! sensed so far, unknown space counted free.
 //!
 //! The route is a cost-to-go over a grid of square cells, computed from the target
-//! (Dijkstra, 8 neighbours) around the remembered obstacle segments grown by the narrowest
-//! allowed configuration's clearance (and never by less than half a cell's diagonal, so a
-//! segment closes every cell it passes through and no route crosses it). That is the reference planner's
-//! [`crate::reference::Objective::Length`] rule on what was sensed: a narrower disc is free
-//! wherever a wider one is, so the shortest way for any sequence of configurations is the
-//! narrowest one's, and Table 1 picks the configuration at each gap on the way. The grid is
+//! (Dijkstra over 16 moves: the 8 neighbours and the knight's moves) around the remembered
+//! obstacle segments grown by a clearance (and never by less than half a cell's diagonal,
+//! so a segment closes every cell it passes through and no route crosses it). The
+//! navigator's clearance is Table 1's for the narrowest allowed configuration (the least
+//! half-gap it passes, [`crate::field::fit_half_gap`]): a narrower body passes wherever a
+//! wider one does, so the shortest way for any sequence of configurations is the narrowest
+//! one's (the reference planner's [`crate::reference::Objective::Length`] rule, on what
+//! was sensed), and Table 1 picks the configuration at each gap on the way. The grid is
 //! slightly optimistic (a cell is open when its centre is at least the clearance less half
 //! a cell from every segment): it never closes a gap the narrowest configuration fits, and
 //! the planner, which checks every move exactly, closes those it does not (they come back
@@ -28,10 +30,10 @@
 //! let wall = [(v(10.0, 0.0), v(10.0, 8.0))];
 //! let mut grid = RouteGrid::default();
 //! grid.build(&bounds, &wall, v(2.0, 2.0), v(18.0, 2.0), 0.3, &RouteParams::default());
-//! // round the wall's end: 2 * hypot(8, 6.3) = 20.4 m, which 8 neighbours a cell
-//! // overestimate by up to 8 %
+//! // round the wall's end: 2 * hypot(8, 6.3) = 20.4 m, which the grid's moves
+//! // overestimate by less than 3 %
 //! let cost = grid.cost(v(2.0, 2.0));
-//! assert!(cost > 20.3 && cost < 20.4 * 1.083, "{cost}");
+//! assert!(cost > 20.3 && cost < 20.4 * 1.03, "{cost}");
 //! // the field aims at the end of the wall, not through it
 //! let aim = grid.aim(v(2.0, 2.0), 20.0, 2.0).unwrap();
 //! assert!(aim.0.y > 7.5 && aim.0.x > 9.0 && aim.0.x < 11.0, "{:?}", aim);
@@ -110,7 +112,39 @@ impl Ord for Cost {
     }
 }
 
-const NEIGHBOURS: [(i64, i64); 8] = [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1)];
+/// The moves between cells: the 8 neighbours and the 8 knight's moves, which bring the
+/// grid's distances within 3 % of straight ones (8 neighbours alone overestimate by up to
+/// 8 %, and their ties send the route along the grid's axes).
+const NEIGHBOURS: [(i64, i64); 16] = [
+    (-1, 0),
+    (1, 0),
+    (0, -1),
+    (0, 1),
+    (-1, -1),
+    (-1, 1),
+    (1, -1),
+    (1, 1),
+    (1, 2),
+    (2, 1),
+    (-1, 2),
+    (-2, 1),
+    (1, -2),
+    (2, -1),
+    (-1, -2),
+    (-2, -1),
+];
+
+/// The two cells a knight's move `(di, dj)` passes through, relative to its start (for the
+/// 8 neighbours, the start itself twice).
+fn passed(di: i64, dj: i64) -> [(i64, i64); 2] {
+    if dj.abs() == 2 {
+        [(0, dj / 2), (di, dj / 2)]
+    } else if di.abs() == 2 {
+        [(di / 2, 0), (di / 2, dj)]
+    } else {
+        [(0, 0), (0, 0)]
+    }
+}
 
 /// The cost-to-go to the target over a grid around remembered segments (see the module
 /// docs). Buffers are kept between builds.
@@ -205,29 +239,36 @@ impl RouteGrid {
         let g = gj * nx + gi;
         self.dist[g] = self.goal.dist(self.centre(gi, gj));
         self.heap.push(Reverse((Cost(self.dist[g]), g as u32)));
-        let diag = self.cell * std::f64::consts::SQRT_2;
+        let step: [f64; 16] = std::array::from_fn(|n| {
+            let (di, dj) = NEIGHBOURS[n];
+            self.cell * ((di * di + dj * dj) as f64).sqrt()
+        });
         while let Some(Reverse((Cost(d), k))) = self.heap.pop() {
             let k = k as usize;
             if d > self.dist[k] {
                 continue;
             }
             let (i, j) = ((k % nx) as i64, (k / nx) as i64);
-            for (di, dj) in NEIGHBOURS {
-                let (a, c) = (i + di, j + dj);
-                if a < 0 || c < 0 || a >= nx as i64 || c >= ny as i64 {
+            for (n, (di, dj)) in NEIGHBOURS.into_iter().enumerate() {
+                if !self.move_open(i, j, di, dj) {
                     continue;
                 }
-                let m = c as usize * nx + a as usize;
-                if self.clear[m] < self.open_at {
-                    continue;
-                }
-                let nd = d + if di != 0 && dj != 0 { diag } else { self.cell };
+                let m = (j + dj) as usize * nx + (i + di) as usize;
+                let nd = d + step[n];
                 if nd < self.dist[m] {
                     self.dist[m] = nd;
                     self.heap.push(Reverse((Cost(nd), m as u32)));
                 }
             }
         }
+    }
+
+    /// Whether the move `(di, dj)` from cell `(i, j)` stays inside the grid on open cells.
+    fn move_open(&self, i: i64, j: i64, di: i64, dj: i64) -> bool {
+        let (nx, ny) = (self.nx as i64, self.ny as i64);
+        let open =
+            |a: i64, c: i64| a >= 0 && c >= 0 && a < nx && c < ny && self.clear[(c * nx + a) as usize] >= self.open_at;
+        open(i + di, j + dj) && passed(di, dj).iter().all(|&(a, c)| open(i + a, j + c))
     }
 
     /// How many times the grid has been built.
@@ -305,11 +346,10 @@ impl RouteGrid {
             }
             let mut best = (self.dist[k], k);
             for (di, dj) in NEIGHBOURS {
-                let (a, c) = (i + di, j + dj);
-                if a < 0 || c < 0 || a >= nx || c >= self.ny as i64 {
+                if !self.move_open(i, j, di, dj) {
                     continue;
                 }
-                let m = (c * nx + a) as usize;
+                let m = ((j + dj) * nx + i + di) as usize;
                 if self.dist[m] < best.0 {
                     best = (self.dist[m], m);
                 }

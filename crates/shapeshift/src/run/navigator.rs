@@ -34,6 +34,7 @@
 //! ```
 
 use crate::escape::{DistanceField, EscapeFollow, EscapeParams, EscapeProblem, FollowStep, Memory, TrapDetector};
+use crate::field::fit_half_gap;
 use crate::geometry::Vec2;
 use crate::params::PlannerParams;
 use crate::planner::{Planner, Pose};
@@ -243,7 +244,9 @@ impl<'s> Navigator<'s> {
             }
         }
         let stale = route.builds() == 0 || !route.covers(pose.pos) || route.touches_route(pose.pos, &self.fresh);
-        let clearance = self.narrowest + self.params.safety_margin;
+        // Table 1 on memory: the narrowest configuration's least half-gap (never less than
+        // its half-width and the margin)
+        let clearance = fit_half_gap(self.narrowest, &self.params).max(self.narrowest + self.params.safety_margin);
         let (ahead, carrot) = (self.params.route.aim_ahead, self.params.route.carrot);
         let mut aim = if stale { None } else { route.aim(pose.pos, ahead, carrot) };
         if aim.is_none() {
