@@ -428,6 +428,8 @@ pub struct Row {
     pub seed: u64,
     /// How the run ended.
     pub outcome: Outcome,
+    /// Why it ended so, when the planner says (an unreachable target's reason).
+    pub reason: Option<String>,
     /// Path length, metres (of the partial path when not reached).
     pub path_length: f64,
     /// The reference's shortest length, metres.
@@ -506,6 +508,7 @@ pub fn run_job_with(instances: &[Instance], job: &Job, time_limit: Option<std::t
         planner: job.planner,
         seed: job.seed,
         outcome: rec.outcome,
+        reason: rec.reason.clone(),
         path_length: rec.path_length,
         optimal_length: inst.optimal_length,
         ratio: inst.optimal_length.filter(|&o| reached && o > 0.0).map(|o| rec.path_length / o),
@@ -767,10 +770,45 @@ pub fn summary_md(rows: &[Row], command: &str) -> String {
     };
     table(&mut s, "Per suite and planner", false);
     table(&mut s, "Per world and planner", true);
+    endings_table(&mut s, rows);
     if rows.iter().any(|r| r.scen_optimum.is_some()) {
         map_table(&mut s, rows);
     }
     s
+}
+
+/// The runs that did not arrive, per suite and planner: how they ended and why.
+fn endings_table(s: &mut String, rows: &[Row]) {
+    let failed: Vec<&Row> = rows.iter().filter(|r| r.outcome != Outcome::Reached).collect();
+    if failed.is_empty() {
+        return;
+    }
+    writeln!(
+        s,
+        "## Runs that did not arrive
+"
+    )
+    .unwrap();
+    writeln!(s, "| suite | planner | stuck | timeout | unreachable | reasons given |").unwrap();
+    writeln!(s, "|---|---|---|---|---|---|").unwrap();
+    for (k, g) in groups(failed, |r| (r.suite, r.planner)) {
+        let count = |o: Outcome| g.iter().filter(|r| r.outcome == o).count();
+        let reasons = groups(g.iter().copied().filter(|r| r.reason.is_some()), |r| r.reason.clone());
+        let reasons: Vec<String> =
+            reasons.iter().map(|(why, rs)| format!("{} ({})", why.as_deref().unwrap_or_default(), rs.len())).collect();
+        writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} |",
+            k.0,
+            k.1.name(),
+            count(Outcome::Stuck),
+            count(Outcome::Timeout),
+            count(Outcome::Unreachable),
+            if reasons.is_empty() { "-".into() } else { reasons.join("; ") }
+        )
+        .unwrap();
+    }
+    writeln!(s).unwrap();
 }
 
 /// The table of map queries: path lengths against the `.scen` optimum (metres) as well as
@@ -1090,5 +1128,19 @@ mod tests {
         }
         let fixed = run_planner(PlannerKind::Fixed, &sc, &PlanOptions::default());
         assert!(fixed.transformations.is_empty() && fixed.steps.iter().all(|s| s.configuration == "T"));
+    }
+
+    #[test]
+    fn the_summary_says_how_and_why_runs_did_not_arrive() {
+        let spec = instances(Suite::Paper, &[0], None).into_iter().next().unwrap();
+        let inst = vec![build(&spec).unwrap()];
+        let job = Job { instance: 0, planner: PlannerKind::Paper, seed: 0 };
+        let reached = run_job(&inst, &job);
+        assert!(!summary_md(std::slice::from_ref(&reached), "x").contains("did not arrive"));
+        let stuck = Row { outcome: Outcome::Stuck, ..reached.clone() };
+        let closed = Row { outcome: Outcome::Unreachable, reason: Some("all closed".into()), ..reached.clone() };
+        let md = summary_md(&[reached, stuck, closed.clone(), closed], "x");
+        assert!(md.contains("## Runs that did not arrive"), "{md}");
+        assert!(md.contains("| paper | paper | 1 | 0 | 2 | all closed (2) |"), "{md}");
     }
 }
