@@ -76,6 +76,9 @@ pub struct Navigator<'s> {
     /// When the run's time limit ([`RunOptions::time_limit`]) passes.
     deadline: Option<std::time::Instant>,
     narrowest: f64,
+    /// The route's clearance, Table 1 on memory: the narrowest configuration's least
+    /// half-gap (never less than its half-width and the margin).
+    route_clearance: f64,
     rng: rand_chacha::ChaCha8Rng,
     memory: Memory,
     detector: TrapDetector,
@@ -123,6 +126,7 @@ impl<'s> Navigator<'s> {
             max_steps: opts.max_steps.unwrap_or(params.max_steps),
             deadline: opts.time_limit.and_then(|d| std::time::Instant::now().checked_add(d)),
             narrowest,
+            route_clearance: fit_half_gap(narrowest, &params).max(narrowest + params.safety_margin),
             rng: rand_chacha::ChaCha8Rng::seed_from_u64(opts.seed),
             memory: Memory::new(esc.visit_cell),
             detector: TrapDetector::default(),
@@ -244,9 +248,7 @@ impl<'s> Navigator<'s> {
             }
         }
         let stale = route.builds() == 0 || !route.covers(pose.pos) || route.touches_route(pose.pos, &self.fresh);
-        // Table 1 on memory: the narrowest configuration's least half-gap (never less than
-        // its half-width and the margin)
-        let clearance = fit_half_gap(self.narrowest, &self.params).max(self.narrowest + self.params.safety_margin);
+        let clearance = self.route_clearance;
         let (ahead, carrot) = (self.params.route.aim_ahead, self.params.route.carrot);
         let mut aim = if stale { None } else { route.aim(pose.pos, ahead, carrot) };
         if aim.is_none() {
