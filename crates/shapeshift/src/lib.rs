@@ -6,7 +6,7 @@
 //! Algorithm for a Shape-shifting Robot".
 //!
 //! The modules follow the pipeline, each using only those listed before it:
-//! [`geometry`], [`world`] (scenarios, robots, built-in and random worlds), [`sensing`]
+//! [`validate`] (the input checks every stage shares), [`geometry`], [`world`] (scenarios, robots, built-in and random worlds), [`sensing`]
 //! (rangers, drive, CAN bus), [`perception`] (the sonar memory), [`planning`] (the paper's
 //! field, Table 1, the escape GA), [`baselines`] (reference and classic planners), [`run`]
 //! (the run loops, the record and its auditor) and [`render`].
@@ -20,6 +20,7 @@ pub mod planning;
 pub mod render;
 pub mod run;
 pub mod sensing;
+pub mod validate;
 pub mod world;
 
 pub use baselines::{body_reference, classic, reference};

@@ -131,7 +131,7 @@ pub fn load_scenario(name: &str, configs: Option<&str>) -> anyhow::Result<shapes
 pub fn load_record(path: &Path) -> anyhow::Result<shapeshift::record::RunRecord> {
     use anyhow::Context;
     // a record of ten million steps is about 1.3 GiB
-    let bytes = shapeshift::scenario::read_at_most(path, 2 << 30)
+    let bytes = shapeshift::validate::read_at_most(path, 2 << 30)
         .with_context(|| format!("{}: cannot read", path.display()))?;
     let text = String::from_utf8(bytes).map_err(|e| anyhow::anyhow!("{}: not UTF-8 text: {e}", path.display()))?;
     serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{}:{}: not a run record: {e}", path.display(), e.line()))

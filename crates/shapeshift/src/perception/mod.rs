@@ -149,7 +149,7 @@ impl MemoryParams {
     /// Problems with the values, one message each (empty when all is well).
     pub fn problems(&self) -> Vec<String> {
         let mut out = Vec::new();
-        crate::params::require_positive(
+        crate::validate::require_positive(
             &mut out,
             "memory.",
             &[
@@ -159,7 +159,7 @@ impl MemoryParams {
                 ("arc_spacing", self.arc_spacing),
             ],
         );
-        crate::params::require_non_negative(
+        crate::validate::require_non_negative(
             &mut out,
             "memory.",
             &[

@@ -98,7 +98,7 @@ impl EscapeParams {
     /// Problems with the values, one message each.
     pub fn problems(&self) -> Vec<String> {
         let mut out = Vec::new();
-        crate::params::require_positive(
+        crate::validate::require_positive(
             &mut out,
             "planner.escape.",
             &[
@@ -110,7 +110,7 @@ impl EscapeParams {
                 ("guide_ahead", self.guide_ahead),
             ],
         );
-        crate::params::require_non_negative(
+        crate::validate::require_non_negative(
             &mut out,
             "planner.escape.",
             &[

@@ -1,5 +1,6 @@
 //! Every planner coefficient in one struct, with documented defaults.
 
+use crate::validate::{require_non_negative, require_positive};
 use serde::{Deserialize, Serialize};
 
 /// The planner's coefficients. Every field can be overridden from a scenario's `[planner]`
@@ -185,33 +186,5 @@ impl PlannerParams {
     }
 }
 
-/// Appends "`prefix``name` must be a positive finite number" for each value that is not.
-pub(crate) fn require_positive(out: &mut Vec<String>, prefix: &str, values: &[(&str, f64)]) {
-    for &(k, v) in values {
-        if !(v.is_finite() && v > 0.0) {
-            out.push(format!("{prefix}{k} must be a positive finite number, got {v}"));
-        }
-    }
-}
-
 /// The most control steps a run may be given (`planner.max_steps`, `plan --max-steps`).
 pub const MAX_STEPS_LIMIT: usize = 10_000_000;
-
-/// Pushes a message for each finite value above its bound: `(name, value, bound, unit)`
-/// (values that would make a run endless or meaningless).
-pub(crate) fn require_at_most(out: &mut Vec<String>, prefix: &str, values: &[(&str, f64, f64, &str)]) {
-    for &(k, v, max, unit) in values {
-        if v.is_finite() && v > max {
-            out.push(format!("{prefix}{k} must be at most {max}{unit}, got {v}"));
-        }
-    }
-}
-
-/// Appends "`prefix``name` must be a non-negative finite number" for each value that is not.
-pub(crate) fn require_non_negative(out: &mut Vec<String>, prefix: &str, values: &[(&str, f64)]) {
-    for &(k, v) in values {
-        if !(v.is_finite() && v >= 0.0) {
-            out.push(format!("{prefix}{k} must be a non-negative finite number, got {v}"));
-        }
-    }
-}

@@ -40,7 +40,7 @@
 //! ```
 
 use crate::geometry::{distance2_point_segment, Aabb, Vec2};
-use crate::params::require_positive;
+use crate::validate::require_positive;
 use serde::{Deserialize, Serialize};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;

@@ -395,7 +395,7 @@ impl SonarOptions {
         out.extend(self.transform_times.problems());
         out.extend(self.bus.problems());
         out.extend(self.memory.problems());
-        crate::params::require_positive(&mut out, "", &[("look_time", self.look_time)]);
+        crate::validate::require_positive(&mut out, "", &[("look_time", self.look_time)]);
         // a tick of a microsecond would make a run of an hour take billions of ticks
         if !(0.001..=0.5).contains(&self.tick) {
             out.push(format!("tick must be in [0.001, 0.5] s, got {}", self.tick));
@@ -406,7 +406,7 @@ impl SonarOptions {
                 out.push(format!("max_time must be in (0, {MAX_TIME_LIMIT}] s, got {t}"));
             }
         }
-        crate::params::require_non_negative(
+        crate::validate::require_non_negative(
             &mut out,
             "",
             &[
@@ -423,7 +423,7 @@ impl SonarOptions {
                 ("scan_look", self.scan_look),
             ],
         );
-        crate::params::require_at_most(
+        crate::validate::require_at_most(
             &mut out,
             "",
             &[

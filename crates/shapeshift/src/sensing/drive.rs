@@ -119,7 +119,7 @@ impl DriveParams {
     /// Problems with the values, one message each (empty when all is well).
     pub fn problems(&self) -> Vec<String> {
         let mut out = Vec::new();
-        crate::params::require_positive(
+        crate::validate::require_positive(
             &mut out,
             "drive.",
             &[
@@ -473,7 +473,7 @@ impl TransformTimes {
     /// Problems with the values, one message each (empty when all is well).
     pub fn problems(&self) -> Vec<String> {
         let mut out = Vec::new();
-        crate::params::require_non_negative(
+        crate::validate::require_non_negative(
             &mut out,
             "transform_times.",
             &[("t_d", self.t_d), ("d_l", self.d_l), ("t_l", self.t_l), ("with_r", self.with_r), ("other", self.other)],

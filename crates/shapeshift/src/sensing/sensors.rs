@@ -247,7 +247,7 @@ impl SensorNoise {
     /// Problems with the values, one message each (empty when all is well).
     pub fn problems(&self) -> Vec<String> {
         let mut out = Vec::new();
-        crate::params::require_non_negative(
+        crate::validate::require_non_negative(
             &mut out,
             "sensors.noise.",
             &[
@@ -262,7 +262,7 @@ impl SensorNoise {
             ],
         );
         // beyond these a sensor tells nothing, and the estimate's arithmetic runs away
-        crate::params::require_at_most(
+        crate::validate::require_at_most(
             &mut out,
             "sensors.noise.",
             &[
@@ -316,7 +316,7 @@ impl SensorParams {
     pub fn problems(&self) -> Vec<String> {
         let mut out = self.sonar.problems();
         out.extend(self.noise.problems());
-        crate::params::require_non_negative(
+        crate::validate::require_non_negative(
             &mut out,
             "sensors.",
             &[
@@ -326,7 +326,7 @@ impl SensorParams {
             ],
         );
         // a compass read a billion times a second made a run endless
-        crate::params::require_at_most(
+        crate::validate::require_at_most(
             &mut out,
             "sensors.",
             &[

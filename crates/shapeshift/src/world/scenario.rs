@@ -3,6 +3,7 @@
 use crate::geometry::{point_in_polygon, polygon_self_intersection, signed_area2, Aabb, Vec2};
 use crate::params::PlannerParams;
 use crate::robot::{Configuration, Robot};
+use crate::validate::read_at_most;
 use crate::world::{Obstacle, World};
 use serde::Deserialize;
 use std::fmt::Write as _;
@@ -202,18 +203,6 @@ pub const MAX_VERTICES: usize = 500_000;
 /// The largest scenario or options file read, bytes (64 MiB: a polygon of a million
 /// vertices is about 30 MiB).
 pub const MAX_INPUT_BYTES: u64 = 64 << 20;
-
-/// Reads a file of at most `limit` bytes; a larger one (or an endless one, `/dev/zero`) is
-/// an error, not an allocation of everything it holds.
-pub fn read_at_most(path: &std::path::Path, limit: u64) -> std::io::Result<Vec<u8>> {
-    use std::io::Read;
-    let mut bytes = Vec::new();
-    std::fs::File::open(path)?.take(limit + 1).read_to_end(&mut bytes)?;
-    if bytes.len() as u64 > limit {
-        return Err(std::io::Error::other(format!("larger than {} MiB", limit >> 20)));
-    }
-    Ok(bytes)
-}
 
 /// The line of the key a problem message begins with (`bus.bitrate must be ...`) in the
 /// TOML `text`: a `key = value` line whose table and key, joined with dots, are the key or

@@ -36,7 +36,7 @@ impl MapError {
 
 /// Reads a file of at most `limit` bytes, naming it in the error.
 pub(crate) fn read_file(path: &std::path::Path, limit: u64) -> Result<Vec<u8>, MapError> {
-    crate::scenario::read_at_most(path, limit).map_err(|cause| MapError::Io { file: path.display().to_string(), cause })
+    crate::validate::read_at_most(path, limit).map_err(|cause| MapError::Io { file: path.display().to_string(), cause })
 }
 
 /// Reads a text file of at most `limit` bytes.
