@@ -17,17 +17,20 @@ pub mod fuzz;
 pub mod geometry;
 pub mod perception;
 pub mod planning;
+pub mod record;
 pub mod render;
 pub mod run;
+pub mod scenario;
 pub mod sensing;
 pub mod validate;
 pub mod world;
 
-pub use baselines::{body_reference, classic, reference};
+pub use baselines::{body_reference, classic, randworld, reference};
 pub use planning::{aga, escape, field, params, planner, route};
-pub use run::{navigator, oracle as sim, record, sonar as robotsim, verify};
+pub use run::{navigator, oracle as sim, sonar as robotsim, verify};
+pub use scenario::builtin;
 pub use sensing::{can, drive, sensors};
-pub use world::{builtin, randworld, robot, scenario};
+pub use world::robot;
 
 /// The README's Rust examples, compiled and run as doctests.
 #[cfg(doctest)]

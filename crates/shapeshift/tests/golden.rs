@@ -11,7 +11,7 @@
 use shapeshift::baselines::reference::{plan_reference, ReferenceOptions};
 use shapeshift::run::oracle::RunOptions;
 use shapeshift::run::sonar::{run_sonar_with, SonarOptions};
-use shapeshift::world::builtin;
+use shapeshift::scenario::builtin;
 
 /// FNV-1a, 64 bits: small, portable and stable across Rust versions (unlike `DefaultHasher`).
 fn fnv1a64(bytes: &[u8]) -> u64 {

@@ -4,6 +4,7 @@
 mod body_lattice;
 pub mod body_reference;
 pub mod classic;
+pub mod randworld;
 pub mod reference;
 
 pub use body_reference::{body_path, plan_body_reference, BodyPath, BodyReferenceOptions, NoBodyPath};

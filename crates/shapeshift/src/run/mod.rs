@@ -3,6 +3,5 @@
 
 pub mod navigator;
 pub mod oracle;
-pub mod record;
 pub mod sonar;
 pub mod verify;
