@@ -5,11 +5,13 @@
 //! after Li, Xia, Zhang and Liu, "A Path Planning Method Based on Adaptive Genetic
 //! Algorithm for a Shape-shifting Robot".
 //!
-//! The modules follow the pipeline, each using only those listed before it:
-//! [`validate`] (the input checks every stage shares), [`geometry`], [`world`] (scenarios, robots, built-in and random worlds), [`sensing`]
-//! (rangers, drive, CAN bus), [`perception`] (the sonar memory), [`planning`] (the paper's
-//! field, Table 1, the escape GA), [`baselines`] (reference and classic planners), [`run`]
-//! (the run loops, the record and its auditor) and [`render`].
+//! The modules follow the pipeline, each using only those listed before it (the test
+//! `tests/layers.rs` checks it): [`validate`] (the input checks every stage shares),
+//! [`geometry`], [`world`] (the arena, robots, maps), [`sensing`] (rangers, drive, CAN bus),
+//! [`perception`] (the sonar memory), [`planning`] (the paper's field, Table 1, the escape
+//! GA), [`scenario`] (a problem: world, robot, planner coefficients; files and built-ins),
+//! [`record`] (what a run writes), [`baselines`] (reference and classic planners, random
+//! worlds they solve), [`run`] (the run loops and the auditor) and [`render`].
 #![deny(missing_docs)]
 
 pub mod baselines;

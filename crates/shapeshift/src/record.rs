@@ -80,21 +80,6 @@ pub struct Escape {
     pub best_fitness: Vec<f64>,
 }
 
-impl Escape {
-    /// The escape the GA's result `res` made at step `step` for `reason`, with its
-    /// via-points `via` (an infinite fitness is written as `f64::MIN`: JSON has no infinity).
-    pub fn from_ga(step: usize, reason: &str, res: &crate::aga::GaResult, via: &[Vec2]) -> Self {
-        Escape {
-            step,
-            reason: reason.to_string(),
-            generations: res.generations,
-            evaluations: res.evaluations,
-            via_points: via.iter().map(|v| [v.x, v.y]).collect(),
-            best_fitness: res.best_per_generation.iter().map(|f| if f.is_finite() { *f } else { f64::MIN }).collect(),
-        }
-    }
-}
-
 /// A whole run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {

@@ -3,7 +3,7 @@
 //!
 //! The disc reference ([`crate::reference`]) gives a lower bound on the real bodies'
 //! shortest path; this planner gives a path the bodies can drive, so the two bracket the
-//! real optimum. Its records pass the auditor's body model ([`crate::verify::verify`]).
+//! real optimum. Its records pass the auditor's body model (`run::verify::verify`).
 //!
 //! # Method
 //!

@@ -1,5 +1,6 @@
 //! Baselines: the optimal reference planners (discs: a lower bound; real bodies on a
-//! lattice: a feasible path) and Khatib's classic potential field.
+//! lattice: a feasible path), Khatib's classic potential field, and the random worlds the
+//! reference solves.
 
 mod body_lattice;
 pub mod body_reference;

@@ -8,7 +8,7 @@
 //! `2 half_width` wide whatever its heading), so a path the real robot can drive keeps the
 //! disc clear too: this planner's length is a **lower bound** on the shortest path of the
 //! real bodies, not a path they can always drive (a long body swings its ends out on a
-//! turn). Its records pass the auditor's disc model ([`crate::verify::BodyModel::Disc`]).
+//! turn). Its records pass the auditor's disc model (`run::verify::BodyModel::Disc`).
 //!
 //! # Method
 //!

@@ -23,7 +23,7 @@
 //! angle. With two forward rangers at the front corners a narrow gap straight ahead is
 //! such a place (both cones see a gap edge at about the same range as the gap's middle):
 //! it opens only once a cone fits through it, close to it or by turning toward it; the
-//! run loop in [`crate::robotsim`] looks around for that reason.
+//! run loop (`run::sonar`) looks around for that reason.
 //!
 //! The memory is a grid of [`MemoryParams::cell`]-sized cells, each holding one hit (exact positions, with their time) and the time it was last marked free. It lives
 //! in the robot's *local* frame (odometry distances along the estimated heading: smooth,
@@ -733,7 +733,7 @@ impl SonarMemory {
 
     /// The remembered obstacles whose hits lie in `region` (world coordinates) at time
     /// `now`, as segments in world coordinates (local ones plus `offset`), appended to
-    /// `out` grouped by obstacle with keys as [`crate::planner::Planner::step_sensed`] wants
+    /// `out` grouped by obstacle with keys as `planning::planner::Planner::step_sensed` wants
     /// them: obstacle number times 2^32 plus the segment's number.
     /// Hits in neighbouring cells (eight-neighbourhood) belong to one obstacle. With
     /// `recall`, hits seen again twice or more are kept for `recall_lifetime` instead of

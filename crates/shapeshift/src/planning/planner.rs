@@ -261,7 +261,7 @@ impl<'w> Planner<'w> {
     /// oriented rectangle turning in place and driving, lining up with gaps it cannot turn
     /// in, backing up where it cannot turn. With false, each configuration is the paper's
     /// disc of its half-width, which turns anywhere: no lining up, no backing up, and the
-    /// run is only as safe as that model (the auditor's [`crate::verify::BodyModel::Disc`]).
+    /// run is only as safe as that model (the auditor's `run::verify::BodyModel::Disc`).
     pub fn set_bodies(&mut self, bodies: bool) {
         self.bodies = bodies;
     }

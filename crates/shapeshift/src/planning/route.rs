@@ -8,7 +8,7 @@
 //! navigator's clearance is Table 1's for the narrowest allowed configuration (the least
 //! half-gap it passes, [`crate::field::fit_half_gap`]): a narrower body passes wherever a
 //! wider one does, so the shortest way for any sequence of configurations is the narrowest
-//! one's (the reference planner's [`crate::reference::Objective::Length`] rule, on what
+//! one's (the reference planner's `baselines::reference::Objective::Length` rule, on what
 //! was sensed), and Table 1 picks the configuration at each gap on the way. The grid is
 //! slightly optimistic (a cell is open when its centre is at least the clearance less half
 //! a cell from every segment): it never closes a gap the narrowest configuration fits, and

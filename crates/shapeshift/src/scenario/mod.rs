@@ -1,6 +1,7 @@
 //! Scenario files (TOML): parsing, validation with file and line, and export.
 
 pub mod builtin;
+mod maps;
 
 use crate::geometry::{point_in_polygon, polygon_self_intersection, signed_area2, Aabb, Vec2};
 use crate::params::PlannerParams;

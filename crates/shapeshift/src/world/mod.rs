@@ -1,4 +1,4 @@
-//! The world: the arena and its obstacles, scenarios, robots, built-in and random worlds, maps.
+//! The world: the arena and its obstacles, robots, maps.
 
 mod arena;
 mod body_clearance;
