@@ -2,9 +2,10 @@
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
 use rand::{Rng, SeedableRng};
+use shapeshift::geometry::Pose;
 use shapeshift::geometry::{Aabb, Vec2};
 use shapeshift::params::PlannerParams;
-use shapeshift::planner::{Planner, Pose};
+use shapeshift::planner::Planner;
 use shapeshift::robot::Robot;
 use shapeshift::world::{Obstacle, World};
 

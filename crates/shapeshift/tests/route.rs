@@ -3,8 +3,8 @@
 //! navigator gives the same run as `shapeshift plan --route memory`.
 
 use shapeshift::builtin;
+use shapeshift::geometry::Pose;
 use shapeshift::navigator::Navigator;
-use shapeshift::planner::Pose;
 use shapeshift::record::{Outcome, RunRecord};
 use shapeshift::route::RouteMode;
 use shapeshift::scenario::Scenario;

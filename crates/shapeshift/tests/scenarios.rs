@@ -214,7 +214,7 @@ fn routes_through(width: f64, allowance: f64) -> bool {
     let mut pl = shapeshift::planner::Planner::new(&sc.world, &sc.params, &allowed, sc.goal);
     pl.set_gap_allowance(allowance);
     // the route is searched every `route_period` steps (the first steps follow the field)
-    let pose = shapeshift::planner::Pose { pos: sc.start, heading: 0.0 };
+    let pose = shapeshift::geometry::Pose { pos: sc.start, heading: 0.0 };
     let aim = (0..=sc.params.route_period).map(|_| pl.step(&pose, 0).aim).last().unwrap();
     (aim.y - sc.goal.y).abs() < 1e-9 && aim.x > pose.pos.x
 }

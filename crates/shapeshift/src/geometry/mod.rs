@@ -1,4 +1,4 @@
-//! Plane geometry kernels: vectors, segments, polygons, boxes and the oriented rectangle.
+//! Plane geometry kernels: vectors, poses, segments, polygons, boxes and the oriented rectangle.
 //!
 //! Small free functions named for what they compute, in the manner of parry. They are
 //! the per-step kernels of the planner and are written for speed: no allocation.
@@ -493,6 +493,31 @@ pub fn wrap_angle(a: f64) -> f64 {
         a += std::f64::consts::TAU;
     }
     a
+}
+
+/// A position and heading in the plane.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Pose {
+    /// Position of the robot's centre, metres.
+    pub pos: Vec2,
+    /// Heading, radians counter-clockwise from +x (the drive keeps it in (-pi, pi]).
+    pub heading: f64,
+}
+
+impl Pose {
+    /// A pose from its coordinates.
+    pub fn new(x: f64, y: f64, heading: f64) -> Self {
+        Pose { pos: Vec2::new(x, y), heading }
+    }
+    /// The unit vector along the heading.
+    pub fn dir(&self) -> Vec2 {
+        Vec2::from_angle(self.heading)
+    }
+    /// A point given in the robot frame (x forward, y to the left) in world coordinates.
+    pub fn to_world(&self, local: Vec2) -> Vec2 {
+        let (s, c) = self.heading.sin_cos();
+        self.pos + Vec2::new(c * local.x - s * local.y, s * local.x + c * local.y)
+    }
 }
 
 #[cfg(test)]

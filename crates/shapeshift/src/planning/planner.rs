@@ -16,22 +16,13 @@
 use crate::field::{attraction, fits_gap, repulsion};
 use crate::geometry::{
     closest_points_segment_segment, distance2_point_segment, distance2_rect_segment, distance2_segment_segment,
-    drive_rect, segments_intersect, turn_clears, wrap_angle, Aabb, OrientedRect, SweptSegment, Vec2, TURN_GUARD,
+    drive_rect, segments_intersect, turn_clears, wrap_angle, Aabb, OrientedRect, Pose, SweptSegment, Vec2, TURN_GUARD,
 };
 use crate::params::PlannerParams;
 use crate::robot::Configuration;
 use crate::world::{Stamp, World};
 use std::collections::VecDeque;
 use std::f64::consts::PI;
-
-/// The robot's pose.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Pose {
-    /// Position.
-    pub pos: Vec2,
-    /// Heading, radians.
-    pub heading: f64,
-}
 
 /// A visible edge, clipped to the field.
 #[derive(Clone, Copy, Debug)]

@@ -8,9 +8,9 @@
 //! of path, the start and the target, a legend and a scale bar in metres. The CLI
 //! rasterises the same SVG to PNG.
 
-use crate::geometry::{body_rect, OrientedRect, Vec2};
+use crate::geometry::{body_rect, OrientedRect, Pose, Vec2};
 use crate::params::PlannerParams;
-use crate::planner::{field_rect, Pose};
+use crate::planner::field_rect;
 use crate::record::{RunRecord, Step};
 use crate::scenario::Scenario;
 use std::fmt::Write as _;

@@ -4,7 +4,7 @@
 //! ```
 //! use shapeshift::builtin;
 //! use shapeshift::navigator::Navigator;
-//! use shapeshift::planner::Pose;
+//! use shapeshift::geometry::Pose;
 //! use shapeshift::record::Outcome;
 //! use shapeshift::sim::{run, RunOptions};
 //!
@@ -35,9 +35,9 @@
 
 use crate::escape::{DistanceField, EscapeFollow, EscapeParams, EscapeProblem, FollowStep, Memory, TrapDetector};
 use crate::field::fit_half_gap;
-use crate::geometry::Vec2;
+use crate::geometry::{Pose, Vec2};
 use crate::params::PlannerParams;
-use crate::planner::{Planner, Pose};
+use crate::planner::Planner;
 use crate::record::{Escape, Outcome};
 use crate::robot::Configuration;
 use crate::route::{RouteGrid, RouteMode};

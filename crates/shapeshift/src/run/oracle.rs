@@ -2,9 +2,8 @@
 
 use crate::aga::GaMode;
 use crate::escape::{DistanceField, EscapeProblem, Memory};
-use crate::geometry::Vec2;
+use crate::geometry::{Pose, Vec2};
 use crate::navigator::Navigator;
-use crate::planner::Pose;
 use crate::record::{RunRecord, Step};
 use crate::scenario::{Scenario, ScenarioError};
 

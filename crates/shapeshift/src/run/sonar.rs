@@ -89,10 +89,10 @@
 
 use crate::can::{decode, encode, BusParams, CanBus, CanFrame, Message, SimBus};
 use crate::drive::{
-    track_back, track_to, turn_to, Drive, DriveLimits, DriveParams, DriveState, Pose, TrackPhase, TransformTimes,
+    track_back, track_to, turn_to, Drive, DriveLimits, DriveParams, DriveState, TrackPhase, TransformTimes,
 };
 use crate::escape::{DistanceField, EscapeFollow, EscapeProblem, FollowStep, Memory, TrapDetector};
-use crate::geometry::{body_rect, distance2_rect_segment, turn_clears, wrap_angle, Aabb, OrientedRect, Vec2};
+use crate::geometry::{body_rect, distance2_rect_segment, turn_clears, wrap_angle, Aabb, OrientedRect, Pose, Vec2};
 use crate::params::PlannerParams;
 use crate::perception::{MemoryParams, SonarMemory};
 use crate::planner::{self, Planner};
@@ -829,10 +829,9 @@ impl<'w> MainControl<'w> {
     /// What the planner is given at time `now`: its coefficients (sonar mode's), the pose
     /// estimate, the configuration in use and the memory's obstacles in the visibility
     /// field (world coordinates).
-    pub fn planner_input(&mut self, now: f64) -> (PlannerParams, planner::Pose, usize, Vec<(u64, Vec2, Vec2)>) {
+    pub fn planner_input(&mut self, now: f64) -> (PlannerParams, Pose, usize, Vec<(u64, Vec2, Vec2)>) {
         self.gather(now, None);
-        let e = self.est.pose();
-        (self.params.clone(), planner::Pose { pos: e.pos, heading: e.heading }, self.config, self.segs.clone())
+        (self.params.clone(), self.est.pose(), self.config, self.segs.clone())
     }
 
     /// The events since the last call.
@@ -847,7 +846,7 @@ impl<'w> MainControl<'w> {
         let offset = est.pos - self.local.pos;
         let region = match radius {
             Some(r) => Aabb { min: est.pos - Vec2::new(r, r), max: est.pos + Vec2::new(r, r) },
-            None => self.planner.field(&planner::Pose { pos: est.pos, heading: est.heading }).aabb().inflated(0.3),
+            None => self.planner.field(&est).aabb().inflated(0.3),
         };
         self.segs.clear();
         self.memory.segments(now, &region, offset, radius.is_some(), &mut self.segs);
@@ -1075,7 +1074,6 @@ impl<'w> MainControl<'w> {
 
     fn plan(&mut self, now: f64, out: &mut Vec<Message>) {
         let est = self.est.pose();
-        let ppose = planner::Pose { pos: est.pos, heading: est.heading };
         let offset = est.pos - self.local.pos;
         if let Some(m) = self.footprint_margin {
             let cfg = &self.allowed[self.config];
@@ -1100,7 +1098,7 @@ impl<'w> MainControl<'w> {
             return;
         }
         if est.pos.dist(self.goal) <= self.goal_tolerance {
-            if let Some(last) = self.planner.final_step_sensed(&ppose, self.config, Some(&self.segs)) {
+            if let Some(last) = self.planner.final_step_sensed(&est, self.config, Some(&self.segs)) {
                 self.state = State::Track {
                     from: self.local.pos,
                     to: last.pos - offset,
@@ -1114,12 +1112,12 @@ impl<'w> MainControl<'w> {
         }
         let esc = self.params.escape.clone();
         let via = self.follow.as_ref().and_then(|f| f.aim(est.pos, &esc));
-        let mut r = self.planner.step_sensed(&ppose, self.config, via, Some(&self.segs));
+        let mut r = self.planner.step_sensed(&est, self.config, via, Some(&self.segs));
         if r.next.is_some_and(|n| n.pos.dist(est.pos) < 0.03) && r.config == self.config {
             // aiming at where it stands (the middle of a gap it has reached): head on
             // beyond it, toward the via-point or the target
             let beyond = via.filter(|v| v.dist(est.pos) > 0.3).unwrap_or(self.goal);
-            r = self.planner.step_sensed(&ppose, self.config, Some(beyond), Some(&self.segs));
+            r = self.planner.step_sensed(&est, self.config, Some(beyond), Some(&self.segs));
         }
         let probe = self.probe_due(now, est.pos, offset);
         let scan = probe
@@ -1640,7 +1638,7 @@ impl<'a> SonarSim<'a> {
     }
 
     /// [`MainControl::planner_input`] now.
-    pub fn planner_input(&mut self) -> (PlannerParams, planner::Pose, usize, Vec<(u64, Vec2, Vec2)>) {
+    pub fn planner_input(&mut self) -> (PlannerParams, Pose, usize, Vec<(u64, Vec2, Vec2)>) {
         let t = self.time();
         self.main.planner_input(t)
     }

@@ -24,34 +24,9 @@
 //! [`crate::sensors`] adds measurement error), motor torque limits beyond the
 //! acceleration limit, terrain.
 
-use crate::geometry::{wrap_angle, Vec2};
+use crate::geometry::{wrap_angle, Pose, Vec2};
 use crate::robot::Configuration;
 use serde::{Deserialize, Serialize};
-
-/// A position and heading in the plane.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Pose {
-    /// Position of the robot's centre, metres.
-    pub pos: Vec2,
-    /// Heading, radians counter-clockwise from +x, in (-pi, pi].
-    pub heading: f64,
-}
-
-impl Pose {
-    /// A pose from its coordinates.
-    pub fn new(x: f64, y: f64, heading: f64) -> Self {
-        Pose { pos: Vec2::new(x, y), heading }
-    }
-    /// The unit vector along the heading.
-    pub fn dir(&self) -> Vec2 {
-        Vec2::from_angle(self.heading)
-    }
-    /// A point given in the robot frame (x forward, y to the left) in world coordinates.
-    pub fn to_world(&self, local: Vec2) -> Vec2 {
-        let (s, c) = self.heading.sin_cos();
-        self.pos + Vec2::new(c * local.x - s * local.y, s * local.x + c * local.y)
-    }
-}
 
 /// `sin(x) / x`, stable near zero.
 #[inline]

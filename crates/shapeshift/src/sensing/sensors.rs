@@ -80,8 +80,8 @@
 //! 0.3 m per fix is itself optimistic for a plain receiver (1 to 3 m without correction,
 //! with errors correlated over minutes): it stands for an SBAS/DGPS-corrected fix.
 
-use crate::drive::{integrate_arc, Pose};
-use crate::geometry::{wrap_angle, Aabb, Vec2};
+use crate::drive::integrate_arc;
+use crate::geometry::{wrap_angle, Aabb, Pose, Vec2};
 use crate::robot::Configuration;
 use crate::world::{Stamp, World};
 use rand::Rng;
