@@ -1,10 +1,11 @@
 //! Baselines: the optimal reference planners (discs: a lower bound; real bodies on a
-//! lattice: a feasible path), Khatib's classic potential field, and the random worlds the
-//! reference solves.
+//! lattice: a feasible path), Khatib's classic potential field, a navigation stack's grid
+//! replanner, and the random worlds the reference solves.
 
 mod body_lattice;
 pub mod body_reference;
 pub mod classic;
+pub mod grid;
 pub mod randworld;
 pub mod reference;
 
