@@ -12,6 +12,7 @@
 //! Arena).
 
 use shapeshift::aga::GaMode;
+use shapeshift::baselines::grid::{run_grid, GridOptions};
 use shapeshift::body_reference::{plan_body_reference, BodyReferenceOptions};
 use shapeshift::classic::{run_classic, ClassicParams};
 use shapeshift::randworld::{generate, RandomSpec};
@@ -33,6 +34,9 @@ pub enum PlannerKind {
     PaperMemory,
     /// Khatib's classic potential field ([`shapeshift::classic`]).
     Classic,
+    /// A navigation stack's grid replanner with the same senses ([`shapeshift::baselines::grid`]):
+    /// a costmap of what was sensed, unknown space free, the narrowest disc.
+    Grid,
     /// The length- or time-optimal reference planner ([`shapeshift::reference`]): discs,
     /// a lower bound on the real bodies' shortest path.
     Reference,
@@ -47,11 +51,12 @@ pub enum PlannerKind {
 
 impl PlannerKind {
     /// Every planner, in the benchmark's order.
-    pub const ALL: [PlannerKind; 7] = [
+    pub const ALL: [PlannerKind; 8] = [
         PlannerKind::Paper,
         PlannerKind::Fixed,
         PlannerKind::PaperMemory,
         PlannerKind::Classic,
+        PlannerKind::Grid,
         PlannerKind::Reference,
         PlannerKind::ReferenceBody,
         PlannerKind::Sonar,
@@ -64,6 +69,7 @@ impl PlannerKind {
             PlannerKind::Fixed => "fixed",
             PlannerKind::PaperMemory => "paper-memory",
             PlannerKind::Classic => "classic",
+            PlannerKind::Grid => "grid",
             PlannerKind::Reference => "reference",
             PlannerKind::ReferenceBody => "reference-body",
             PlannerKind::Sonar => "paper-sonar",
@@ -73,8 +79,8 @@ impl PlannerKind {
     /// How the auditor models the robot's body on this planner's runs: the model the
     /// planner moves. The paper's planner (oracle) and the body-aware reference drive the
     /// real bodies; the reference planner's discs give a (near) lower bound on their
-    /// shortest path; the classic field and the sonar robot (by default) move the paper's
-    /// discs.
+    /// shortest path; the classic field, the grid baseline and the sonar robot (by
+    /// default) move discs.
     pub fn body_model(self) -> shapeshift::verify::BodyModel {
         match self {
             PlannerKind::Paper | PlannerKind::Fixed | PlannerKind::PaperMemory | PlannerKind::ReferenceBody => {
@@ -82,7 +88,9 @@ impl PlannerKind {
             }
             // a lower bound, Khatib's field of a disc robot, the sonar robot planning as
             // discs (`SonarOptions::bodies` off)
-            PlannerKind::Reference | PlannerKind::Classic | PlannerKind::Sonar => shapeshift::verify::BodyModel::Disc,
+            PlannerKind::Reference | PlannerKind::Classic | PlannerKind::Grid | PlannerKind::Sonar => {
+                shapeshift::verify::BodyModel::Disc
+            }
         }
     }
 
@@ -151,6 +159,12 @@ pub fn run_planner(kind: PlannerKind, scenario: &Scenario, o: &PlanOptions) -> R
             rec
         }
         PlannerKind::Classic => run_classic(scenario, &ClassicParams::default(), o.seed, o.max_steps),
+        PlannerKind::Grid => {
+            let opts = GridOptions { max_steps: o.max_steps, ..GridOptions::default() };
+            let mut rec = run_grid(scenario, &opts).unwrap_or_else(|e| panic!("{e}"));
+            rec.seed = o.seed;
+            rec
+        }
         PlannerKind::Reference => {
             // the step budget of the planners it is compared with
             let max_steps = Some(o.max_steps.unwrap_or(scenario.params.max_steps));
@@ -1007,6 +1021,10 @@ pub fn ompl_log(rows: &[&Row], meta: &LogMeta, instance: &Instance) -> String {
             PlannerKind::Classic => {
                 let c = ClassicParams::default();
                 vec![("k_att", c.k_att.to_string()), ("eta", c.eta.to_string()), ("rho0", c.rho0.to_string())]
+            }
+            PlannerKind::Grid => {
+                let g = GridOptions::default();
+                vec![("cell", g.cell.to_string()), ("lookahead", g.lookahead.to_string()), ("unknown", "free".into())]
             }
             PlannerKind::Reference => vec![("objective", "length".into())],
             PlannerKind::ReferenceBody => {

@@ -1,4 +1,4 @@
-//! The baselines (`fixed`, `classic`) and the reference planner as the benchmark runs them:
+//! The baselines (`fixed`, `classic`, `grid`) and the reference planner as the benchmark runs them:
 //! every record passes the auditor with the body model its planner moves, on the
 //! built-ins and on random worlds.
 
@@ -34,6 +34,21 @@ fn every_planner_passes_the_auditor_on_every_builtin() {
                 let first = &sc.configurations[0];
                 assert!(rec.steps.iter().all(|s| &s.configuration == first), "{n} {}", kind.name());
             }
+        }
+    }
+}
+
+#[test]
+fn the_grid_baseline_reaches_every_builtin_clean_as_discs() {
+    for n in builtin::names() {
+        let sc = builtin::get(n).unwrap();
+        let reference = audited(PlannerKind::Reference, &sc, 0);
+        let rec = audited(PlannerKind::Grid, &sc, 0);
+        assert_eq!(rec.outcome, Outcome::Reached, "{n}");
+        assert!(rec.path_length >= reference.path_length - 1e-6, "{n}: shorter than optimal");
+        // the widest disc that fits: fig2's narrow spaces need a narrower one than T
+        if n == "paper-fig2" {
+            assert!(rec.configurations_used().len() > 1, "{n}: {:?}", rec.configurations_used());
         }
     }
 }

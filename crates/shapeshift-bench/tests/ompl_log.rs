@@ -296,7 +296,10 @@ fn our_log_follows_the_grammar_and_carries_every_run() {
     assert_eq!(log.runs_per_planner, Some(2));
     assert_eq!(log.enums, vec![vec!["outcome", "reached", "stuck", "timeout", "unreachable"]]);
     let names: Vec<&str> = log.planners.iter().map(|p| p.name.as_str()).collect();
-    assert_eq!(names, ["paper", "fixed", "paper-memory", "classic", "reference", "reference-body", "paper-sonar"]);
+    assert_eq!(
+        names,
+        ["paper", "fixed", "paper-memory", "classic", "grid", "reference", "reference-body", "paper-sonar"]
+    );
     for p in &log.planners {
         let props: Vec<(&str, &str)> = p.properties.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
         assert_eq!(props, OMPL_PROPERTIES.to_vec());

@@ -30,6 +30,7 @@ fn every_planner_gives_a_record_that_passes_verify() {
         ("paper", &[][..]),
         ("fixed", &[][..]),
         ("classic", &[][..]),
+        ("grid", &[][..]),
         ("reference", &[][..]),
         ("reference", &["--objective", "time"][..]),
         ("reference", &["--objective", "length"][..]),

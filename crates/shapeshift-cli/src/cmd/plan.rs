@@ -42,7 +42,8 @@ pub struct Args {
     #[arg(long, value_enum)]
     route: Option<RouteArg>,
     /// Which planner: paper (the paper's method), fixed (the same without configuration
-    /// switching: the first configuration only), classic (Khatib's potential field),
+    /// switching: the first configuration only), classic (Khatib's potential field), grid
+    /// (a navigation stack's grid replanner on what it sensed, unknown space free),
     /// reference (optimal, with full knowledge of the world, the bodies as discs: a lower
     /// bound), reference-body (the real bodies on a lattice of poses: a path they can drive).
     #[arg(long, value_enum, default_value_t = PlannerArg::Paper)]
@@ -103,6 +104,8 @@ pub enum PlannerArg {
     Fixed,
     /// Khatib's classic potential field.
     Classic,
+    /// A navigation stack's grid replanner with the same senses (discs).
+    Grid,
     /// The length- or time-optimal reference planner (discs).
     Reference,
     /// The body-aware reference planner (the real bodies on a lattice).
@@ -163,6 +166,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         PlannerArg::Paper => PlannerKind::Paper,
         PlannerArg::Fixed => PlannerKind::Fixed,
         PlannerArg::Classic => PlannerKind::Classic,
+        PlannerArg::Grid => PlannerKind::Grid,
         PlannerArg::Reference => PlannerKind::Reference,
         PlannerArg::ReferenceBody => PlannerKind::ReferenceBody,
     };

@@ -93,6 +93,8 @@ struct GridRun<'s> {
     pose: Pose,
     /// Index into `by_width`.
     config: usize,
+    /// The point aimed at last.
+    last_target: Option<Vec2>,
     t: f64,
 }
 
@@ -127,6 +129,7 @@ impl<'s> GridRun<'s> {
             by_width,
             pose,
             config,
+            last_target: None,
             t: 0.0,
         }
     }
@@ -142,6 +145,7 @@ impl<'s> GridRun<'s> {
         let mut since_best = 0;
         loop {
             if self.pose.pos.dist(self.sc.goal) <= self.sc.goal_tolerance {
+                self.finish();
                 return Outcome::Reached;
             }
             if self.steps.len() > self.max_steps {
@@ -182,10 +186,13 @@ impl<'s> GridRun<'s> {
         if stale {
             self.segments.clear();
             self.memory.segments_near(&sc.world, pos, f64::INFINITY, &mut self.segments);
-            // a cell is open where its centre clears the narrowest disc: the route grid
-            // opens a cell at its clearance less half a cell
-            let narrowest = self.radius(self.by_width.len() - 1);
-            let clearance = narrowest + 0.5 * self.route_params.cell;
+            // a cell is open where its centre clears the narrowest disc by enough that the
+            // straight way to any neighbour (a knight's move at most, sqrt(5) cells) clears
+            // it too: a point between two others at least `c` from an obstacle is at least
+            // sqrt(c^2 - l^2 / 4) from it, `l` their distance. The route grid opens a cell
+            // at its clearance less half a cell
+            let (r, cell) = (self.radius(self.by_width.len() - 1), self.route_params.cell);
+            let clearance = (r * r + 1.25 * cell * cell).sqrt() + 0.5 * cell;
             self.route.build(&sc.world.bounds, &self.segments, pos, sc.goal, clearance, &self.route_params);
         }
         stale
@@ -203,7 +210,8 @@ impl<'s> GridRun<'s> {
     }
 
     /// The farthest point of the plan within the lookahead that the narrowest disc reaches
-    /// straight from here; `None` when not even the plan's first cell is in reach.
+    /// straight from here, else the point aimed at last (the robot is on the straight way
+    /// to it); `None` when neither is in reach.
     fn target(&mut self) -> Option<Vec2> {
         let pos = self.pose.pos;
         self.segments.clear();
@@ -221,7 +229,11 @@ impl<'s> GridRun<'s> {
                 break;
             }
         }
-        best.or_else(|| path.first().copied().filter(|&q| q.dist(pos) > 1e-9 && self.clear(pos, q, r)))
+        let reachable = |q: &Vec2| q.dist(pos) > 1e-9 && self.clear(pos, *q, r);
+        best = best.or_else(|| path.first().copied().filter(reachable));
+        best = best.or_else(|| self.last_target.filter(reachable));
+        self.last_target = best;
+        best
     }
 
     /// Changes standing to the widest configuration whose disc clears the way to
@@ -251,6 +263,23 @@ impl<'s> GridRun<'s> {
         self.t += len / speed;
         self.pose = Pose { pos: next, heading: d.angle() };
         self.push_step();
+    }
+
+    /// Within the goal tolerance: the last short drive onto the target, where the disc
+    /// clears the way (as the paper's planner ends its runs).
+    fn finish(&mut self) {
+        let (pos, goal) = (self.pose.pos, self.sc.goal);
+        if pos.dist(goal) < 1e-9 {
+            return;
+        }
+        self.segments.clear();
+        self.memory.segments_near(&self.sc.world, pos, pos.dist(goal) + 2.0, &mut self.segments);
+        if self.clear(pos, goal, self.radius(self.config)) {
+            let (_, _, speed) = self.by_width[self.config];
+            self.t += pos.dist(goal) / speed;
+            self.pose = Pose { pos: goal, heading: (goal - pos).angle() };
+            self.push_step();
+        }
     }
 
     fn push_step(&mut self) {
