@@ -1,9 +1,12 @@
 //! Degenerate worlds plan and verify cleanly: the goal at the start, no obstacles,
 //! obstacles touching each other or the walls, collinear and repeated vertices.
 
+mod common;
+
+use common::audited;
 use shapeshift::record::{Outcome, RunRecord};
 use shapeshift::scenario::Scenario;
-use shapeshift::sim::{run, RunOptions};
+use shapeshift::sim::RunOptions;
 use shapeshift::verify::verify;
 
 fn world(body: &str) -> Scenario {
@@ -11,12 +14,10 @@ fn world(body: &str) -> Scenario {
     Scenario::from_toml(&text, "degenerate.toml").unwrap_or_else(|e| panic!("{e}\n{text}"))
 }
 
+/// An audited run whose record, read back, is audited clean too.
 fn plan_clean(sc: &Scenario) -> RunRecord {
-    let rec = run(sc, &RunOptions::default());
-    // the paper's planner moves the real bodies: audited as such
-    let v = verify(sc, &rec);
-    assert!(v.is_empty(), "{v:?}");
-    // and the record read back is the same record
+    let rec = audited(sc, &RunOptions::default());
+    // the record read back is the same record
     let back = RunRecord::from_json(&rec.to_json()).unwrap();
     assert!(verify(sc, &back).is_empty());
     rec

@@ -7,6 +7,8 @@
 //! --ignored fuzz_for_a_while` mutates for that long (what `fuzz/run.sh` runs without a
 //! nightly toolchain) and prints the executions.
 
+mod common;
+
 use rand::{Rng, SeedableRng};
 use shapeshift::fuzz::ENTRY_POINTS;
 use std::path::{Path, PathBuf};
@@ -42,7 +44,7 @@ fn tiny_png(w: u32, h: u32, colour: png::ColorType) -> Vec<u8> {
 
 /// The seed inputs of entry point `name`.
 fn seeds(name: &str) -> Vec<Vec<u8>> {
-    let shared = manifest().join("../../../shared/data");
+    let shared = common::shared("data");
     let mut out: Vec<Vec<u8>> = match name {
         "scenario_toml" => {
             let mut v = files_in(&manifest().join("scenarios"), &["toml"]);

@@ -3,6 +3,9 @@
 //! audited by `verify::verify_with` and must be clean (the paper's planner with the real
 //! bodies, the reference planner as the discs of its lower bound).
 
+mod common;
+
+use common::{builtin_with, shared};
 use rand::{Rng, SeedableRng};
 use shapeshift::geometry::Vec2;
 use shapeshift::record::Outcome;
@@ -10,17 +13,15 @@ use shapeshift::reference::{plan_reference, shortest_path, PreparedReference, Re
 use shapeshift::robot::Robot;
 use shapeshift::verify::BodyModel;
 use shapeshift::world::maps::{check_scen, load_map, load_scen, Map, MapOptions};
-use std::path::{Path, PathBuf};
-
-fn shared(rel: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data").join(rel)
-}
+use std::path::Path;
 
 fn movingai(name: &str, cell: f64) -> (Map, Vec<shapeshift::world::maps::ScenQuery>) {
-    let map =
-        load_map(&shared(&format!("movingai/{name}.map")), &MapOptions { cell_size: Some(cell), ..Default::default() })
-            .unwrap();
-    let scen = shared(&format!("movingai/{name}.map.scen"));
+    let map = load_map(
+        &shared(&format!("data/movingai/{name}.map")),
+        &MapOptions { cell_size: Some(cell), ..Default::default() },
+    )
+    .unwrap();
+    let scen = shared(&format!("data/movingai/{name}.map.scen"));
     let q = load_scen(&scen).unwrap();
     check_scen(&q, &scen.display().to_string(), Path::new(&map.file), &map.grid).unwrap();
     (map, q)
@@ -110,7 +111,7 @@ fn points_by_an_obstacle_vertex_get_the_paths_of_a_graph_per_query() {
     // configuration L alone: a start or goal may then lie as close as 0.18 m to a vertex,
     // inside the slivers of its arc, where the graph built once is not used
     let opts = ReferenceOptions::default();
-    let base = shapeshift::builtin::get("paper-complex").unwrap().with_configurations(&["L".to_string()]).unwrap();
+    let base = builtin_with("paper-complex", &["L"]);
     let prepared = PreparedReference::new(&base, &opts).unwrap();
     let vertices: Vec<Vec2> = base.world.obstacles.iter().flat_map(|o| o.points.clone()).collect();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
@@ -135,7 +136,7 @@ fn points_by_an_obstacle_vertex_get_the_paths_of_a_graph_per_query() {
 
 #[test]
 fn turtlebot3_world_runs_between_free_points_are_clean() {
-    let map = load_map(&shared("ros/turtlebot3_world/map.yaml"), &MapOptions::default()).unwrap();
+    let map = load_map(&shared("data/ros/turtlebot3_world/map.yaml"), &MapOptions::default()).unwrap();
     assert_eq!(map.name, "turtlebot3_world");
     // a robot of the turtlebot's size (the default one, 0.9 m wide in T and 1.6 m long in
     // L, stands nowhere in this 4 m arena): the default robot scaled by a third

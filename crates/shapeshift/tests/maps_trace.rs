@@ -1,14 +1,12 @@
 //! Grid to polygons: every occupied cell covered, no free cell centre covered (tolerance
 //! below half a cell), every polygon simple, on the shared maps and on random grids.
 
+mod common;
+
+use common::shared;
 use proptest::prelude::*;
 use shapeshift::geometry::{point_in_polygon, polygon_self_intersection, signed_area2, Vec2};
 use shapeshift::world::maps::{load_map, polygons, MapOptions, OccupancyGrid};
-use std::path::PathBuf;
-
-fn shared(rel: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data").join(rel)
-}
 
 /// Points of a cell: its centre and four points just inside its corners.
 fn cell_points(g: &OccupancyGrid, c: usize, r: usize) -> [Vec2; 5] {
@@ -53,7 +51,8 @@ fn shared_maps_are_covered_exactly_by_simple_polygons() {
     for (rel, cell) in
         [("movingai/arena.map", None), ("movingai/64room_000.map", Some(2.0)), ("ros/turtlebot3_world/map.yaml", None)]
     {
-        let m = load_map(&shared(rel), &MapOptions { cell_size: cell, ..Default::default() }).unwrap();
+        let m =
+            load_map(&shared(&format!("data/{rel}")), &MapOptions { cell_size: cell, ..Default::default() }).unwrap();
         for tol in [0.0, 0.2, 1.0] {
             check(&m.grid, tol).unwrap_or_else(|e| panic!("{rel}, tolerance {tol}: {e}"));
         }

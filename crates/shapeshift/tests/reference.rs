@@ -1,6 +1,9 @@
 //! Tests of the reference planner: analytic lengths, the shared worlds, unreachable goals,
 //! and an independent clearance check of every record produced.
 
+mod common;
+
+use common::{with, world_file};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -12,7 +15,6 @@ use shapeshift::reference::{
 use shapeshift::scenario::Scenario;
 use std::f64::consts::PI;
 use std::fmt::Write as _;
-use std::path::PathBuf;
 
 fn v(x: f64, y: f64) -> Vec2 {
     Vec2::new(x, y)
@@ -46,15 +48,6 @@ fn try_scenario(
 
 fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> Vec<Vec2> {
     vec![v(x0, y0), v(x1, y0), v(x1, y1), v(x0, y1)]
-}
-
-fn with(sc: &Scenario, configs: &[&str]) -> Scenario {
-    let names: Vec<String> = configs.iter().map(|s| s.to_string()).collect();
-    sc.clone().with_configurations(&names).expect("configurations")
-}
-
-fn world_file(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(name)
 }
 
 fn half_width(sc: &Scenario, name: &str) -> f64 {

@@ -2,24 +2,19 @@
 //! without wandering, proves a closed wall unreachable soon, and a user's own loop on the
 //! navigator gives the same run as `shapeshift plan --route memory`.
 
+mod common;
+
+use common::audited;
 use shapeshift::builtin;
 use shapeshift::geometry::Pose;
 use shapeshift::navigator::Navigator;
-use shapeshift::record::{Outcome, RunRecord};
+use shapeshift::record::Outcome;
 use shapeshift::route::RouteMode;
 use shapeshift::scenario::Scenario;
 use shapeshift::sim::{run, RunOptions};
-use shapeshift::verify::verify;
 
 fn memory() -> RunOptions {
     RunOptions { route: Some(RouteMode::Memory), ..RunOptions::default() }
-}
-
-fn audited(sc: &Scenario, opts: &RunOptions) -> RunRecord {
-    let rec = run(sc, opts);
-    let v = verify(sc, &rec);
-    assert!(v.is_empty(), "{}: auditor found {:?}", sc.name, v);
-    rec
 }
 
 /// A wall across the arena whose three gaps (0.3 m) are too narrow for every configuration.

@@ -1,21 +1,25 @@
 //! Scenario tests: every planned run goes through the auditor; the paper's orderings hold.
 
+mod common;
+
+use common::{audited, builtin_with, one_gap, shared, with, GapWall};
 use shapeshift::builtin;
 use shapeshift::record::{Outcome, RunRecord};
 use shapeshift::scenario::Scenario;
 use shapeshift::sim::{run, RunOptions};
-use shapeshift::verify::verify;
 
+/// A run with the default options, audited.
 fn plan(sc: &Scenario) -> RunRecord {
-    let rec = run(sc, &RunOptions::default());
-    let v = verify(sc, &rec);
-    assert!(v.is_empty(), "{} [{}]: auditor found {:?}", sc.name, sc.configurations.join(","), v);
-    rec
+    audited(sc, &RunOptions::default())
 }
 
-fn with(name: &str, configs: &[&str]) -> Scenario {
-    let names: Vec<String> = configs.iter().map(|s| s.to_string()).collect();
-    builtin::get(name).unwrap().with_configurations(&names).unwrap()
+/// Every run arrives, and each path is shorter than the one before it.
+fn assert_reached_and_shorter(runs: &[(&str, &RunRecord)]) {
+    for (what, r) in runs {
+        assert_eq!(r.outcome, Outcome::Reached, "{what}");
+    }
+    let lengths: Vec<String> = runs.iter().map(|(what, r)| format!("{what} {}", r.path_length)).collect();
+    assert!(runs.windows(2).all(|p| p[0].1.path_length > p[1].1.path_length), "lengths {}", lengths.join(", "));
 }
 
 #[test]
@@ -31,19 +35,10 @@ fn every_builtin_scenario_reaches_its_target_and_passes_the_auditor() {
 
 #[test]
 fn paper_fig2_more_configurations_take_nearer_routes() {
-    let t = plan(&with("paper-fig2", &["T"]));
-    let td = plan(&with("paper-fig2", &["T", "d"]));
-    let tdl = plan(&with("paper-fig2", &["T", "d", "L"]));
-    for r in [&t, &td, &tdl] {
-        assert_eq!(r.outcome, Outcome::Reached);
-    }
-    assert!(
-        t.path_length > td.path_length && td.path_length > tdl.path_length,
-        "lengths T {} T,d {} T,d,L {}",
-        t.path_length,
-        td.path_length,
-        tdl.path_length
-    );
+    let t = plan(&builtin_with("paper-fig2", &["T"]));
+    let td = plan(&builtin_with("paper-fig2", &["T", "d"]));
+    let tdl = plan(&builtin_with("paper-fig2", &["T", "d", "L"]));
+    assert_reached_and_shorter(&[("T", &t), ("T,d", &td), ("T,d,L", &tdl)]);
     // where each crosses the barrier (x = 9..11): l3 above 15.6, l2 in 11.6..12.6, l1 in 8.6..9.3
     let cross_y = |r: &RunRecord| {
         let s = r.steps.iter().find(|s| s.x > 10.0).unwrap();
@@ -64,16 +59,7 @@ fn paper_figs_3_4_5_lengths_fall_and_configurations_change_at_the_narrow_spaces(
     let f3 = plan(&builtin::get("paper-fig3").unwrap());
     let f4 = plan(&builtin::get("paper-fig4").unwrap());
     let f5 = plan(&builtin::get("paper-fig5").unwrap());
-    for r in [&f3, &f4, &f5] {
-        assert_eq!(r.outcome, Outcome::Reached);
-    }
-    assert!(
-        f3.path_length > f4.path_length && f4.path_length > f5.path_length,
-        "lengths {} {} {}",
-        f3.path_length,
-        f4.path_length,
-        f5.path_length
-    );
+    assert_reached_and_shorter(&[("fig3", &f3), ("fig4", &f4), ("fig5", &f5)]);
     assert!(f3.transformations.is_empty());
     // fig4: T -> d at the first narrow space (x 12-14.6) and back to T after it
     let first = |r: &RunRecord, x0: f64, x1: f64| -> Vec<String> {
@@ -95,14 +81,12 @@ fn paper_figs_3_4_5_lengths_fall_and_configurations_change_at_the_narrow_spaces(
 #[test]
 fn shared_worlds_are_reached_by_every_single_configuration() {
     for f in ["two-gaps.toml", "slalom.toml"] {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/worlds").join(f);
-        let Ok(sc) = Scenario::from_file(&path) else {
+        let Ok(sc) = Scenario::from_file(&shared(&format!("worlds/{f}"))) else {
             eprintln!("skipping {f}: ../shared/worlds not found beside the repo");
             continue;
         };
         for c in ["T", "d", "L"] {
-            let sc = sc.clone().with_configurations(&[c.to_string()]).unwrap();
-            let rec = plan(&sc);
+            let rec = plan(&with(&sc, &[c]));
             assert_eq!(rec.outcome, Outcome::Reached, "{f} {c}");
         }
     }
@@ -192,24 +176,13 @@ fn gap_ladder_uses_the_widest_configuration_that_fits_each_gap() {
     }
 }
 
-/// A wall 3 m long across the line with one gap `width` wide in its middle, the robot 1 m
-/// before it (the way round the wall's ends is in view).
-fn one_gap(width: f64) -> Scenario {
-    let (lo, hi) = (5.0 - width / 2.0, 5.0 + width / 2.0);
-    let text = format!(
-        "name = \"gap\"\nbounds = [0.0, 0.0, 20.0, 10.0]\nstart = [9.0, 5.0]\ngoal = [18.0, 5.0]\n\
-         [[obstacles]]\npoints = [[10.0, 3.5], [10.6, 3.5], [10.6, {lo}], [10.0, {lo}]]\n\
-         [[obstacles]]\npoints = [[10.0, {hi}], [10.6, {hi}], [10.6, 6.5], [10.0, 6.5]]\n"
-    );
-    Scenario::from_toml(&text, "<gap>").unwrap()
-}
-
-/// Whether the planner's route from the start of `one_gap(width)` with gap allowance
+/// Whether the planner's route from the start of a short wall's one gap, `width` wide in
+/// its middle (`GapWall::SHORT`: the way round the wall's ends is in view), with gap allowance
 /// `allowance` goes through the gap: it aims along the line through the gap's middle (at
 /// the target, or ahead on the gap's centre line while lining up with it), not round the
 /// wall.
 fn routes_through(width: f64, allowance: f64) -> bool {
-    let sc = one_gap(width);
+    let sc = one_gap(width, 0.0, &GapWall::SHORT);
     let allowed: Vec<_> = sc.allowed().into_iter().cloned().collect();
     let mut pl = shapeshift::planner::Planner::new(&sc.world, &sc.params, &allowed, sc.goal);
     pl.set_gap_allowance(allowance);

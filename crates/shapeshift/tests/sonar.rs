@@ -3,6 +3,9 @@
 //! the paper's discs); the paper's ordering of path lengths; the control modules talking
 //! over the bus; transformation time.
 
+mod common;
+
+use common::{builtin_with, median, one_gap, GapWall};
 use shapeshift::builtin;
 use shapeshift::can::{decode, Message};
 use shapeshift::drive::TransformTimes;
@@ -45,16 +48,6 @@ fn all_reach(name: &str) -> Vec<RunRecord> {
         .collect();
     assert!(failed.is_empty(), "{name}: {failed:?}");
     runs.into_iter().map(|(_, r)| r).collect()
-}
-
-fn median(mut xs: Vec<f64>) -> f64 {
-    xs.sort_by(f64::total_cmp);
-    let n = xs.len();
-    if n % 2 == 1 {
-        xs[n / 2]
-    } else {
-        0.5 * (xs[n / 2 - 1] + xs[n / 2])
-    }
 }
 
 /// The scenarios whose 20 seeds all arrive: every built-in one.
@@ -378,19 +371,6 @@ fn a_step_on_the_spot_is_no_move() {
     assert!(rec.travel_time < 600.0, "{} s, {} steps", rec.travel_time, rec.steps.len());
 }
 
-/// A 20 x 10 m world with one 0.6 m-thick wall across it and a single gap `width` wide,
-/// `offset` metres off the straight line from start to target (as
-/// `examples/sonar_gap_width.rs` builds it).
-fn one_gap_world(width: f64, offset: f64) -> shapeshift::scenario::Scenario {
-    let (lo, hi) = (5.0 + offset - width / 2.0, 5.0 + offset + width / 2.0);
-    let text = format!(
-        "name = \"one-gap\"\nbounds = [0.0, 0.0, 20.0, 10.0]\nstart = [2.0, 5.0]\ngoal = [18.0, 5.0]\n\
-         [[obstacles]]\npoints = [[10.0, 0.0], [10.6, 0.0], [10.6, {lo}], [10.0, {lo}]]\n\
-         [[obstacles]]\npoints = [[10.0, {hi}], [10.6, {hi}], [10.6, 10.0], [10.0, 10.0]]\n"
-    );
-    shapeshift::scenario::Scenario::from_toml(&text, "<one-gap>").unwrap()
-}
-
 /// How narrow a gap the sonar robot finds (docs/experiments.md, "How narrow a gap"): a gap 0.39 m
 /// wider than L (0.75 m), on the line or 2.5 m off it, and one d fits with 0.3 m to spare
 /// (0.9 m, off the line) are found on every seed, without touching the wall. Narrower ones
@@ -399,7 +379,7 @@ fn one_gap_world(width: f64, offset: f64) -> shapeshift::scenario::Scenario {
 #[test]
 fn sonar_finds_a_gap_0_4_m_wider_than_its_narrowest_shape() {
     for (width, offset) in [(0.75, 0.0), (0.75, 2.5), (0.9, 2.5)] {
-        let sc = one_gap_world(width, offset);
+        let sc = one_gap(width, offset, &GapWall::ACROSS);
         for seed in 0..8 {
             let rec = run_sonar(&sc, &RunOptions { seed, ..Default::default() }, &SensorNoise::realistic());
             let v = verify(&sc, &rec);
@@ -414,7 +394,7 @@ fn sonar_finds_a_gap_0_4_m_wider_than_its_narrowest_shape() {
 /// the tip's tentative hit (`MemoryParams::explained_by`); now none touches.
 #[test]
 fn sonar_paper_fig2_with_t_only_never_collides() {
-    let sc = builtin::get("paper-fig2").unwrap().with_configurations(&["T".to_string()]).unwrap();
+    let sc = builtin_with("paper-fig2", &["T"]);
     let hit: Vec<u64> = (0..SEEDS)
         .filter(|&seed| {
             let rec = run_sonar(&sc, &RunOptions { seed, ..Default::default() }, &SensorNoise::realistic());

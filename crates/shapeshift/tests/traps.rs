@@ -1,20 +1,15 @@
 //! Local minima: every trap is real (the bare field fails) and the escape gets out.
 
+mod common;
+
+use common::audited;
 use shapeshift::aga::GaMode;
 use shapeshift::builtin;
-use shapeshift::record::{Outcome, RunRecord};
+use shapeshift::record::Outcome;
 use shapeshift::scenario::Scenario;
 use shapeshift::sim::{run, RunOptions};
-use shapeshift::verify::verify;
 
 const TRAPS: [&str; 5] = ["trap-cup", "trap-bay-wall", "trap-dead-end", "trap-close-pair", "trap-maze"];
-
-fn audited(sc: &Scenario, opts: &RunOptions) -> RunRecord {
-    let rec = run(sc, opts);
-    let v = verify(sc, &rec);
-    assert!(v.is_empty(), "{}: auditor found {:?}", sc.name, v);
-    rec
-}
 
 #[test]
 fn every_trap_is_real_and_the_escape_gets_out() {

@@ -91,6 +91,19 @@ fn ratio(num: f64, f_avg: f64, f_max: f64) -> f64 {
     (num / (f_max - f_avg)).clamp(0.0, 1.0)
 }
 
+/// The adaptive schedule of Eqs. 8 and 9: `low` for a converged population, `high` for a
+/// fitness `f` below the average, else `high` lowered toward `low` by the fraction
+/// `num / (f_max - f_avg)` (clamped to `[0, 1]`).
+fn adaptive(high: f64, low: f64, f: f64, num: f64, f_avg: f64, f_max: f64) -> f64 {
+    if converged(f_avg, f_max) {
+        low
+    } else if f >= f_avg {
+        high - (high - low) * ratio(num, f_avg, f_max)
+    } else {
+        high
+    }
+}
+
 /// Eq. 8 with f' = the larger fitness of the two parents.
 ///
 /// For [`GaMode::Adaptive`] and [`GaMode::Printed`],
@@ -103,15 +116,7 @@ fn ratio(num: f64, f_avg: f64, f_max: f64) -> f64 {
 pub fn crossover_probability(f_prime: f64, f_avg: f64, f_max: f64, p: &GaParams) -> f64 {
     match p.mode {
         GaMode::Simple => p.simple_pc,
-        GaMode::Adaptive | GaMode::Printed => {
-            if converged(f_avg, f_max) {
-                p.pc2
-            } else if f_prime >= f_avg {
-                p.pc1 - (p.pc1 - p.pc2) * ratio(f_prime - f_avg, f_avg, f_max)
-            } else {
-                p.pc1
-            }
-        }
+        GaMode::Adaptive | GaMode::Printed => adaptive(p.pc1, p.pc2, f_prime, f_prime - f_avg, f_avg, f_max),
     }
 }
 
@@ -130,14 +135,8 @@ pub fn mutation_probability(f: f64, f_avg: f64, f_max: f64, p: &GaParams) -> f64
     match p.mode {
         GaMode::Simple => p.simple_pm,
         GaMode::Adaptive | GaMode::Printed => {
-            if converged(f_avg, f_max) {
-                p.pm2
-            } else if f >= f_avg {
-                let num = if p.mode == GaMode::Adaptive { f - f_avg } else { f_max - f };
-                p.pm1 - (p.pm1 - p.pm2) * ratio(num, f_avg, f_max)
-            } else {
-                p.pm1
-            }
+            let num = if p.mode == GaMode::Adaptive { f - f_avg } else { f_max - f };
+            adaptive(p.pm1, p.pm2, f, num, f_avg, f_max)
         }
     }
 }
@@ -475,7 +474,7 @@ pub mod test_functions {
         0.5 + (s * s - 0.5) / (d * d)
     }
 
-    /// One line of a [`compare_on`] table.
+    /// One line of a [`compare_on_seeded`] table.
     #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
     pub struct CompareRow {
         /// Name of the problem, as given.
@@ -512,25 +511,12 @@ pub mod test_functions {
     }
 
     /// Runs the GA `runs` times for each of `modes` on `fitness` (maximised) with
-    /// `target_fitness = Some(target)` and the other settings from `params`.
+    /// `target_fitness = Some(target)`, `initial` as the given part of every initial
+    /// population (as `optimize_seeded`; empty for none) and the other settings from
+    /// `params`.
     ///
     /// Run `r` of every mode uses `ChaCha8Rng::seed_from_u64(seed + r)` (wrapping),
     /// so modes are compared on the same seeds. One row per mode, in order of `modes`.
-    #[allow(clippy::too_many_arguments)]
-    pub fn compare_on<F: Fn(&[f64]) -> f64>(
-        problem: &str,
-        bounds: &[(f64, f64)],
-        target: f64,
-        params: &GaParams,
-        modes: &[GaMode],
-        runs: usize,
-        seed: u64,
-        fitness: F,
-    ) -> Vec<CompareRow> {
-        compare_on_seeded(problem, bounds, &[], target, params, modes, runs, seed, fitness)
-    }
-
-    /// [`compare_on`] with part of every initial population given (as `optimize_seeded`).
     #[allow(clippy::too_many_arguments)]
     pub fn compare_on_seeded<F: Fn(&[f64]) -> f64>(
         problem: &str,
@@ -576,7 +562,7 @@ pub mod test_functions {
 
 #[cfg(test)]
 mod tests {
-    use super::test_functions::{compare_on, rastrigin, schaffer_f6};
+    use super::test_functions::{compare_on_seeded, rastrigin, schaffer_f6};
     use super::*;
     use approx::assert_relative_eq;
     use rand::SeedableRng;
@@ -860,7 +846,7 @@ mod tests {
     fn compare_on_uses_same_seeds() {
         let b = [(-5.12, 5.12); 2];
         let modes = [GaMode::Adaptive, GaMode::Simple, GaMode::Adaptive];
-        let rows = compare_on("rastrigin2", &b, -0.5, &GaParams::default(), &modes, 6, 100, neg_rastrigin);
+        let rows = compare_on_seeded("rastrigin2", &b, &[], -0.5, &GaParams::default(), &modes, 6, 100, neg_rastrigin);
         assert_eq!(rows.len(), 3);
         assert_eq!(rows[0].problem, "rastrigin2");
         assert_eq!(rows[1].mode, GaMode::Simple);
@@ -876,7 +862,7 @@ mod tests {
             assert!(r.median_time_us >= 0.0);
         }
         // Unreachable target: no successes, NaN medians.
-        let rows = compare_on("x", &b, 1.0, &GaParams::default(), &modes[..1], 2, 0, neg_rastrigin);
+        let rows = compare_on_seeded("x", &b, &[], 1.0, &GaParams::default(), &modes[..1], 2, 0, neg_rastrigin);
         assert_eq!(rows[0].successes, 0);
         assert!(rows[0].median_generations.is_nan() && rows[0].median_evaluations.is_nan());
         assert!(rows[0].median_time_us.is_finite());
@@ -911,7 +897,7 @@ mod tests {
         ] {
             for budget in [40, 200] {
                 let q = GaParams { max_generations: budget, ..p.clone() };
-                for r in compare_on(name, bounds, target, &q, &modes, 100, 1000, f) {
+                for r in compare_on_seeded(name, bounds, &[], target, &q, &modes, 100, 1000, f) {
                     println!(
                         "{name:12} gens<={budget:3} {:9} {:3}/{} med gens {:6.1} med evals {:7.1} med time {:7.1} us",
                         format!("{:?}", r.mode),
