@@ -31,9 +31,9 @@ fn compare<F: Fn(&[f64]) -> f64>(
 
 /// The whole comparison: one row per (problem, mode).
 ///
-/// The escape problems are the first trap of each trap scenario (default planner, seed 0).
-/// Their optimum is unknown, so the target is the best fitness any mode found with ten
-/// times the budget (three seeds each), less 3% (at least 1 m of cost). The test functions' targets
+/// The escape problems are the first trap of each trap scenario (default planner and run
+/// options). Their optimum is unknown, so the target is the best fitness any mode found
+/// with ten times the budget (three random streams each), less 3% (at least 1 m of cost). The test functions' targets
 /// are near their known optimum 0: Rastrigin-2D -0.05, Schaffer F6 -0.005 (below the first
 /// ring of local minima at 0.0097).
 pub fn ga_compare(runs: usize, seed: u64) -> Vec<CompareRow> {

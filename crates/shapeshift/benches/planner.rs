@@ -84,7 +84,7 @@ fn escapes(c: &mut Criterion) {
     g.finish();
 }
 
-/// Sonar perception beside the oracle on paper-fig5 (realistic noise, seed 0): one
+/// Sonar perception beside the oracle on paper-fig5 (realistic noise, default run options): one
 /// planner step on the sonar memory and on the world's polygons at the same moment (30 s
 /// into the run), one control period of the whole module loop (0.5 s simulated: ten ticks
 /// of bus, sensors, drive, pose estimate and memory, and one plan), and whole runs.

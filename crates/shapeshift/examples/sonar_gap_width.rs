@@ -1,6 +1,7 @@
 //! How narrow a gap the sonar robot finds: one wall across a 20 x 10 m world with a single
 //! gap of each width, on the straight line to the target or off it; sonar mode with the
-//! realistic noise over seeds, every run audited, next to oracle mode (seed 0).
+//! realistic noise over several random streams, every run audited, next to one oracle run
+//! (default run options).
 //!
 //! `cargo run --release -p shapeshift --example sonar_gap_width -- [SEEDS] [OFFSET_M] [WIDTH...]`
 //!
@@ -36,7 +37,7 @@ fn main() {
     } else {
         vec![0.45, 0.5, 0.55, 0.6, 0.65, 0.7, 0.8, 0.9, 1.0, 1.2]
     };
-    println!("| gap | oracle (seed 0) | sonar: reached | collisions | median path | median time |");
+    println!("| gap | oracle | sonar: reached | collisions | median path | median time |");
     println!("|---|---|---|---|---|---|");
     for w in widths {
         let sc = world(w, offset);

@@ -96,10 +96,10 @@ fn paper_medians() -> (f64, f64, f64) {
 }
 
 /// The paper's headline in sonar mode: every seed arrives, and the more configurations,
-/// the shorter the path (medians over the 20 seeds; single seeds vary). The margins are
-/// small (40.90 > 40.23 > 38.09 m; on seeds 20-59 41.18 > 40.60 > 38.72 m): the medians
-/// are decided by how many seeds detour at a narrow gap. Without the looks at suspected
-/// gaps (`SonarOptions::probe_range`) fig5 was the longer of fig4 and fig5.
+/// the shorter the path (medians over the seeds; single runs vary). The margins are small,
+/// under 2 m in 40: the medians are decided by how many runs detour at a narrow gap, which
+/// the sonar robot must see through first (`SonarOptions::probe_range` looks at suspected
+/// gaps so that it does).
 #[test]
 fn sonar_paper_figs_3_4_5_arrive_in_the_papers_order() {
     let (f3, f4, f5) = paper_medians();
@@ -136,17 +136,18 @@ fn sonar_trap_cup() {
     all_reach("trap-cup");
 }
 
-/// Seed 4 timed out before the escape dropped what the robot's body went through at each
-/// trail point's own half-width (it dropped only within the narrowest one's, and phantom
-/// arcs beside the trail sealed the corridor for the escape).
+/// A corridor the robot drove into and must back out of: the escape drops what the robot's
+/// body went through at each trail point's own half-width, so phantom arcs beside the
+/// trail (within a wide configuration's body but outside the narrowest one's) do not seal
+/// the corridor for the escape.
 #[test]
 fn sonar_trap_dead_end() {
     all_reach("trap-dead-end");
 }
 
-/// Seed 10 timed out (11 escapes at the V's apex) while the escape recalled the memory's
-/// walls for 600 s: each escape after the first planned through an arm seen more than
-/// 600 s before.
+/// A V the robot may escape many times: the escape recalls the memory's walls long after
+/// they were seen (`MemoryParams::recall_lifetime`), so a later escape does not plan
+/// through an arm seen long before.
 #[test]
 fn sonar_trap_close_pair() {
     all_reach("trap-close-pair");
@@ -157,9 +158,9 @@ fn sonar_trap_close_pair() {
 /// rangers cannot see the middle ahead of the robot, the memory's wall is in fragments
 /// whose holes look like gaps, and the memory's opening there is at most about 0.55 m
 /// where Table 1 wants 0.56 m for L. The gap allowance (`SonarOptions::gap_allowance`)
-/// keeps such a gap open for routing; with it (and with backing off along the robot's own
-/// steps and readings without echo keeping surfaces just seen) 200 of seeds 0-199 arrive
-/// (docs/experiments.md, "How the defaults were reached"), against 177 without the three.
+/// keeps such a gap open for routing; with it, backing off along the robot's own steps and
+/// readings without echo keeping surfaces just seen, every run gets through
+/// (docs/experiments.md, "How the defaults were reached").
 #[test]
 fn sonar_gap_ladder() {
     all_reach("gap-ladder");
@@ -327,7 +328,7 @@ fn looks_at_suspected_gaps() {
     assert_eq!(looks(&SonarOptions { probe_range: None, ..SonarOptions::default() }), 0);
 }
 
-/// Safety beyond the seeds above: five more seeds of every built-in scenario, each cut
+/// Safety beyond the runs above: five other seeds of every built-in scenario, each cut
 /// at 2000 steps, never touch anything (the auditor on the true poses).
 #[test]
 fn sonar_other_seeds_never_collide() {
@@ -338,10 +339,10 @@ fn sonar_other_seeds_never_collide() {
 }
 
 /// Worlds nobody drew: seeded random worlds (`randworld`: two barriers whose gaps are sized
-/// for T, d or L, down to 0.57 m, and clutter), seeds 0-9, in sonar mode with the realistic
-/// preset. Every run is audited clean, and at least 9 of the 10 arrive (all 10 do; on seeds
-/// 0-89, 81 of 90 arrive and none collides; a barrier whose only gaps are L's 0.57-0.59 m
-/// is the usual failure; see docs/experiments.md).
+/// for T, d or L, down to 0.57 m, and clutter) in sonar mode with the realistic preset.
+/// Every run is audited clean, and all but one of ten may arrive: a barrier whose only
+/// gaps are barely wider than L's 0.563 m is the usual failure, as the memory measures
+/// such a gap narrower than it is (see docs/experiments.md).
 #[test]
 fn sonar_random_worlds_arrive_and_never_collide() {
     let arrived = (0..10).filter(|&seed| random_world_run(seed).outcome == Outcome::Reached).count();
@@ -358,11 +359,11 @@ fn random_world_run(seed: u64) -> RunRecord {
     rec
 }
 
-/// Random world 80: standing in L at a narrow gap, the planner wanted d and a step of 1 cm;
-/// the robot kept L (it widens only some way on from a change), tracked the 1 cm step as a
-/// turn toward an arbitrary heading, and planned again on the spot, twice a tick for two
-/// minutes, out of the trap detector's sight, until the step budget ran out. A step of less
-/// than 3 cm is now no move; the run arrives.
+/// A random world that puts the robot, in L, at a narrow gap where the planner wants d and
+/// a step of 1 cm. The robot keeps L (it widens only some way on from a change); tracked,
+/// so short a step would be a turn toward an arbitrary heading, and the robot would plan
+/// again on the spot, twice a tick, out of the trap detector's sight, until the step
+/// budget ran out. A step under 3 cm is no move, and the run arrives.
 #[test]
 fn a_step_on_the_spot_is_no_move() {
     let rec = random_world_run(80);
@@ -373,9 +374,8 @@ fn a_step_on_the_spot_is_no_move() {
 
 /// How narrow a gap the sonar robot finds (docs/experiments.md, "How narrow a gap"): a gap 0.39 m
 /// wider than L (0.75 m), on the line or 2.5 m off it, and one d fits with 0.3 m to spare
-/// (0.9 m, off the line) are found on every seed, without touching the wall. Narrower ones
-/// are found on some seeds only (0.65 m: 19 of 20 on the line, 17 off it, with the current
-/// defaults).
+/// (0.9 m, off the line) are found on every run, without touching the wall. Narrower ones
+/// are found on some runs only: the memory's arcs spill into a gap from both edges.
 #[test]
 fn sonar_finds_a_gap_0_4_m_wider_than_its_narrowest_shape() {
     for (width, offset) in [(0.75, 0.0), (0.75, 2.5), (0.9, 2.5)] {
@@ -389,9 +389,10 @@ fn sonar_finds_a_gap_0_4_m_wider_than_its_narrowest_shape() {
     }
 }
 
-/// paper-fig2 with T only (route l3; the built-in runs T,d,L): seeds 4 and 18 grazed
-/// obstacle 2's convex corner by 1.7 and 0.3 cm while explained returns could not confirm
-/// the tip's tentative hit (`MemoryParams::explained_by`); now none touches.
+/// paper-fig2 with T only (route l3; the built-in runs T,d,L) passes close by obstacle 2's
+/// convex corner: the returns through the corner's tip are explained by the walls beside
+/// it, and they must still refresh and confirm the tip's tentative hit
+/// (`MemoryParams::explained_by`), or the tip is forgotten and the robot grazes it.
 #[test]
 fn sonar_paper_fig2_with_t_only_never_collides() {
     let sc = builtin_with("paper-fig2", &["T"]);

@@ -138,7 +138,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
 /// the reference planner's optimum (the paper's discs: a lower bound for the bodies).
 fn table(runs: &[&Run]) -> String {
     let mut s = String::from(
-        "# Figures: the runs\n\nMade by `shapeshift figures` (paper planner, seed 0). Reference: the optimal \
+        "# Figures: the runs\n\nMade by `shapeshift figures` (paper planner, default run options). Reference: the optimal \
          planner's shortest path for the same configurations (discs of the half-width: a lower bound \
          for the real bodies).\n\n\
          | figure | scenario | configurations | outcome | path length | travel time | transformations | escapes | reference optimum | ratio |\n\

@@ -581,10 +581,10 @@ pub fn body_path(scenario: &Scenario, opts: &BodyReferenceOptions) -> Result<Bod
     Ok(BodyPath { steps, length, cost: cost as f64 / UNITS, exact_goal, expanded })
 }
 
-/// The body-aware reference planner's run record (planner `reference-body`, seed 0):
-/// the path of [`body_path`] as steps; outcome `unreachable` (no path on the lattice, or
-/// the scenario cannot be searched) or `timeout` (the budget ran out) with the start as
-/// the only step.
+/// The body-aware reference planner's run record (planner `reference-body`; it draws
+/// nothing at random, so the record's seed is 0): the path of [`body_path`] as steps;
+/// outcome `unreachable` (no path on the lattice, or the scenario cannot be searched) or
+/// `timeout` (the budget ran out) with the start as the only step.
 ///
 /// ```
 /// use shapeshift::body_reference::{plan_body_reference, BodyReferenceOptions};

@@ -1118,8 +1118,9 @@ pub fn optimal_length(scenario: &Scenario) -> Option<f64> {
     shortest_path(scenario, &ReferenceOptions::default()).map(|p| p.length)
 }
 
-/// The reference planner's run record (planner `reference`, seed 0): the optimal path cut
-/// into steps, or outcome `unreachable` with the start as the only step.
+/// The reference planner's run record (planner `reference`; it draws nothing at random, so
+/// the record's seed is 0): the optimal path cut into steps, or outcome `unreachable` with
+/// the start as the only step.
 pub fn plan_reference(scenario: &Scenario, opts: &ReferenceOptions) -> RunRecord {
     record_of(scenario, opts, shortest_path(scenario, opts))
 }

@@ -46,22 +46,21 @@ use serde::{Deserialize, Serialize};
 pub struct MemoryParams {
     /// Side of a grid cell, metres. Each cell keeps one hit, so the cell bounds how far
     /// the hit kept for a stretch of surface can lie from its other points (a convex
-    /// corner's tip is lost to a hit in the wall behind it). Over the built-in scenarios
-    /// (realistic noise, seeds 0-59) 0.07 m with a 0.09 m safety margin lets 766 of 780
-    /// runs arrive against 752 with 0.1 m and 0.08 m (gap-ladder 54/60 against 37/60),
-    /// neither with a collision; 0.05 m lets all gap-ladder runs through but loses trap
-    /// runs and grazes walls (docs/experiments.md). Default 0.07.
+    /// corner's tip is lost to a hit in the wall behind it). A coarser cell blurs a
+    /// narrow channel's walls toward its middle, so a gap a configuration fits measures
+    /// too narrow; a finer one keeps the chance crossings of two returns' arcs apart from
+    /// the surface they lie near, so more of them survive as phantom hits that close
+    /// traps and graze the robot (docs/experiments.md). Default 0.07.
     pub cell: f64,
     /// Seconds a hit seen again from elsewhere at least twice is remembered after it was
     /// last seen, for the planner. Default 30.
     pub hit_lifetime: f64,
     /// Seconds such a hit is recalled for the escape ([`SonarMemory::segments`] with
     /// `recall`): a trap's walls seen long ago still matter. A robot that escapes a V
-    /// many times comes back to its arms after more than 600 s; with 600 s it had forgotten
-    /// them and each escape planned through an arm again. Over the built-in scenarios
-    /// (realistic noise) 3600 s lets 772 of 780 runs arrive on seeds 0-59 (769 with 600 s)
-    /// and 770 on seeds 60-119 (765); no hit older than an hour made a difference
-    /// there. Default 3600.
+    /// many times comes back to its arms long after it last saw them; had it forgotten
+    /// them, each escape would plan through an arm again. The walls do not move, so the
+    /// recall may be long: it only has to outlast the time a run spends in one trap.
+    /// Default 3600.
     pub recall_lifetime: f64,
     /// Seconds a hit seen again from elsewhere only once is remembered (arcs of two
     /// returns cross by chance; real surfaces are seen again and again). Default 3.
@@ -106,13 +105,12 @@ pub struct MemoryParams {
     pub explained_by: u8,
     /// A reading without echo after one without echo ([`SonarMemory::insert_no_echo`])
     /// keeps the hits seen again from elsewhere at least this often and last seen within
-    /// [`MemoryParams::no_echo_keeps_for`] (0: it removes every hit in its sector). Two
-    /// dropouts in a row (2 % each in the realistic preset) from a front ranger turning past
-    /// a funnel's tip carved hits seen 255 times 0.65 s before, and the robot drove 9 cm into
-    /// the tip (paper-fig3 seed 47, in a trial). Over the built-in scenarios (realistic
-    /// noise) 780 and 779 of 780 runs arrive on seeds 0-59 and 60-119, with 0 and 1 grazes
-    /// (780 and 778, with 0 and 2, without it); gap-ladder 80 of seeds 120-199 (79),
-    /// paper-fig2 with T,d 60 of seeds 0-59 (59, one graze). Default 5.
+    /// [`MemoryParams::no_echo_keeps_for`] (0: it removes every hit in its sector). A
+    /// dropout (a reading without echo where there is a surface) is rare, two in a row
+    /// rarer, but a front ranger turning past a funnel's tip may get them: without this, its
+    /// free sector would carve away a tip seen many times a moment before, and the robot
+    /// would drive into it. A surface seen that often and that recently is believed over
+    /// two silent readings. Default 5.
     pub no_echo_keeps_seen: u8,
     /// Seconds, see [`MemoryParams::no_echo_keeps_seen`]. Default 2.
     pub no_echo_keeps_for: f64,

@@ -705,9 +705,9 @@ mod tests {
         }
     }
 
-    // Over seeds 0..100 the location error after 200 generations has median ~2e-5 and
-    // p95 ~1.1e-3 in Adaptive mode (Simple ~1e-4, Printed ~2e-5 at p95): if a change to
-    // the operators re-rolls the random stream, this fixed seed may need revisiting.
+    // The location error after 200 generations is small on most random streams, but its
+    // tail is some fifty times its median in Adaptive mode: the test fixes one stream, so
+    // a change to the operators that re-rolls the stream may land in the tail.
     #[test]
     fn finds_max_of_concave_function() {
         let p = GaParams { max_generations: 200, stall_generations: 0, ..GaParams::default() };

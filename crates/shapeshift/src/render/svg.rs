@@ -43,8 +43,9 @@ impl Default for SvgOptions {
     }
 }
 
-/// Colour of a configuration by its position in the robot's list (older pictures); the
-/// pictures now use [`colour_of`], a fixed colour per name.
+/// Colour of a configuration by its position in the robot's list, from the palette that
+/// [`colour_of`] falls back on; the pictures use [`colour_of`], a fixed colour per name,
+/// so that a configuration keeps its colour whatever the robot's list.
 pub fn config_colour(i: usize) -> &'static str {
     PALETTE[i % PALETTE.len()]
 }

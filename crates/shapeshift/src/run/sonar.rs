@@ -205,13 +205,11 @@ pub struct SonarOptions {
     /// measured this much wider ([`Planner::set_gap_allowance`]), metres: the memory's arcs
     /// leave 3-6 cm of spill beside each edge of a gap, hits within the free sectors'
     /// tolerance of the edge's corner that no cone can prove free, so gap-ladder's 0.65 m
-    /// channel measures at most about 0.55 m where Table 1 wants 0.56 m for L. Over the
-    /// built-in scenarios (realistic noise; before [`MemoryParams::no_echo_keeps_seen`])
-    /// 0.06 m lets 780 and 778 of 780 runs arrive on
-    /// seeds 0-59 and 60-119 (774 and 766 without it), gap-ladder 60 and 60 (54 and 49),
-    /// with 0 and 2 grazes (0 and 2). Table 1's choice of configuration stays on the
-    /// measured width: with the allowance there too, T tried clutter's narrow passages and
-    /// grazed. Default 0.06.
+    /// channel measures at most about 0.55 m where Table 1 wants 0.56 m for L. The
+    /// allowance covers that spill (the upper end of it), so a gap is not closed for
+    /// routing by the memory's own blur. Table 1's choice of configuration stays on the
+    /// measured width: with the allowance there too, a wide configuration would be chosen
+    /// for a passage it fits only by the allowance, and graze its walls. Default 0.06.
     pub gap_allowance: f64,
     /// Penalty per radian of heading change of a move ([`Planner::set_turn_weight`]),
     /// small beside one step's gain in attraction (`w2 * step`, 0.6 to 0.9). Default 0.15.
@@ -233,11 +231,9 @@ pub struct SonarOptions {
     /// front rangers face forward from the front corners and cannot see the middle ahead
     /// of the robot closer than `half_width / tan(half cone)` (1.7 m for T); a phantom
     /// there (two returns from a gap's edges whose arcs meet in its middle) would close
-    /// the gap for good. Metres; `None`: no scans. Default `None` (off: with 0.1 m memory
-    /// cells, over the built-in scenarios, realistic noise, seeds 0-19, `Some(1.6)` lets
-    /// more gap-ladder runs through, 15 of 20 against 13, but fewer trap-dead-end,
-    /// trap-cup and paper-fig4 runs, and one paper-fig4 run grazes a wall; see
-    /// docs/experiments.md).
+    /// the gap for good. Metres; `None`: no scans. Default `None` (off: the scans open
+    /// more narrow gaps, but the turns in place they cost near walls keep the robot
+    /// longer in traps and bring it closer to walls; see docs/experiments.md).
     pub scan_range: Option<f64>,
     /// At most one scan per this many metres of travel. Default 1.0.
     pub scan_every: f64,
@@ -1305,10 +1301,10 @@ impl<'w> MainControl<'w> {
 
     /// Where the robot planned from before it came to `pos` (odometry frame), taken off
     /// [`MainControl::path_back`]: the straight way back to it is the step the robot took
-    /// from there, which its body swept. (A point of the trail 0.3 m or more back, as
-    /// before, is joined to `pos` by a chord that can cut a corner the robot drove round: in
-    /// a trial run, gap-ladder seed 43 in L left the 0.65 m channel so, 4.5 cm into the
-    /// corner of its mouth.)
+    /// from there, which its body swept. (A point of the trail farther back would be
+    /// joined to `pos` by a chord that can cut a corner the robot drove round: backing out
+    /// of a narrow channel along it, the robot would leave the channel through the corner
+    /// of its mouth.)
     fn back_off_point(&mut self, pos: Vec2) -> Option<Vec2> {
         while self.path_back.back().is_some_and(|p| p.dist(pos) < 0.05) {
             self.path_back.pop_back();

@@ -830,7 +830,7 @@ impl EstimatorParams {
 /// [`EstimatorParams`].
 ///
 /// Use this, not raw GPS, as the robot's pose. With the realistic noise, on a 2-minute
-/// closed-loop drive round a 10 m square (seeds 1 to 3), the position error is 6 to 7.5 cm
+/// closed-loop drive round a 10 m square, the position error is 6 to 7.5 cm
 /// RMS and at most 16 cm, the heading error 0.6 to 1.1 degrees RMS; raw GPS is 42 cm RMS
 /// and dead reckoning alone ends 1.5 to 12 m off. That is still several times the
 /// planner's safety margin: measure gap clearances with the rangers (relative to the
