@@ -174,6 +174,190 @@ fn robot_of(r: &RawRobot, bad: &mut dyn FnMut(Range<usize>, String)) -> Robot {
     Robot::default()
 }
 
+/// Where a problem goes: the span of the text it is about, and the message.
+type Bad<'a> = dyn FnMut(Range<usize>, String) + 'a;
+
+/// The scenario's name, trimmed; empty or with control characters is a problem.
+fn name_of(raw: &Spanned<String>, bad: &mut Bad) -> String {
+    let name = raw.get_ref().trim().to_string();
+    if name.is_empty() {
+        bad(raw.span(), "name must not be empty".into());
+    }
+    // it is printed and written into records and pictures: no terminal escapes
+    if name.chars().any(char::is_control) {
+        bad(raw.span(), format!("name must not hold control characters, got {name:?}"));
+    }
+    name
+}
+
+/// The world's bounds `[xmin, ymin, xmax, ymax]`, `None` (with a problem) unless four
+/// finite numbers with xmin < xmax and ymin < ymax.
+fn bounds_of(raw: &Spanned<Vec<f64>>, bad: &mut Bad) -> Option<Aabb> {
+    let b = raw.get_ref();
+    if b.len() != 4 {
+        bad(raw.span(), format!("bounds must be [xmin, ymin, xmax, ymax], got {} numbers", b.len()));
+    } else if b.iter().any(|v| !v.is_finite()) {
+        bad(raw.span(), "bounds must be finite numbers".into());
+    } else if b[0] >= b[2] || b[1] >= b[3] {
+        bad(raw.span(), "bounds must have xmin < xmax and ymin < ymax".into());
+    } else {
+        return Some(Aabb { min: Vec2::new(b[0], b[1]), max: Vec2::new(b[2], b[3]) });
+    }
+    None
+}
+
+/// A point `[x, y]` of finite numbers, `None` (with a problem naming it `what`) else.
+fn point_of(raw: &Spanned<Vec<f64>>, what: &str, bad: &mut Bad) -> Option<Vec2> {
+    let v = raw.get_ref();
+    if v.len() != 2 {
+        bad(raw.span(), format!("{what} must be a point [x, y], got {} numbers", v.len()));
+        None
+    } else if !(v[0].is_finite() && v[1].is_finite()) {
+        bad(raw.span(), format!("{what} must be finite numbers, got [{}, {}]", v[0], v[1]));
+        None
+    } else {
+        Some(Vec2::new(v[0], v[1]))
+    }
+}
+
+/// The valid obstacles, in the file's order; reading stops at [`MAX_OBSTACLES`]
+/// obstacles or [`MAX_VERTICES`] vertices, with a problem.
+fn obstacles_of(raw: &[Spanned<RawObstacle>], bad: &mut Bad) -> Vec<Obstacle> {
+    let mut obstacles = Vec::new();
+    let mut vertices = 0usize;
+    for (k, o) in raw.iter().enumerate() {
+        let points = &o.get_ref().points;
+        if k == MAX_OBSTACLES {
+            bad(o.span(), format!("more than {MAX_OBSTACLES} obstacles: this tool reads at most that many"));
+            break;
+        }
+        vertices += points.get_ref().len();
+        if vertices > MAX_VERTICES {
+            bad(
+                points.span(),
+                format!("more than {MAX_VERTICES} obstacle vertices in the file (at obstacle {})", k + 1),
+            );
+            break;
+        }
+        if let Some(pts) = polygon_of(k, points, bad) {
+            obstacles.push(Obstacle::new(pts));
+        }
+    }
+    obstacles
+}
+
+/// Obstacle `k`'s outline: its vertices without repeats (a vertex written twice in a row,
+/// or the first written again to close the outline, adds nothing to the polygon); `None`
+/// (with a problem) when a vertex is not a point, or the outline has fewer than 3
+/// vertices, crosses itself or has no area.
+fn polygon_of(k: usize, raw: &Spanned<Vec<Spanned<Vec<f64>>>>, bad: &mut Bad) -> Option<Vec<Vec2>> {
+    let mut pts: Vec<Vec2> = Vec::new();
+    let mut ok = true;
+    for p in raw.get_ref() {
+        match point_of(p, &format!("obstacle {} vertex", k + 1), bad) {
+            Some(v) if pts.last() == Some(&v) => {}
+            Some(v) => pts.push(v),
+            None => ok = false,
+        }
+    }
+    if pts.len() > 1 && pts.first() == pts.last() {
+        pts.pop();
+    }
+    if !ok {
+        return None;
+    }
+    if pts.len() < 3 {
+        bad(raw.span(), format!("obstacle {} has {} points; a polygon needs at least 3", k + 1, pts.len()));
+        return None;
+    }
+    if let Some((i, j)) = polygon_self_intersection(&pts) {
+        bad(raw.span(), format!("obstacle {} is self-intersecting: edge {} meets edge {}", k + 1, i + 1, j + 1));
+        return None;
+    }
+    if signed_area2(&pts).abs() < 1e-12 {
+        bad(raw.span(), format!("obstacle {} has zero area", k + 1));
+        return None;
+    }
+    Some(pts)
+}
+
+/// The allowed configurations as listed: each a configuration of `robot`, none twice, at
+/// least one (problems go to `bad`; the valid names are kept).
+fn configurations_of(list: &Spanned<Vec<Spanned<String>>>, robot: &Robot, bad: &mut Bad) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    if list.get_ref().is_empty() {
+        bad(list.span(), "configurations must name at least one configuration".into());
+    }
+    for n in list.get_ref() {
+        let s = n.get_ref().trim().to_string();
+        if robot.get(&s).is_none() {
+            let known: Vec<&str> = robot.configurations.iter().map(|c| c.name.as_str()).collect();
+            bad(n.span(), format!("unknown configuration '{s}' (the robot has {})", known.join(", ")));
+        } else if out.contains(&s) {
+            bad(n.span(), format!("duplicate configuration '{s}'"));
+        } else {
+            out.push(s);
+        }
+    }
+    out
+}
+
+/// The planner's coefficients: the defaults with the `[planner]` table of `text` over
+/// them. A problem goes on its key's line, else on the line of the first `[planner`
+/// header.
+fn planner_of(text: &str, bad: &mut Bad) -> PlannerParams {
+    // where line `n` starts
+    let start = |n: usize| -> usize { text.lines().take(n - 1).map(|l| l.len() + 1).sum() };
+    let first = text.lines().position(|l| l.trim_start().starts_with("[planner")).map_or(usize::MAX, |n| n + 1);
+    let at = start(first);
+    match toml::from_str::<RawPlanner>(text) {
+        Ok(RawPlanner { planner: Some(pp) }) => {
+            for m in pp.problems() {
+                let o = key_line(text, &m).map_or(at, start);
+                bad(o..o, m);
+            }
+            pp
+        }
+        Ok(RawPlanner { planner: None }) => PlannerParams::default(),
+        Err(e) => {
+            bad(e.span().unwrap_or(at..at), format!("[planner]: {}", e.message().trim()));
+            PlannerParams::default()
+        }
+    }
+}
+
+/// The file's `goal_tolerance`: a positive finite number, else a problem.
+fn goal_tolerance_of(raw: &Spanned<f64>, bad: &mut Bad) -> f64 {
+    let v = *raw.get_ref();
+    if !(v.is_finite() && v > 0.0) {
+        bad(raw.span(), format!("goal_tolerance must be a positive finite number, got {}", num(v)));
+    }
+    v
+}
+
+/// The file's `start_heading`: finite, else a problem.
+fn start_heading_of(raw: &Spanned<f64>, bad: &mut Bad) -> f64 {
+    let v = *raw.get_ref();
+    if !v.is_finite() {
+        bad(raw.span(), format!("start_heading must be finite, got {v}"));
+    }
+    v
+}
+
+/// Problems of the start or the goal (`which`) at `p`: outside `world`'s bounds (or on
+/// them), or inside an obstacle (one problem for each).
+fn place_problems(world: &World, which: &str, p: Vec2, span: Range<usize>, bad: &mut Bad) {
+    if !world.bounds.contains(p) || world.bounds.inner_distance(p) <= 0.0 {
+        bad(span, format!("{which} ({}, {}) is outside the bounds", num(p.x), num(p.y)));
+        return;
+    }
+    for (k, o) in world.obstacles.iter().enumerate() {
+        if crate::geometry::point_in_polygon(p, &o.points) {
+            bad(span.clone(), format!("{which} ({}, {}) is inside obstacle {}", num(p.x), num(p.y), k + 1));
+        }
+    }
+}
+
 /// The file's `[planner]` again, read straight into [`PlannerParams`] so that an unknown
 /// key or a bad value deep in it is reported on its own line.
 #[derive(Deserialize)]
@@ -268,220 +452,64 @@ impl Scenario {
             problems.push(Problem { line: lines.line(span), message });
         };
 
-        let name = raw.name.get_ref().trim().to_string();
-        if name.is_empty() {
-            bad(raw.name.span(), "name must not be empty".into());
-        }
-        // it is printed and written into records and pictures: no terminal escapes
-        if name.chars().any(char::is_control) {
-            bad(raw.name.span(), format!("name must not hold control characters, got {name:?}"));
-        }
-
-        // bounds
-        let bvals = raw.bounds.get_ref();
-        let mut bounds = Aabb { min: Vec2::new(0.0, 0.0), max: Vec2::new(1.0, 1.0) };
-        let mut bounds_ok = false;
-        if bvals.len() != 4 {
-            bad(raw.bounds.span(), format!("bounds must be [xmin, ymin, xmax, ymax], got {} numbers", bvals.len()));
-        } else if bvals.iter().any(|v| !v.is_finite()) {
-            bad(raw.bounds.span(), "bounds must be finite numbers".into());
-        } else if bvals[0] >= bvals[2] || bvals[1] >= bvals[3] {
-            bad(raw.bounds.span(), "bounds must have xmin < xmax and ymin < ymax".into());
-        } else {
-            bounds = Aabb { min: Vec2::new(bvals[0], bvals[1]), max: Vec2::new(bvals[2], bvals[3]) };
-            bounds_ok = true;
-        }
-
-        let point = |sp: &Spanned<Vec<f64>>, what: &str, bad: &mut dyn FnMut(Range<usize>, String)| -> Option<Vec2> {
-            let v = sp.get_ref();
-            if v.len() != 2 {
-                bad(sp.span(), format!("{what} must be a point [x, y], got {} numbers", v.len()));
-                None
-            } else if !(v[0].is_finite() && v[1].is_finite()) {
-                bad(sp.span(), format!("{what} must be finite numbers, got [{}, {}]", v[0], v[1]));
-                None
-            } else {
-                Some(Vec2::new(v[0], v[1]))
-            }
-        };
-        let start = point(&raw.start, "start", &mut bad);
-        let goal = point(&raw.goal, "goal", &mut bad);
-
-        // obstacles
-        let mut obstacles = Vec::new();
-        let mut vertices = 0usize;
-        for (k, o) in raw.obstacles.iter().enumerate() {
-            let pts_sp = &o.get_ref().points;
-            if k == MAX_OBSTACLES {
-                bad(o.span(), format!("more than {MAX_OBSTACLES} obstacles: this tool reads at most that many"));
-                break;
-            }
-            vertices += pts_sp.get_ref().len();
-            if vertices > MAX_VERTICES {
-                bad(
-                    pts_sp.span(),
-                    format!("more than {MAX_VERTICES} obstacle vertices in the file (at obstacle {})", k + 1),
-                );
-                break;
-            }
-            let mut pts: Vec<Vec2> = Vec::new();
-            let mut ok = true;
-            for p in pts_sp.get_ref() {
-                match point(p, &format!("obstacle {} vertex", k + 1), &mut bad) {
-                    // a vertex repeated (or the first written again to close the outline)
-                    // adds nothing to the polygon
-                    Some(v) if pts.last() == Some(&v) => {}
-                    Some(v) => pts.push(v),
-                    None => ok = false,
-                }
-            }
-            if pts.len() > 1 && pts.first() == pts.last() {
-                pts.pop();
-            }
-            if !ok {
-                continue;
-            }
-            if pts.len() < 3 {
-                bad(pts_sp.span(), format!("obstacle {} has {} points; a polygon needs at least 3", k + 1, pts.len()));
-                continue;
-            }
-            if let Some((i, j)) = polygon_self_intersection(&pts) {
-                bad(
-                    pts_sp.span(),
-                    format!("obstacle {} is self-intersecting: edge {} meets edge {}", k + 1, i + 1, j + 1),
-                );
-                continue;
-            }
-            if signed_area2(&pts).abs() < 1e-12 {
-                bad(pts_sp.span(), format!("obstacle {} has zero area", k + 1));
-                continue;
-            }
-            obstacles.push((o.span(), Obstacle::new(pts)));
-        }
-
-        // robot
+        let name = name_of(&raw.name, &mut bad);
+        let bounds = bounds_of(&raw.bounds, &mut bad);
+        let start = point_of(&raw.start, "start", &mut bad);
+        let goal = point_of(&raw.goal, "goal", &mut bad);
+        let obstacles = obstacles_of(&raw.obstacles, &mut bad);
         let robot = match &raw.robot {
             Some(r) => robot_of(r, &mut bad),
             None => Robot::default(),
         };
-
-        // allowed configurations
-        let configurations_given = raw.configurations.is_some();
-        let configurations: Vec<String> = match &raw.configurations {
-            Some(list) => {
-                let mut out: Vec<String> = Vec::new();
-                if list.get_ref().is_empty() {
-                    bad(list.span(), "configurations must name at least one configuration".into());
-                }
-                for n in list.get_ref() {
-                    let s = n.get_ref().trim().to_string();
-                    if robot.get(&s).is_none() {
-                        let known: Vec<&str> = robot.configurations.iter().map(|c| c.name.as_str()).collect();
-                        bad(n.span(), format!("unknown configuration '{s}' (the robot has {})", known.join(", ")));
-                    } else if out.contains(&s) {
-                        bad(n.span(), format!("duplicate configuration '{s}'"));
-                    } else {
-                        out.push(s);
-                    }
-                }
-                out
-            }
+        let configurations = match &raw.configurations {
+            Some(list) => configurations_of(list, &robot, &mut bad),
             None => robot.default_selection(),
         };
-
-        // planner
-        let mut params = PlannerParams::default();
-        let planner_overrides = raw.planner.clone();
-        if raw.planner.is_some() {
-            // where line `n` starts; a problem goes on its key's line, else on the
-            // planner's first
-            let start = |n: usize| -> usize { text.lines().take(n - 1).map(|l| l.len() + 1).sum() };
-            let first = text.lines().position(|l| l.trim_start().starts_with("[planner")).map_or(usize::MAX, |n| n + 1);
-            let at = start(first);
-            match toml::from_str::<RawPlanner>(text) {
-                Ok(RawPlanner { planner: Some(pp) }) => {
-                    for m in pp.problems() {
-                        let o = key_line(text, &m).map_or(at, start);
-                        bad(o..o, m);
-                    }
-                    params = pp;
-                }
-                Ok(RawPlanner { planner: None }) => {}
-                Err(e) => bad(e.span().unwrap_or(at..at), format!("[planner]: {}", e.message().trim())),
-            }
-        }
-
+        let params = if raw.planner.is_some() { planner_of(text, &mut bad) } else { PlannerParams::default() };
         let goal_tolerance = match &raw.goal_tolerance {
-            Some(t) => {
-                let v = *t.get_ref();
-                if !(v.is_finite() && v > 0.0) {
-                    bad(t.span(), format!("goal_tolerance must be a positive finite number, got {}", num(v)));
-                }
-                v
-            }
+            Some(t) => goal_tolerance_of(t, &mut bad),
             None => DEFAULT_GOAL_TOLERANCE,
         };
         let start_heading = match &raw.start_heading {
-            Some(h) => {
-                let v = *h.get_ref();
-                if !v.is_finite() {
-                    bad(h.span(), format!("start_heading must be finite, got {v}"));
-                }
-                v
-            }
+            Some(h) => start_heading_of(h, &mut bad),
             None => match (start, goal) {
                 (Some(s), Some(g)) if s != g => (g - s).angle(),
                 _ => 0.0,
             },
         };
 
-        let world = World::new(bounds, obstacles.iter().map(|(_, o)| o.clone()).collect());
         let sc = Scenario {
             name,
             description: raw.description.unwrap_or_default(),
-            world,
+            world: World::new(bounds.unwrap_or(Aabb { min: Vec2::new(0.0, 0.0), max: Vec2::new(1.0, 1.0) }), obstacles),
             start: start.unwrap_or_default(),
             goal: goal.unwrap_or_default(),
             start_heading,
             heading_given: raw.start_heading.is_some(),
             robot,
             configurations,
-            configurations_given,
+            configurations_given: raw.configurations.is_some(),
             goal_tolerance,
             params,
-            planner_overrides,
+            planner_overrides: raw.planner.clone(),
         };
-        if bounds_ok {
-            let pose_problem = |which: &str, p: Vec2, sp: Range<usize>, bad: &mut dyn FnMut(Range<usize>, String)| {
-                if !sc.world.bounds.contains(p) || sc.world.bounds.inner_distance(p) <= 0.0 {
-                    bad(sp, format!("{which} ({}, {}) is outside the bounds", num(p.x), num(p.y)));
-                    return;
+        if bounds.is_some() {
+            for (which, p, span) in [("start", start, raw.start.span()), ("goal", goal, raw.goal.span())] {
+                if let Some(p) = p {
+                    place_problems(&sc.world, which, p, span, &mut bad);
                 }
-                for (k, (osp, o)) in obstacles.iter().enumerate() {
-                    if crate::geometry::point_in_polygon(p, &o.points) {
-                        let _ = osp;
-                        bad(sp.clone(), format!("{which} ({}, {}) is inside obstacle {}", num(p.x), num(p.y), k + 1));
-                    }
-                }
-            };
-            if let Some(s) = start {
-                pose_problem("start", s, raw.start.span(), &mut bad);
-            }
-            if let Some(g) = goal {
-                pose_problem("goal", g, raw.goal.span(), &mut bad);
             }
         }
-        let mut extra = Vec::new();
+        // the checks on the whole scenario only when each part is valid
         if problems.is_empty() {
             for m in sc.clearance_problems() {
                 let span = if m.starts_with("start") { raw.start.span() } else { raw.goal.span() };
-                extra.push(Problem { line: lines.line(span), message: m });
+                problems.push(Problem { line: lines.line(span), message: m });
             }
             for m in sc.field_problems() {
-                extra.push(Problem { line: None, message: m });
+                problems.push(Problem { line: None, message: m });
             }
         }
-        problems.extend(extra);
         if problems.is_empty() {
             Ok(sc)
         } else {
