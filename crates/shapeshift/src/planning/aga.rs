@@ -268,40 +268,17 @@ pub fn optimize_seeded<F: FnMut(&[f64]) -> f64>(
     rng: &mut ChaCha8Rng,
     mut fitness: F,
 ) -> GaResult {
-    for (i, &(lo, hi)) in bounds.iter().enumerate() {
-        assert!(lo.is_finite() && hi.is_finite() && lo <= hi, "aga: invalid bounds for gene {i}: ({lo}, {hi})");
-    }
-    let n = bounds.len();
-    let pop = params.population.max(1);
-    let elite = params.elite.min(pop);
-    let tour = params.tournament.max(1);
+    let run = Shape::new(bounds, params);
+    let (n, pop, elite) = (run.n, run.pop, run.elite);
     let mut gauss = Gauss { spare: None };
 
     // Flat genome buffers (`pop * n`) and fitness buffers, swapped each generation.
-    let mut genes = vec![0.0; pop * n];
+    let mut genes = run.initial_genes(initial, rng);
     let mut fit = vec![f64::NEG_INFINITY; pop];
     let mut next_genes = vec![0.0; pop * n];
     let mut next_fit = vec![f64::NEG_INFINITY; pop];
     let mut order: Vec<usize> = (0..pop).collect();
-    let mut evaluations = 0usize;
-
-    // Initial population.
-    for (i, ind) in genes.chunks_exact_mut(n.max(1)).take(pop).enumerate() {
-        if let Some(seed) = initial.get(i) {
-            assert_eq!(seed.len(), n, "aga: seed genome {i} has {} genes, bounds have {n}", seed.len());
-            for ((g, &s), &(lo, hi)) in ind.iter_mut().zip(seed).zip(bounds) {
-                *g = s.clamp(lo, hi);
-            }
-        } else {
-            for (g, &(lo, hi)) in ind.iter_mut().zip(bounds) {
-                *g = lo + rng.gen::<f64>() * (hi - lo);
-            }
-        }
-    }
-    for (i, f) in fit.iter_mut().enumerate() {
-        *f = sanitize(fitness(&genes[i * n..(i + 1) * n]));
-        evaluations += 1;
-    }
+    let mut evaluations = evaluate(&genes, n, &mut fit, 0, &mut fitness);
 
     let mut best_idx = 0;
     for i in 1..pop {
@@ -319,90 +296,18 @@ pub fn optimize_seeded<F: FnMut(&[f64]) -> f64>(
     let mut stall = 0;
 
     while generations < params.max_generations && !reached(best_fitness) {
-        // 1. Statistics over finite values only.
-        let (mut sum, mut count, mut f_max) = (0.0, 0usize, f64::NEG_INFINITY);
-        for &f in &fit {
-            if f.is_finite() {
-                sum += f;
-                count += 1;
-                f_max = f_max.max(f);
-            }
-        }
-        let f_avg = if count > 0 { sum / count as f64 } else { f64::NEG_INFINITY };
-
-        // 2. Elitism: the `elite` best (ties to the lower index), copied unchanged.
-        if elite > 0 {
-            for (k, o) in order.iter_mut().enumerate() {
-                *o = k;
-            }
-            order.sort_unstable_by(|&a, &b| fit[b].total_cmp(&fit[a]).then(a.cmp(&b)));
-            for (slot, &src) in order[..elite].iter().enumerate() {
-                next_genes[slot * n..(slot + 1) * n].copy_from_slice(&genes[src * n..(src + 1) * n]);
-                next_fit[slot] = fit[src];
-            }
-        }
-
-        // 3. Offspring, two at a time.
-        let mut slot = elite;
-        while slot < pop {
-            let a = tournament(&fit, tour, rng);
-            let b = tournament(&fit, tour, rng);
-            let (fa, fb) = (fit[a], fit[b]);
-            let pc = crossover_probability(fa.max(fb), f_avg, f_max, params);
-            let cross = rng.gen::<f64>() < pc;
-            let two = slot + 1 < pop;
-            let (head, tail) = next_genes.split_at_mut((slot + 1) * n);
-            let c1 = &mut head[slot * n..];
-            let c2 = if two { &mut tail[..n] } else { &mut tail[..0] };
-            let pa = &genes[a * n..(a + 1) * n];
-            let pb = &genes[b * n..(b + 1) * n];
-            if cross {
-                for j in 0..n {
-                    let (lo, hi) = bounds[j];
-                    let (x, y) = (pa[j], pb[j]);
-                    let (mn, mx) = if x <= y { (x, y) } else { (y, x) };
-                    let ext = 0.5 * (mx - mn);
-                    let (l, h) = (mn - ext, mx + ext);
-                    c1[j] = (l + rng.gen::<f64>() * (h - l)).clamp(lo, hi);
-                    if two {
-                        c2[j] = (l + rng.gen::<f64>() * (h - l)).clamp(lo, hi);
-                    }
-                }
-            } else {
-                c1.copy_from_slice(pa);
-                if two {
-                    c2.copy_from_slice(pb);
-                }
-            }
-            let pm1 = mutation_probability(fa, f_avg, f_max, params);
-            mutate(c1, bounds, pm1, params.mutation_scale, rng, &mut gauss);
-            if two {
-                let pm2 = mutation_probability(fb, f_avg, f_max, params);
-                mutate(c2, bounds, pm2, params.mutation_scale, rng, &mut gauss);
-            }
-            slot += if two { 2 } else { 1 };
-        }
-
-        // 4. Evaluate the new individuals.
-        for i in elite..pop {
-            next_fit[i] = sanitize(fitness(&next_genes[i * n..(i + 1) * n]));
-            evaluations += 1;
-        }
+        let stats = finite_stats(&fit);
+        run.copy_elite(&genes, &fit, &mut order, &mut next_genes, &mut next_fit);
+        run.breed(&genes, &fit, stats, &mut next_genes, rng, &mut gauss);
+        evaluations += evaluate(&next_genes, n, &mut next_fit, elite, &mut fitness);
 
         std::mem::swap(&mut genes, &mut next_genes);
         std::mem::swap(&mut fit, &mut next_fit);
         generations += 1;
 
-        let mut improved = false;
-        for (i, &f) in fit.iter().enumerate() {
-            if f > best_fitness {
-                best_fitness = f;
-                best_idx = i;
-                improved = true;
-            }
-        }
-        if improved {
-            best.copy_from_slice(&genes[best_idx * n..(best_idx + 1) * n]);
+        if let Some((i, f)) = improved_best(&fit, best_fitness) {
+            best_fitness = f;
+            best.copy_from_slice(&genes[i * n..(i + 1) * n]);
             stall = 0;
         } else {
             stall += 1;
@@ -421,6 +326,182 @@ pub fn optimize_seeded<F: FnMut(&[f64]) -> f64>(
         best_per_generation: history,
         reached_target: reached(best_fitness),
     }
+}
+
+/// What a run of the GA is shaped by: the box, the settings, and the sizes taken from
+/// them (genes per individual, population, elite, tournament).
+struct Shape<'a> {
+    bounds: &'a [(f64, f64)],
+    params: &'a GaParams,
+    n: usize,
+    pop: usize,
+    elite: usize,
+    tour: usize,
+}
+
+impl<'a> Shape<'a> {
+    /// The shape of a run over `bounds` with `params`: a population of at least one, the
+    /// elite no larger than it, tournaments of at least one.
+    ///
+    /// # Panics
+    /// If some bound is not finite or has `lo > hi`.
+    fn new(bounds: &'a [(f64, f64)], params: &'a GaParams) -> Self {
+        for (i, &(lo, hi)) in bounds.iter().enumerate() {
+            assert!(lo.is_finite() && hi.is_finite() && lo <= hi, "aga: invalid bounds for gene {i}: ({lo}, {hi})");
+        }
+        let pop = params.population.max(1);
+        Shape { bounds, params, n: bounds.len(), pop, elite: params.elite.min(pop), tour: params.tournament.max(1) }
+    }
+
+    /// The initial genomes, flat: the given ones (clamped to the box) first, then uniform
+    /// draws in the box.
+    fn initial_genes(&self, initial: &[Vec<f64>], rng: &mut ChaCha8Rng) -> Vec<f64> {
+        let (n, bounds) = (self.n, self.bounds);
+        let mut genes = vec![0.0; self.pop * n];
+        for (i, ind) in genes.chunks_exact_mut(n.max(1)).take(self.pop).enumerate() {
+            if let Some(seed) = initial.get(i) {
+                assert_eq!(seed.len(), n, "aga: seed genome {i} has {} genes, bounds have {n}", seed.len());
+                for ((g, &s), &(lo, hi)) in ind.iter_mut().zip(seed).zip(bounds) {
+                    *g = s.clamp(lo, hi);
+                }
+            } else {
+                for (g, &(lo, hi)) in ind.iter_mut().zip(bounds) {
+                    *g = lo + rng.gen::<f64>() * (hi - lo);
+                }
+            }
+        }
+        genes
+    }
+
+    /// Elitism: the `elite` best of the population (ties to the lower index), copied
+    /// unchanged with their fitness into the first slots of the next one.
+    fn copy_elite(
+        &self,
+        genes: &[f64],
+        fit: &[f64],
+        order: &mut [usize],
+        next_genes: &mut [f64],
+        next_fit: &mut [f64],
+    ) {
+        let (n, elite) = (self.n, self.elite);
+        if elite == 0 {
+            return;
+        }
+        for (k, o) in order.iter_mut().enumerate() {
+            *o = k;
+        }
+        order.sort_unstable_by(|&a, &b| fit[b].total_cmp(&fit[a]).then(a.cmp(&b)));
+        for (slot, &src) in order[..elite].iter().enumerate() {
+            next_genes[slot * n..(slot + 1) * n].copy_from_slice(&genes[src * n..(src + 1) * n]);
+            next_fit[slot] = fit[src];
+        }
+    }
+
+    /// The offspring, two at a time, into the slots after the elite: parents by
+    /// tournament, crossed by BLX-0.5 with the crossover probability of the fitter
+    /// parent, each child mutated with the mutation probability of the parent in its slot.
+    /// `stats` are the population's `(f_avg, f_max)`.
+    fn breed(
+        &self,
+        genes: &[f64],
+        fit: &[f64],
+        (f_avg, f_max): (f64, f64),
+        next_genes: &mut [f64],
+        rng: &mut ChaCha8Rng,
+        gauss: &mut Gauss,
+    ) {
+        let (n, pop, params) = (self.n, self.pop, self.params);
+        let mut slot = self.elite;
+        while slot < pop {
+            let a = tournament(fit, self.tour, rng);
+            let b = tournament(fit, self.tour, rng);
+            let (fa, fb) = (fit[a], fit[b]);
+            let pc = crossover_probability(fa.max(fb), f_avg, f_max, params);
+            let cross = rng.gen::<f64>() < pc;
+            let two = slot + 1 < pop;
+            let (head, tail) = next_genes.split_at_mut((slot + 1) * n);
+            let c1 = &mut head[slot * n..];
+            let c2 = if two { &mut tail[..n] } else { &mut tail[..0] };
+            let pa = &genes[a * n..(a + 1) * n];
+            let pb = &genes[b * n..(b + 1) * n];
+            if cross {
+                blend(pa, pb, c1, two.then_some(c2), self.bounds, rng);
+            } else {
+                c1.copy_from_slice(pa);
+                if two {
+                    c2.copy_from_slice(pb);
+                }
+            }
+            let pm1 = mutation_probability(fa, f_avg, f_max, params);
+            mutate(c1, self.bounds, pm1, params.mutation_scale, rng, gauss);
+            if two {
+                let pm2 = mutation_probability(fb, f_avg, f_max, params);
+                mutate(c2, self.bounds, pm2, params.mutation_scale, rng, gauss);
+            }
+            slot += if two { 2 } else { 1 };
+        }
+    }
+}
+
+/// BLX-0.5 crossover of parents `pa` and `pb` into `c1` (and `c2` when there is a second
+/// slot): each child gene uniform in `[min - d/2, max + d/2]`, `d` the parents' gene
+/// difference, clamped to the box; the draws go gene by gene, child 1 before child 2.
+fn blend(
+    pa: &[f64],
+    pb: &[f64],
+    c1: &mut [f64],
+    mut c2: Option<&mut [f64]>,
+    bounds: &[(f64, f64)],
+    rng: &mut ChaCha8Rng,
+) {
+    for j in 0..pa.len() {
+        let (lo, hi) = bounds[j];
+        let (x, y) = (pa[j], pb[j]);
+        let (mn, mx) = if x <= y { (x, y) } else { (y, x) };
+        let ext = 0.5 * (mx - mn);
+        let (l, h) = (mn - ext, mx + ext);
+        c1[j] = (l + rng.gen::<f64>() * (h - l)).clamp(lo, hi);
+        if let Some(c2) = c2.as_deref_mut() {
+            c2[j] = (l + rng.gen::<f64>() * (h - l)).clamp(lo, hi);
+        }
+    }
+}
+
+/// The mean and the largest of the finite fitness values (`-inf` for both when none is
+/// finite).
+fn finite_stats(fit: &[f64]) -> (f64, f64) {
+    let (mut sum, mut count, mut f_max) = (0.0, 0usize, f64::NEG_INFINITY);
+    for &f in fit {
+        if f.is_finite() {
+            sum += f;
+            count += 1;
+            f_max = f_max.max(f);
+        }
+    }
+    let f_avg = if count > 0 { sum / count as f64 } else { f64::NEG_INFINITY };
+    (f_avg, f_max)
+}
+
+/// Evaluates the individuals from slot `from` on (genomes of `n` genes in `genes`) into
+/// `fit`, once each; returns how many were evaluated.
+fn evaluate<F: FnMut(&[f64]) -> f64>(genes: &[f64], n: usize, fit: &mut [f64], from: usize, fitness: &mut F) -> usize {
+    for (i, f) in fit.iter_mut().enumerate().skip(from) {
+        *f = sanitize(fitness(&genes[i * n..(i + 1) * n]));
+    }
+    fit.len() - from.min(fit.len())
+}
+
+/// The fittest individual (the first of equals), if it is fitter than `best`: its index
+/// and fitness.
+fn improved_best(fit: &[f64], mut best: f64) -> Option<(usize, f64)> {
+    let mut found = None;
+    for (i, &f) in fit.iter().enumerate() {
+        if f > best {
+            best = f;
+            found = Some((i, f));
+        }
+    }
+    found
 }
 
 /// Tournament selection: `k` uniform draws with replacement, the fittest wins (ties
