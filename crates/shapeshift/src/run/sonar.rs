@@ -89,7 +89,8 @@
 
 use crate::can::{decode, encode, BusParams, CanBus, CanFrame, Message, SimBus};
 use crate::drive::{
-    track_back, track_to, turn_to, Drive, DriveLimits, DriveParams, DriveState, TrackPhase, TransformTimes,
+    track_back, track_to, turn_to, Drive, DriveLimits, DriveParams, DriveState, TrackCommand, TrackPhase,
+    TransformTimes,
 };
 use crate::escape::{DistanceField, EscapeFollow, EscapeProblem, FollowStep, Memory, TrapDetector};
 use crate::geometry::{body_rect, distance2_rect_segment, turn_clears, wrap_angle, Aabb, OrientedRect, Pose, Vec2};
@@ -939,138 +940,222 @@ impl<'w> MainControl<'w> {
 
     /// The state machine: returns the track speed commands for now.
     fn control(&mut self, now: f64, out: &mut Vec<Message>) -> (f64, f64) {
-        // a few passes so that a decision and its first command fall in the same tick
+        // a few passes so that a decision and its first command fall in the same tick;
+        // each state's step returns the speeds to command now, or `None` when it moved on
+        // to another state
         for _ in 0..4 {
-            match self.state {
-                State::Done => return (0.0, 0.0),
-                State::Start { until } => {
-                    if now < until {
-                        return (0.0, 0.0);
-                    }
-                    self.state = State::Plan;
+            let speeds = match self.state {
+                State::Done => Some((0.0, 0.0)),
+                State::Start { until } => self.wait_then_plan(now < until),
+                State::Plan => {
+                    self.plan(now, out);
+                    None
                 }
-                State::Plan => self.plan(now, out),
-                State::Stop => {
-                    if self.moving() {
-                        return (0.0, 0.0);
-                    }
-                    self.state = State::Plan;
-                }
-                State::Look { until } => {
-                    if now < until || self.moving() {
-                        return (0.0, 0.0);
-                    }
-                    self.state = State::Plan;
-                }
-                State::Transform { target } => {
-                    let want = self.robot_index[target];
-                    match self.status {
-                        Some((cur, _, false)) if cur == want => {
-                            self.config = target;
-                            self.est.set_track_width(2.0 * self.allowed[target].half_width);
-                            self.events.push(MainEvent::Transformed { config: target, estimate: self.est.pose() });
-                            self.state = State::Plan;
-                        }
-                        _ => {
-                            return (0.0, 0.0);
-                        }
-                    }
-                }
-                State::Scan { headings, k, until } => {
-                    if k >= headings.len() {
-                        self.state = State::Plan;
-                        continue;
-                    }
-                    match until {
-                        Some(t) => {
-                            if now < t || self.moving() {
-                                return (0.0, 0.0);
-                            }
-                            self.state = State::Scan { headings, k: k + 1, until: None };
-                        }
-                        None => {
-                            let st = DriveState { pose: self.local, v_left: self.speeds.0, v_right: self.speeds.1 };
-                            let lim = DriveLimits::new(&self.allowed[self.config], &self.drive_params);
-                            let cmd = turn_to(&st, &lim, &self.drive_params, headings[k]);
-                            if cmd.phase != TrackPhase::Arrived {
-                                return (cmd.left, cmd.right);
-                            }
-                            self.state = State::Scan { headings, k, until: Some(now + self.scan_look) };
-                            return (0.0, 0.0);
-                        }
-                    }
-                }
-                State::LookAround { turned, last_heading } => {
-                    let h = self.local.heading;
-                    let turned = turned + wrap_angle(h - last_heading).abs();
-                    if turned >= std::f64::consts::TAU {
-                        self.state = State::Stop;
-                        continue;
-                    }
-                    self.state = State::LookAround { turned, last_heading: h };
-                    let lim = DriveLimits::new(&self.allowed[self.config], &self.drive_params);
-                    // slow enough that the front rangers' cones overlap from firing to firing
-                    let w = (0.5 * lim.max_speed).min(0.6 * lim.track_width);
-                    return (-w, w);
-                }
-                State::Turn { heading } => {
-                    let st = DriveState { pose: self.local, v_left: self.speeds.0, v_right: self.speeds.1 };
-                    let lim = DriveLimits::new(&self.allowed[self.config], &self.drive_params);
-                    let cmd = turn_to(&st, &lim, &self.drive_params, heading);
-                    if cmd.phase != TrackPhase::Arrived {
-                        return (cmd.left, cmd.right);
-                    }
-                    self.state = State::Plan;
-                }
+                State::Stop => self.wait_then_plan(self.moving()),
+                State::Look { until } => self.wait_then_plan(now < until || self.moving()),
+                State::Transform { target } => self.transforming(target),
+                State::Scan { headings, k, until } => self.scanning(now, headings, k, until),
+                State::LookAround { turned, last_heading } => self.looking_around(turned, last_heading),
+                State::Turn { heading } => self.turning(heading),
                 State::Track { from, to, since, look, last, reverse } => {
-                    let st = DriveState { pose: self.local, v_left: self.speeds.0, v_right: self.speeds.1 };
-                    let lim = DriveLimits::new(&self.allowed[self.config], &self.drive_params);
-                    let cmd = if reverse {
-                        track_back(&st, &lim, &self.drive_params, from, to)
-                    } else {
-                        track_to(&st, &lim, &self.drive_params, from, to)
-                    };
-                    let forward = (0.5 * (self.speeds.0 + self.speeds.1)).abs();
-                    match cmd.phase {
-                        TrackPhase::Arrived => {
-                            if last {
-                                if self.moving() {
-                                    return (0.0, 0.0);
-                                }
-                                self.outcome = Some(Outcome::Reached);
-                                self.state = State::Done;
-                                return (0.0, 0.0);
-                            }
-                            self.state = State::Plan;
-                        }
-                        TrackPhase::Turning => {
-                            if forward > 0.02 {
-                                // brake before turning in place (no swerving off the plan)
-                                return (0.0, 0.0);
-                            }
-                            return (cmd.left, cmd.right);
-                        }
-                        TrackPhase::Driving => {
-                            if look {
-                                self.state = State::Look { until: now + self.look_time };
-                                continue;
-                            }
-                            if now - since >= self.params.dt - 1e-9 && !last {
-                                self.state = State::Plan;
-                                continue;
-                            }
-                            return (cmd.left, cmd.right);
-                        }
-                    }
+                    let cmd = self.track_command(from, to, reverse);
+                    self.tracking(now, &cmd, since, look, last)
                 }
+            };
+            if let Some(speeds) = speeds {
+                return speeds;
             }
         }
         (0.0, 0.0)
     }
 
+    /// Stands still while `wait`, else plans.
+    fn wait_then_plan(&mut self, wait: bool) -> Option<(f64, f64)> {
+        if wait {
+            return Some((0.0, 0.0));
+        }
+        self.state = State::Plan;
+        None
+    }
+
+    /// Stands still until the drive reports configuration `target` reached, then takes
+    /// it up (the estimator's track width too) and plans.
+    fn transforming(&mut self, target: usize) -> Option<(f64, f64)> {
+        let want = self.robot_index[target];
+        match self.status {
+            Some((cur, _, false)) if cur == want => {
+                self.config = target;
+                self.est.set_track_width(2.0 * self.allowed[target].half_width);
+                self.events.push(MainEvent::Transformed { config: target, estimate: self.est.pose() });
+                self.state = State::Plan;
+                None
+            }
+            _ => Some((0.0, 0.0)),
+        }
+    }
+
+    /// A scan: turns in place to each of `headings` in turn and looks for
+    /// [`SonarOptions::scan_look`] (`until` the look's end, once turned), then plans.
+    fn scanning(&mut self, now: f64, headings: [f64; 2], k: usize, until: Option<f64>) -> Option<(f64, f64)> {
+        if k >= headings.len() {
+            self.state = State::Plan;
+            return None;
+        }
+        match until {
+            Some(t) => {
+                if now < t || self.moving() {
+                    return Some((0.0, 0.0));
+                }
+                self.state = State::Scan { headings, k: k + 1, until: None };
+                None
+            }
+            None => {
+                let (st, lim) = self.drive_now();
+                let cmd = turn_to(&st, &lim, &self.drive_params, headings[k]);
+                if cmd.phase != TrackPhase::Arrived {
+                    return Some((cmd.left, cmd.right));
+                }
+                self.state = State::Scan { headings, k, until: Some(now + self.scan_look) };
+                Some((0.0, 0.0))
+            }
+        }
+    }
+
+    /// A full turn in place, counted from the headings seen on the way (`turned` so far,
+    /// `last_heading` at the last tick), then a stop.
+    fn looking_around(&mut self, turned: f64, last_heading: f64) -> Option<(f64, f64)> {
+        let h = self.local.heading;
+        let turned = turned + wrap_angle(h - last_heading).abs();
+        if turned >= std::f64::consts::TAU {
+            self.state = State::Stop;
+            return None;
+        }
+        self.state = State::LookAround { turned, last_heading: h };
+        let lim = DriveLimits::new(&self.allowed[self.config], &self.drive_params);
+        // slow enough that the front rangers' cones overlap from firing to firing
+        let w = (0.5 * lim.max_speed).min(0.6 * lim.track_width);
+        Some((-w, w))
+    }
+
+    /// A turn in place onto `heading`, then a plan.
+    fn turning(&mut self, heading: f64) -> Option<(f64, f64)> {
+        let (st, lim) = self.drive_now();
+        let cmd = turn_to(&st, &lim, &self.drive_params, heading);
+        if cmd.phase != TrackPhase::Arrived {
+            return Some((cmd.left, cmd.right));
+        }
+        self.state = State::Plan;
+        None
+    }
+
+    /// The drive's command for the step from `from` to `to` (odometry frame), in reverse
+    /// or not.
+    fn track_command(&self, from: Vec2, to: Vec2, reverse: bool) -> TrackCommand {
+        let (st, lim) = self.drive_now();
+        if reverse {
+            track_back(&st, &lim, &self.drive_params, from, to)
+        } else {
+            track_to(&st, &lim, &self.drive_params, from, to)
+        }
+    }
+
+    /// Follows a tracked step's command `cmd`. Arrived: plans, or at the final step (`last`)
+    /// stops and has reached the target. Turning: brakes first. Driving: looks first after
+    /// a large turn (`look`), plans again a control period after `since` (but for the final
+    /// step).
+    fn tracking(&mut self, now: f64, cmd: &TrackCommand, since: f64, look: bool, last: bool) -> Option<(f64, f64)> {
+        let forward = (0.5 * (self.speeds.0 + self.speeds.1)).abs();
+        match cmd.phase {
+            TrackPhase::Arrived => {
+                if last {
+                    if !self.moving() {
+                        self.outcome = Some(Outcome::Reached);
+                        self.state = State::Done;
+                    }
+                    return Some((0.0, 0.0));
+                }
+                self.state = State::Plan;
+                None
+            }
+            TrackPhase::Turning => {
+                if forward > 0.02 {
+                    // brake before turning in place (no swerving off the plan)
+                    return Some((0.0, 0.0));
+                }
+                Some((cmd.left, cmd.right))
+            }
+            TrackPhase::Driving => {
+                if look {
+                    self.state = State::Look { until: now + self.look_time };
+                    return None;
+                }
+                if now - since >= self.params.dt - 1e-9 && !last {
+                    self.state = State::Plan;
+                    return None;
+                }
+                Some((cmd.left, cmd.right))
+            }
+        }
+    }
+
+    /// The drive's state as the main module knows it (its odometry pose and track
+    /// speeds) and the limits of the current configuration.
+    fn drive_now(&self) -> (DriveState, DriveLimits) {
+        let st = DriveState { pose: self.local, v_left: self.speeds.0, v_right: self.speeds.1 };
+        (st, DriveLimits::new(&self.allowed[self.config], &self.drive_params))
+    }
+
+    /// One planning step: the memory brought up to date, the planner asked for a step on
+    /// what it holds, and the answer turned into the next state (a final step, a scan or a
+    /// probe, a change of configuration, a turn in place, a back-off or a tracked step).
     fn plan(&mut self, now: f64, out: &mut Vec<Message>) {
         let est = self.est.pose();
         let offset = est.pos - self.local.pos;
+        self.clear_footprint(now);
+        self.gather(now, None);
+        self.extend_path_back();
+        self.plans += 1;
+        self.events.push(MainEvent::Planned { config: self.config, estimate: est });
+        if self.plans > self.max_steps {
+            self.finish(Outcome::Timeout);
+            return;
+        }
+        if est.pos.dist(self.goal) <= self.goal_tolerance && self.final_step(now, &est, offset) {
+            return;
+        }
+        let via = self.follow.as_ref().and_then(|f| f.aim(est.pos, &self.params.escape));
+        let mut r = self.step_toward(&est, via);
+        if self.scan_or_probe(now, &est, offset, via, &r) {
+            return;
+        }
+        self.keep_width(&mut r);
+        if r.config != self.config {
+            self.change_configuration(r.config, out);
+            return;
+        }
+        if self.turn_in_place(&r, &est) {
+            return;
+        }
+        let trapped = match r.next.filter(|n| n.pos.dist(est.pos) >= 0.03) {
+            None => {
+                if self.back_off(now) {
+                    return;
+                }
+                Some("no move")
+            }
+            Some(next) => {
+                if !self.track_step(now, next.pos - offset, next.heading) {
+                    return;
+                }
+                None
+            }
+        };
+        self.after_step(now, est.pos, trapped);
+    }
+
+    /// With a footprint margin set, what lies within the robot's own footprint (shrunk by
+    /// the margin) cannot be an obstacle: the memory forgets it.
+    fn clear_footprint(&mut self, now: f64) {
         if let Some(m) = self.footprint_margin {
             let cfg = &self.allowed[self.config];
             if self.bodies {
@@ -1080,146 +1165,164 @@ impl<'w> MainControl<'w> {
                 self.memory.clear_disc(now, self.local.pos, cfg.half_width - m);
             }
         }
-        self.gather(now, None);
+    }
+
+    /// Adds where the robot plans from to [`MainControl::path_back`] when it has moved 3 cm
+    /// or more since the last point, keeping the last [`PATH_BACK`] points.
+    fn extend_path_back(&mut self) {
         if self.path_back.back().is_none_or(|p| p.dist(self.local.pos) >= 0.03) {
             if self.path_back.len() >= PATH_BACK {
                 self.path_back.pop_front();
             }
             self.path_back.push_back(self.local.pos);
         }
-        self.plans += 1;
-        self.events.push(MainEvent::Planned { config: self.config, estimate: est });
-        if self.plans > self.max_steps {
-            self.finish(Outcome::Timeout);
-            return;
-        }
-        if est.pos.dist(self.goal) <= self.goal_tolerance {
-            if let Some(last) = self.planner.final_step_sensed(&est, self.config, Some(&self.segs)) {
-                self.state = State::Track {
-                    from: self.local.pos,
-                    to: last.pos - offset,
-                    since: now,
-                    look: false,
-                    last: true,
-                    reverse: false,
-                };
-                return;
-            }
-        }
-        let esc = self.params.escape.clone();
-        let via = self.follow.as_ref().and_then(|f| f.aim(est.pos, &esc));
-        let mut r = self.planner.step_sensed(&est, self.config, via, Some(&self.segs));
+    }
+
+    /// Within the goal tolerance: tracks the planner's final step onto the target, if it
+    /// has one (`true`).
+    fn final_step(&mut self, now: f64, est: &Pose, offset: Vec2) -> bool {
+        let Some(last) = self.planner.final_step_sensed(est, self.config, Some(&self.segs)) else {
+            return false;
+        };
+        self.state = State::Track {
+            from: self.local.pos,
+            to: last.pos - offset,
+            since: now,
+            look: false,
+            last: true,
+            reverse: false,
+        };
+        true
+    }
+
+    /// The planner's step from `est` toward `via` (or the target). When it aims at where
+    /// the robot stands (the middle of a gap it has reached), it is asked again to head on
+    /// beyond it, toward the via-point or the target.
+    fn step_toward(&mut self, est: &Pose, via: Option<Vec2>) -> planner::StepResult {
+        let r = self.planner.step_sensed(est, self.config, via, Some(&self.segs));
         if r.next.is_some_and(|n| n.pos.dist(est.pos) < 0.03) && r.config == self.config {
-            // aiming at where it stands (the middle of a gap it has reached): head on
-            // beyond it, toward the via-point or the target
             let beyond = via.filter(|v| v.dist(est.pos) > 0.3).unwrap_or(self.goal);
-            r = self.planner.step_sensed(&est, self.config, Some(beyond), Some(&self.segs));
+            return self.planner.step_sensed(est, self.config, Some(beyond), Some(&self.segs));
         }
+        r
+    }
+
+    /// Starts a probe of a suspected gap, or else a scan toward the aim, when one is due and
+    /// its turns are clear (stopping first if the robot moves); `true` when it does.
+    fn scan_or_probe(
+        &mut self,
+        now: f64,
+        est: &Pose,
+        offset: Vec2,
+        via: Option<Vec2>,
+        r: &planner::StepResult,
+    ) -> bool {
         let probe = self.probe_due(now, est.pos, offset);
         let scan = probe
             .map(|p| (p.0, Some(p.1)))
-            .or_else(|| self.scan_due(est.pos, via.unwrap_or(self.goal), &r).map(|h| (h, None)));
-        if let Some((headings, probed)) = scan.filter(|(h, _)| self.turns_clear(h)) {
-            if self.moving() {
-                self.state = State::Stop;
-            } else {
-                match probed {
-                    Some(m) => {
-                        self.probed.retain(|&(_, t)| now - t < PROBE_AGAIN);
-                        self.probed.push((m, now));
-                        self.probes += 1;
-                    }
-                    None => self.scans += 1,
-                }
-                self.last_scan = self.travelled;
-                self.state = State::Scan { headings, k: 0, until: None };
-            }
-            return;
+            .or_else(|| self.scan_due(est.pos, via.unwrap_or(self.goal), r).map(|h| (h, None)));
+        let Some((headings, probed)) = scan.filter(|(h, _)| self.turns_clear(h)) else {
+            return false;
+        };
+        if self.moving() {
+            self.state = State::Stop;
+            return true;
         }
-        let mut trapped: Option<&'static str> = None;
+        match probed {
+            Some(m) => {
+                self.probed.retain(|&(_, t)| now - t < PROBE_AGAIN);
+                self.probed.push((m, now));
+                self.probes += 1;
+            }
+            None => self.scans += 1,
+        }
+        self.last_scan = self.travelled;
+        self.state = State::Scan { headings, k: 0, until: None };
+        true
+    }
+
+    /// Widens back only some way on from the last change of configuration: what the
+    /// rangers measure differs from one configuration to the next, so the choice could
+    /// flip back and forth on the spot. The move was cleared for the wider configuration,
+    /// so it is clear for this one too.
+    fn keep_width(&self, r: &mut planner::StepResult) {
         if r.config != self.config
             && self.allowed[r.config].half_width > self.allowed[self.config].half_width
             && self.travelled - self.last_transform < self.widen_after
         {
-            // widen back only some way on from the last change (what the rangers measure
-            // differs from one configuration to the next, the choice could flip back and
-            // forth on the spot); the move was cleared for the wider one, so it is clear
-            // for this one too
             r.config = self.config;
         }
-        if r.config != self.config {
-            if self.moving() {
-                self.state = State::Stop;
-            } else {
-                out.push(Message::ConfigurationCommand { target: self.robot_index[r.config] });
-                self.last_transform = self.travelled;
-                self.status = None;
-                self.state = State::Transform { target: r.config };
-            }
-            return;
+    }
+
+    /// Asks the drive for configuration `target` (stopping first if the robot moves).
+    fn change_configuration(&mut self, target: usize, out: &mut Vec<Message>) {
+        if self.moving() {
+            self.state = State::Stop;
+        } else {
+            out.push(Message::ConfigurationCommand { target: self.robot_index[target] });
+            self.last_transform = self.travelled;
+            self.status = None;
+            self.state = State::Transform { target };
         }
-        // a step of less than 3 cm (where the robot stands: a wider configuration's step
-        // kept for this one, or the middle of a gap it has reached) is no move; tracking it
-        // would turn toward an arbitrary heading and plan again on the spot, and the trap
-        // detector, fed by real steps only, would never see it
-        if let Some(n) =
-            r.next.filter(|n| n.pos.dist(est.pos) < 0.03 && wrap_angle(n.heading - est.heading).abs() > 0.05)
-        {
-            // a turn in place (onto a narrow gap's centre line)
-            if self.moving() {
-                self.state = State::Stop;
-            } else {
-                self.state = State::Turn { heading: wrap_angle(self.local.heading + (n.heading - est.heading)) };
-            }
-            return;
+    }
+
+    /// A step of less than 3 cm (where the robot stands: a wider configuration's step kept
+    /// for this one, or the middle of a gap it has reached) is no move; tracking it would
+    /// turn toward an arbitrary heading and plan again on the spot, and the trap detector,
+    /// fed by real steps only, would never see it. When such a step turns the robot
+    /// (onto a narrow gap's centre line), it turns in place (`true`).
+    fn turn_in_place(&mut self, r: &planner::StepResult, est: &Pose) -> bool {
+        let Some(n) = r.next.filter(|n| n.pos.dist(est.pos) < 0.03 && wrap_angle(n.heading - est.heading).abs() > 0.05)
+        else {
+            return false;
+        };
+        if self.moving() {
+            self.state = State::Stop;
+        } else {
+            self.state = State::Turn { heading: wrap_angle(self.local.heading + (n.heading - est.heading)) };
         }
-        match r.next.filter(|n| n.pos.dist(est.pos) >= 0.03) {
-            None => {
-                // no move: back off along the path it came by, one step at a time (where
-                // the robot has been is free, and its disc turns in place anywhere); a
-                // few times in a row, it is trapped
-                self.backoffs += 1;
-                let back = self.back_off_point(self.local.pos).filter(|_| self.backoffs <= MAX_BACKOFFS);
-                match back.and_then(|b| self.back_off_way(b).map(|reverse| (b, reverse))) {
-                    Some((back, reverse)) => {
-                        self.state = State::Track {
-                            from: self.local.pos,
-                            to: back,
-                            since: now,
-                            look: false,
-                            last: false,
-                            reverse,
-                        };
-                        return;
-                    }
-                    _ => {
-                        self.backoffs = 0;
-                        trapped = Some("no move");
-                        self.state = State::Look { until: now + self.params.dt };
-                    }
-                }
+        true
+    }
+
+    /// No move: backs off along the path the robot came by, one step at a time (where the
+    /// robot has been is free, and its disc turns in place anywhere), `true`. After
+    /// [`MAX_BACKOFFS`] in a row, or with no way back, it looks for a tick instead
+    /// (`false`: it is trapped).
+    fn back_off(&mut self, now: f64) -> bool {
+        self.backoffs += 1;
+        let back = self.back_off_point(self.local.pos).filter(|_| self.backoffs <= MAX_BACKOFFS);
+        match back.and_then(|b| self.back_off_way(b).map(|reverse| (b, reverse))) {
+            Some((back, reverse)) => {
+                self.state =
+                    State::Track { from: self.local.pos, to: back, since: now, look: false, last: false, reverse };
+                true
             }
-            Some(next) => {
+            _ => {
                 self.backoffs = 0;
-                let to = next.pos - offset;
-                let d = to - self.local.pos;
-                // the planner backs up with its heading turned away from the move
-                let reverse = d.norm() > 1e-9 && wrap_angle(next.heading - d.angle()).abs() > FRAC_PI_2;
-                let face = if reverse { wrap_angle(d.angle() + PI) } else { d.angle() };
-                let turn = if d.norm() > 1e-9 { wrap_angle(face - self.local.heading).abs() } else { 0.0 };
-                let look = turn > self.look_turn;
-                if look && self.moving() {
-                    self.state = State::Stop;
-                    return;
-                }
-                self.state = State::Track { from: self.local.pos, to, since: now, look, last: false, reverse };
-                if look {
-                    // only turning: the escape bookkeeping waits for the real step
-                    return;
-                }
+                self.state = State::Look { until: now + self.params.dt };
+                false
             }
         }
-        self.after_step(now, est.pos, trapped);
+    }
+
+    /// Tracks the planner's step to `to` (odometry frame), arriving with `heading`: in
+    /// reverse when the planner backs up (its heading turned away from the move), with a
+    /// look first when the step turns more than the look angle (stopping first if the
+    /// robot moves). `false` while only turning: the escape bookkeeping waits for the real
+    /// step.
+    fn track_step(&mut self, now: f64, to: Vec2, heading: f64) -> bool {
+        self.backoffs = 0;
+        let d = to - self.local.pos;
+        let reverse = d.norm() > 1e-9 && wrap_angle(heading - d.angle()).abs() > FRAC_PI_2;
+        let face = if reverse { wrap_angle(d.angle() + PI) } else { d.angle() };
+        let turn = if d.norm() > 1e-9 { wrap_angle(face - self.local.heading).abs() } else { 0.0 };
+        let look = turn > self.look_turn;
+        if look && self.moving() {
+            self.state = State::Stop;
+            return false;
+        }
+        self.state = State::Track { from: self.local.pos, to, since: now, look, last: false, reverse };
+        !look
     }
 
     /// The headings of a scan toward `aim` from `pos` when one is due (see
@@ -1658,9 +1761,33 @@ impl<'a> SonarSim<'a> {
         if self.outcome.is_some() {
             return self.outcome;
         }
-        let so = self.so;
         let t = self.time();
-        // the motor module: commands at their delivery times, then the drive to t
+        self.motor_module(t);
+        self.sensor_modules(t);
+        self.heartbeats(t);
+        // the main control module, its delay after the others
+        let tm = t + self.main_delay;
+        self.route(tm);
+        self.motor.advance(tm);
+        let sends = self.main.tick(tm, &self.main_inbox);
+        self.main_inbox.clear();
+        for m in &sends {
+            self.hub.send(tm, m);
+        }
+        self.record_pose(tm);
+        self.take_main_events();
+        self.k += 1;
+        self.outcome = match self.main.outcome() {
+            Some(o) => Some(o),
+            None if t > self.max_time => Some(Outcome::Timeout),
+            None => None,
+        };
+        self.outcome
+    }
+
+    /// The motor module at time `t`: the commands at their delivery times, then the drive
+    /// to `t`, and its reports onto the bus.
+    fn motor_module(&mut self, t: f64) {
         self.route(t);
         for (td, f) in std::mem::take(&mut self.motor_inbox) {
             self.motor.advance(td);
@@ -1672,7 +1799,12 @@ impl<'a> SonarSim<'a> {
         for m in self.motor.report() {
             self.hub.send(t, &m);
         }
-        // the sensor modules, at the true pose
+    }
+
+    /// The sensor modules at time `t`, at the true pose: the readings due onto the bus (the
+    /// sonar rays into the record too, when asked).
+    fn sensor_modules(&mut self, t: f64) {
+        let so = self.so;
         let truth = self.motor.drive.state.pose;
         let cfg_now = sensing_body(self.motor.drive.configuration(), so);
         self.events.clear();
@@ -1707,6 +1839,10 @@ impl<'a> SonarSim<'a> {
             };
             self.hub.send(t, &m);
         }
+    }
+
+    /// The other modules' heartbeats, once a second.
+    fn heartbeats(&mut self, t: f64) {
         if t >= self.next_heartbeat {
             for n in [node::MOTOR, node::SONAR, node::NAV] {
                 self.hub.send(t, &Message::Heartbeat { node: n, counter: self.motor.heartbeat, state: 0 });
@@ -1714,18 +1850,13 @@ impl<'a> SonarSim<'a> {
             self.motor.heartbeat = self.motor.heartbeat.wrapping_add(1);
             self.next_heartbeat += 1.0;
         }
-        // the main control module
-        let tm = t + self.main_delay;
-        self.route(tm);
-        self.motor.advance(tm);
-        let sends = self.main.tick(tm, &self.main_inbox);
-        self.main_inbox.clear();
-        for m in &sends {
-            self.hub.send(tm, m);
-        }
+    }
+
+    /// The record at time `tm`: the true pose whenever it or the configuration changed, so
+    /// the auditor sees every turn and drive the body made (with the main module's
+    /// estimate beside it).
+    fn record_pose(&mut self, tm: f64) {
         let truth = self.motor.drive.state.pose;
-        // the record: the true pose whenever it or the configuration changed, so the
-        // auditor sees every turn and drive the body made
         let config = self.main.config();
         let last = self.steps.last().unwrap();
         if last.pos().dist(truth.pos) > 1e-9
@@ -1737,6 +1868,12 @@ impl<'a> SonarSim<'a> {
             let e = self.main.estimate();
             self.sensed.push(SensedStep { estimate: [e.pos.x, e.pos.y, e.heading], sonar: vec![] });
         }
+    }
+
+    /// What the main module did this tick: the worst estimate error where it planned or
+    /// transformed, and its escapes (at the record's last step).
+    fn take_main_events(&mut self) {
+        let truth = self.motor.drive.state.pose;
         for ev in self.main.take_events() {
             match ev {
                 MainEvent::Planned { estimate, .. } | MainEvent::Transformed { estimate, .. } => {
@@ -1748,13 +1885,6 @@ impl<'a> SonarSim<'a> {
                 }
             }
         }
-        self.k += 1;
-        self.outcome = match self.main.outcome() {
-            Some(o) => Some(o),
-            None if t > self.max_time => Some(Outcome::Timeout),
-            None => None,
-        };
-        self.outcome
     }
 
     /// The record of the run so far (ended as timed out if it has not ended) and its bus
