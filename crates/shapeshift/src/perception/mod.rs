@@ -745,13 +745,31 @@ impl SonarMemory {
         out: &mut Vec<(u64, Vec2, Vec2)>,
     ) -> u64 {
         let local = Aabb { min: region.min - offset, max: region.max - offset };
-        let Some((x0, y0, x1, y1)) = self.cell_range(&local) else { return 0 };
+        let Some(range) = self.cell_range(&local) else { return 0 };
         let mut sn = self.since(now);
         if recall {
             sn.0 = (now - self.params.recall_lifetime) as f32;
         }
+        let (w, h) = self.collect_hits(sn, &local, offset, range);
+        if self.pts.is_empty() {
+            return 0;
+        }
+        self.join_neighbours(w as i64, h as i64);
+        self.chain_obstacles(w as i64, h as i64, out)
+    }
+
+    /// The hits alive (`sn`) in the cells `range` (x0, y0, x1, y1) and inside `local`
+    /// (local coordinates), into `pts` (world coordinates: plus `offset`) with each one's
+    /// cell of a local grid over the range (`pt_cell`) and each cell's hit
+    /// (`local_start`). Returns the local grid's width and height.
+    fn collect_hits(
+        &mut self,
+        sn: Since,
+        local: &Aabb,
+        offset: Vec2,
+        (x0, y0, x1, y1): (usize, usize, usize, usize),
+    ) -> (usize, usize) {
         let (w, h) = (x1 - x0 + 1, y1 - y0 + 1);
-        // the hits, and a local grid of which hit is in each cell
         self.pts.clear();
         self.pt_cell.clear();
         self.local_start.clear();
@@ -773,12 +791,14 @@ impl SonarMemory {
                 }
             }
         }
+        (w, h)
+    }
+
+    /// Groups the collected hits into obstacles: hits in neighbouring cells of the local
+    /// grid (`wi` by `hi`, eight-neighbourhood) belong to one, by union-find; `parent`
+    /// then holds each hit's obstacle (its lowest-numbered hit).
+    fn join_neighbours(&mut self, wi: i64, hi: i64) {
         let n = self.pts.len();
-        if n == 0 {
-            return 0;
-        }
-        let (wi, hi) = (w as i64, h as i64);
-        // union-find over neighbouring cells
         self.parent.clear();
         self.parent.extend(0..n as u32);
         fn find(parent: &mut [u32], mut a: u32) -> u32 {
@@ -812,8 +832,14 @@ impl SonarMemory {
             let r = find(&mut self.parent, a as u32);
             self.parent[a] = r;
         }
-        // obstacles in order of their first hit; each walked into chains from its
-        // extremities (farthest from its centroid first)
+    }
+
+    /// The obstacles in order of their first hit, each walked into chains from its
+    /// extremities (farthest from its centroid first), each chain simplified and appended
+    /// to `out` as segments keyed obstacle number times 2^32 plus the segment's number.
+    /// Returns the number of obstacles.
+    fn chain_obstacles(&mut self, wi: i64, hi: i64, out: &mut Vec<(u64, Vec2, Vec2)>) -> u64 {
+        let n = self.pts.len();
         self.order.clear();
         self.order.extend(0..n as u32);
         let parent = &self.parent;
@@ -825,18 +851,7 @@ impl SonarMemory {
         let mut chain_pts: Vec<Vec2> = Vec::new();
         let mut simplified: Vec<Vec2> = Vec::new();
         while s < n {
-            let root = self.parent[self.order[s] as usize];
-            let mut e = s;
-            let mut cen = Vec2::default();
-            while e < n && self.parent[self.order[e] as usize] == root {
-                cen += self.pts[self.order[e] as usize];
-                e += 1;
-            }
-            cen = cen * (1.0 / (e - s) as f64);
-            let pts = &self.pts;
-            self.order[s..e].sort_unstable_by(|&a, &b| {
-                (pts[b as usize] - cen).norm2().total_cmp(&(pts[a as usize] - cen).norm2()).then(a.cmp(&b))
-            });
+            let e = self.sort_from_extremities(s);
             let mut k: u64 = 0;
             let mut next_start = s;
             loop {
@@ -846,40 +861,56 @@ impl SonarMemory {
                 if next_start >= e {
                     break;
                 }
-                let start = self.order[next_start] as usize;
-                self.used[start] = true;
-                self.chain.clear();
-                self.chain.push_back(start as u32);
-                // grow at the back, then at the front, by the nearest unused neighbour
-                for back in [true, false] {
-                    loop {
-                        let end = if back { *self.chain.back().unwrap() } else { *self.chain.front().unwrap() };
-                        let Some(nb) = self.nearest_unused(end as usize, wi, hi) else { break };
-                        self.used[nb] = true;
-                        if back {
-                            self.chain.push_back(nb as u32);
-                        } else {
-                            self.chain.push_front(nb as u32);
-                        }
-                    }
-                }
+                self.grow_chain(self.order[next_start] as usize, wi, hi);
                 chain_pts.clear();
                 chain_pts.extend(self.chain.iter().map(|&a| self.pts[a as usize]));
                 simplify(&chain_pts, self.params.simplify, &mut simplified);
-                if simplified.len() == 1 {
-                    out.push(((id << 32) | k, simplified[0], simplified[0]));
-                    k += 1;
-                } else {
-                    for seg in simplified.windows(2) {
-                        out.push(((id << 32) | k, seg[0], seg[1]));
-                        k += 1;
-                    }
-                }
+                k = push_chain(id, k, &simplified, out);
             }
             id += 1;
             s = e;
         }
         id
+    }
+
+    /// Sorts the hits of the obstacle whose first hit is at `order[s]` (the run of `order`
+    /// from `s` with the same root) farthest from their centroid first; returns the run's
+    /// end.
+    fn sort_from_extremities(&mut self, s: usize) -> usize {
+        let n = self.order.len();
+        let root = self.parent[self.order[s] as usize];
+        let mut e = s;
+        let mut cen = Vec2::default();
+        while e < n && self.parent[self.order[e] as usize] == root {
+            cen += self.pts[self.order[e] as usize];
+            e += 1;
+        }
+        cen = cen * (1.0 / (e - s) as f64);
+        let pts = &self.pts;
+        self.order[s..e].sort_unstable_by(|&a, &b| {
+            (pts[b as usize] - cen).norm2().total_cmp(&(pts[a as usize] - cen).norm2()).then(a.cmp(&b))
+        });
+        e
+    }
+
+    /// A chain of hits from `start` into `chain`: grown at the back, then at the front,
+    /// by the nearest unused neighbour, each hit taken marked used.
+    fn grow_chain(&mut self, start: usize, wi: i64, hi: i64) {
+        self.used[start] = true;
+        self.chain.clear();
+        self.chain.push_back(start as u32);
+        for back in [true, false] {
+            loop {
+                let end = if back { *self.chain.back().unwrap() } else { *self.chain.front().unwrap() };
+                let Some(nb) = self.nearest_unused(end as usize, wi, hi) else { break };
+                self.used[nb] = true;
+                if back {
+                    self.chain.push_back(nb as u32);
+                } else {
+                    self.chain.push_front(nb as u32);
+                }
+            }
+        }
     }
 
     /// The nearest unused hit in the eight cells around hit `a`'s.
@@ -909,6 +940,21 @@ impl SonarMemory {
         }
         best.map(|(_, b)| b)
     }
+}
+
+/// Appends a simplified chain to `out` as obstacle `id`'s segments from number `k` on (a
+/// chain of one point as a segment of zero length); returns the next segment number.
+fn push_chain(id: u64, mut k: u64, simplified: &[Vec2], out: &mut Vec<(u64, Vec2, Vec2)>) -> u64 {
+    if simplified.len() == 1 {
+        out.push(((id << 32) | k, simplified[0], simplified[0]));
+        k += 1;
+    } else {
+        for seg in simplified.windows(2) {
+            out.push(((id << 32) | k, seg[0], seg[1]));
+            k += 1;
+        }
+    }
+    k
 }
 
 /// Simplifies the polyline `pts` into `out`: greedily, each kept vertex is followed by
