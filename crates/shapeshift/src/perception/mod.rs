@@ -558,6 +558,11 @@ impl SonarMemory {
         (j / BLOCK) * self.bx + i / BLOCK
     }
 
+    /// Adds the arc of a return of range `r` from a ranger at `apex` facing `u` with cone
+    /// `half_angle`: samples along the arc (widened by `arc_widen_deg`) refresh the hits
+    /// they meet, confirm those seen from elsewhere, and add tentative hits elsewhere; see
+    /// [`SonarMemory::judge_arc`] for arcs that contradict the free marks or are explained
+    /// by a known surface.
     fn add_arc(&mut self, t: f64, apex: Vec2, u: Vec2, half_angle: f64, r: f64) {
         let p = &self.params;
         let half = half_angle + p.arc_widen_deg.to_radians();
@@ -571,47 +576,14 @@ impl SonarMemory {
         let base2 = (p.confirm_baseline * p.confirm_baseline) as f32;
         let (ax, ay) = (apex.x as f32, apex.y as f32);
         let nx = self.nx;
-        let step = 2.0 * half / (n - 1) as f64;
-        let (rs, rc) = step.sin_cos();
-        let turn = |d: Vec2| Vec2::new(d.x * rc - d.y * rs, d.x * rs + d.y * rc);
-        // the echo came from somewhere on the arc. If every sample lies on a cell marked
-        // free, the marks are wrong (a wall carved by a dropout, a drifted estimate): the
-        // return wins over them. If a sample lies on a hit seen again from elsewhere often
-        // enough, that surface explains the echo: the rest of the arc is not added.
-        let explain = p.explained_by;
-        let mut dir = Vec2::from_angle(base - half);
-        let (mut contradicted, mut explained) = (true, false);
-        for k in 0..n {
-            if k > 0 {
-                dir = turn(dir);
-            }
-            let q = apex + dir * r;
-            let Some((i, j)) = self.cell_ij(q) else {
-                contradicted = false;
-                continue;
-            };
-            let free = self.cells[j * nx + i].free > free_since;
-            if !free {
-                contradicted = false;
-                if explain > 0 {
-                    if let Some((c, s, _)) = self.nearest_hit(i, j, q, merge2, sn) {
-                        explained |= self.cells[c].hits[s].seen >= explain;
-                    }
-                }
-            }
-        }
+        let (contradicted, explained) = self.judge_arc(arc_points(apex, base, half, r, n), free_since, merge2, sn);
         if contradicted {
             self.stats.contradicted += 1;
         }
         if explained {
             self.stats.explained += 1;
         }
-        let mut dir = Vec2::from_angle(base - half);
-        for k in 0..n {
-            if k > 0 {
-                dir = turn(dir);
-            }
-            let q = apex + dir * r;
+        for q in arc_points(apex, base, half, r, n) {
             let Some((i, j)) = self.cell_ij(q) else { continue };
             if contradicted {
                 self.cells[j * nx + i].free = f32::NEG_INFINITY;
@@ -628,37 +600,71 @@ impl SonarMemory {
                 continue;
             }
             self.stats.samples += 1;
-            let (qx, qy) = (q.x as f32, q.y as f32);
-            if let Some((c, s, _)) = found {
-                let h = &mut self.cells[c].hits[s];
-                // from elsewhere, it is confirmed
-                if (h.ax - ax).powi(2) + (h.ay - ay).powi(2) >= base2 {
-                    h.seen = h.seen.saturating_add(1);
-                    h.ax = ax;
-                    h.ay = ay;
+            let h = match found {
+                Some((c, s, _)) => &mut self.cells[c].hits[s],
+                None => {
+                    self.add_hit(i, j, Hit { x: q.x as f32, y: q.y as f32, t: tf, ax, ay, seen: 0 }, sn);
+                    continue;
                 }
-                h.t = h.t.max(tf);
+            };
+            // from elsewhere, it is confirmed
+            if (h.ax - ax).powi(2) + (h.ay - ay).powi(2) >= base2 {
+                h.seen = h.seen.saturating_add(1);
+                h.ax = ax;
+                h.ay = ay;
+            }
+            h.t = h.t.max(tf);
+        }
+    }
+
+    /// What an arc's samples `points` say about the memory: contradicted (`.0`) when every
+    /// sample lies in the grid on a cell marked free since `free_since` (the marks are
+    /// wrong, a wall carved by a dropout or a drifted estimate: the return wins over
+    /// them); explained (`.1`) when a sample lies on a hit seen again from elsewhere at
+    /// least [`MemoryParams::explained_by`] times (that surface explains the echo: the rest
+    /// of the arc adds no hits).
+    fn judge_arc(&self, points: impl Iterator<Item = Vec2>, free_since: f32, merge2: f32, sn: Since) -> (bool, bool) {
+        let explain = self.params.explained_by;
+        let (mut contradicted, mut explained) = (true, false);
+        for q in points {
+            let Some((i, j)) = self.cell_ij(q) else {
+                contradicted = false;
                 continue;
-            }
-            // a free slot, or the oldest tentative or expired one; a live confirmed hit stays
-            let cell = &mut self.cells[j * nx + i];
-            let mut slot = None;
-            for (s, h) in cell.hits.iter().enumerate() {
-                if !h.alive(sn) {
-                    slot = Some(s);
-                    break;
-                }
-                if h.seen == 0 && slot.is_none_or(|o: usize| h.t < cell.hits[o].t) {
-                    slot = Some(s);
+            };
+            let free = self.cells[j * self.nx + i].free > free_since;
+            if !free {
+                contradicted = false;
+                if explain > 0 {
+                    if let Some((c, s, _)) = self.nearest_hit(i, j, q, merge2, sn) {
+                        explained |= self.cells[c].hits[s].seen >= explain;
+                    }
                 }
             }
-            if let Some(s) = slot {
-                let was_empty = cell.hits[s].t == f32::NEG_INFINITY;
-                cell.hits[s] = Hit { x: qx, y: qy, t: tf, ax, ay, seen: 0 };
-                if was_empty {
-                    let b = self.block_of(i, j);
-                    self.blocks[b] = self.blocks[b].saturating_add(1);
-                }
+        }
+        (contradicted, explained)
+    }
+
+    /// Puts the new tentative hit `hit` into cell `(i, j)`: in a free slot, or over the
+    /// oldest tentative or expired one (`sn`); a live confirmed hit stays, and with no
+    /// such slot the hit is not kept.
+    fn add_hit(&mut self, i: usize, j: usize, hit: Hit, sn: Since) {
+        let cell = &mut self.cells[j * self.nx + i];
+        let mut slot = None;
+        for (s, h) in cell.hits.iter().enumerate() {
+            if !h.alive(sn) {
+                slot = Some(s);
+                break;
+            }
+            if h.seen == 0 && slot.is_none_or(|o: usize| h.t < cell.hits[o].t) {
+                slot = Some(s);
+            }
+        }
+        if let Some(s) = slot {
+            let was_empty = cell.hits[s].t == f32::NEG_INFINITY;
+            cell.hits[s] = hit;
+            if was_empty {
+                let b = self.block_of(i, j);
+                self.blocks[b] = self.blocks[b].saturating_add(1);
             }
         }
     }
@@ -940,6 +946,21 @@ impl SonarMemory {
         }
         best.map(|(_, b)| b)
     }
+}
+
+/// The `n` sample points of an arc of radius `r` about `apex`, from heading
+/// `base - half` to `base + half` in equal turns (each sample's direction is the last
+/// one's turned by the step, so the arc costs one sine and cosine).
+fn arc_points(apex: Vec2, base: f64, half: f64, r: f64, n: usize) -> impl Iterator<Item = Vec2> {
+    let step = 2.0 * half / (n - 1) as f64;
+    let (rs, rc) = step.sin_cos();
+    let mut dir = Vec2::from_angle(base - half);
+    (0..n).map(move |k| {
+        if k > 0 {
+            dir = Vec2::new(dir.x * rc - dir.y * rs, dir.x * rs + dir.y * rc);
+        }
+        apex + dir * r
+    })
 }
 
 /// Appends a simplified chain to `out` as obstacle `id`'s segments from number `k` on (a
