@@ -4,7 +4,7 @@
 //! queries: every obstacle and wall is checked against every step segment with kernels
 //! written here.
 
-use crate::record::{Outcome, RunRecord};
+use crate::record::{Outcome, RunRecord, Step};
 use crate::robot::Configuration;
 use crate::scenario::Scenario;
 
@@ -325,22 +325,43 @@ impl Rect {
 pub fn verify_with(scenario: &Scenario, record: &RunRecord, body: BodyModel) -> Vec<Violation> {
     let mut out = Vec::new();
     let mut bad = |step: Option<usize>, message: String| out.push(Violation { step, message });
-    let steps = &record.steps;
-    if steps.is_empty() {
+    if record.steps.is_empty() {
         bad(None, "the record has no steps".into());
         return out;
     }
-    let polys: Vec<Vec<P>> =
-        scenario.world.obstacles.iter().map(|o| o.points.iter().map(|p| (p.x, p.y)).collect()).collect();
-    let b = scenario.world.bounds;
-    let audit = Audit {
-        boxes: polys.iter().map(|p| bounding_box(p)).collect(),
-        polys,
-        bounds: ((b.min.x, b.min.y), (b.max.x, b.max.y)),
-    };
+    start_problems(scenario, record, &mut bad);
+    // a non-finite number ends the audit: what follows cannot be measured
+    if let Some((length, transformations)) = audit_steps(scenario, record, body, &mut bad) {
+        summary_problems(scenario, record, length, &transformations, &mut bad);
+    }
+    out
+}
+
+/// Where a violation goes: the step it is at, if any, and the message.
+type Bad<'a> = dyn FnMut(Option<usize>, String) + 'a;
+
+/// A change of configuration the steps make: at step, from, to.
+type Change = (usize, String, String);
+
+impl Audit {
+    /// The scenario's obstacles and walls.
+    fn of(scenario: &Scenario) -> Audit {
+        let polys: Vec<Vec<P>> =
+            scenario.world.obstacles.iter().map(|o| o.points.iter().map(|p| (p.x, p.y)).collect()).collect();
+        let b = scenario.world.bounds;
+        Audit {
+            boxes: polys.iter().map(|p| bounding_box(p)).collect(),
+            polys,
+            bounds: ((b.min.x, b.min.y), (b.max.x, b.max.y)),
+        }
+    }
+}
+
+/// The first step is the scenario's start, at time 0, in the initial configuration, and
+/// the record claims the scenario's configurations.
+fn start_problems(scenario: &Scenario, record: &RunRecord, bad: &mut Bad) {
     let allowed = &scenario.configurations;
-    // start pose and configuration
-    let s0 = &steps[0];
+    let s0 = &record.steps[0];
     if (s0.x - scenario.start.x).abs() > 1e-9 || (s0.y - scenario.start.y).abs() > 1e-9 {
         bad(
             Some(0),
@@ -366,60 +387,38 @@ pub fn verify_with(scenario: &Scenario, record: &RunRecord, body: BodyModel) -> 
     if record.configurations != *allowed {
         bad(None, format!("claims configurations {:?}, the scenario allows {:?}", record.configurations, allowed));
     }
+}
 
+/// Every step: finite, in a configuration of the robot that the scenario allows, not back
+/// in time, changing configuration only standing, no longer than [`MAX_STEP`], and its
+/// motion to the next clear of obstacles and walls for `body`. Returns the path's length
+/// and the changes of configuration, `None` at a non-finite number.
+fn audit_steps(scenario: &Scenario, record: &RunRecord, body: BodyModel, bad: &mut Bad) -> Option<(f64, Vec<Change>)> {
+    let audit = Audit::of(scenario);
+    let steps = &record.steps;
     let mut length = 0.0;
     let mut transformations = Vec::new();
     for (i, s) in steps.iter().enumerate() {
         if ![s.t, s.x, s.y, s.heading].iter().all(|v| v.is_finite()) {
             bad(Some(i), "non-finite number".into());
-            return out;
+            return None;
         }
-        if scenario.robot.get(&s.configuration).is_none() {
-            let known: Vec<&str> = scenario.robot.configurations.iter().map(|c| c.name.as_str()).collect();
-            bad(
-                Some(i),
-                format!("configuration {:?} is not one of the robot's ({})", s.configuration, known.join(", ")),
-            );
-            continue;
-        }
-        if !allowed.contains(&s.configuration) {
-            bad(Some(i), format!("configuration {} is not allowed here", s.configuration));
+        if !configuration_allowed(scenario, i, &s.configuration, bad) {
             continue;
         }
         if i > 0 {
-            let prev = &steps[i - 1];
-            if s.t < prev.t {
-                bad(Some(i), format!("time runs backwards: {} after {}", s.t, prev.t));
-            }
-            if s.configuration != prev.configuration {
-                transformations.push((i, prev.configuration.clone(), s.configuration.clone()));
-                // a transformation is made standing: a new pose at the same place
-                let moved = ((s.x - prev.x).powi(2) + (s.y - prev.y).powi(2)).sqrt();
-                if moved > 1e-9 {
-                    bad(
-                        Some(i),
-                        format!(
-                            "changes configuration from {} to {} while moving ({moved:.4} m from step {}): \
-                             a transformation is made standing",
-                            prev.configuration,
-                            s.configuration,
-                            i - 1
-                        ),
-                    );
-                }
+            if let Some(change) = change_problems(&steps[i - 1], s, i, bad) {
+                transformations.push(change);
             }
         }
         let here = (s.x, s.y);
-        let (seg_end, cfg_name) = match steps.get(i + 1) {
-            Some(n) => ((n.x, n.y), &s.configuration),
-            None => (here, &s.configuration),
-        };
+        let seg_end = steps.get(i + 1).map_or(here, |n| (n.x, n.y));
         let len = ((seg_end.0 - here.0).powi(2) + (seg_end.1 - here.1).powi(2)).sqrt();
         length += len;
         if len > MAX_STEP + 1e-9 {
             bad(Some(i), format!("step of {len:.4} m is longer than {MAX_STEP} m"));
         }
-        let Some(cfg) = scenario.robot.get(cfg_name) else { continue };
+        let Some(cfg) = scenario.robot.get(&s.configuration) else { continue };
         let next = steps.get(i + 1).map(|n| ((n.x, n.y), n.heading));
         let problem = match body {
             BodyModel::Disc => audit.disc_motion(here, seg_end, cfg.half_width),
@@ -430,10 +429,57 @@ pub fn verify_with(scenario: &Scenario, record: &RunRecord, body: BodyModel) -> 
             bad(Some(i), format!("{seg} {message}"));
         }
     }
-    // transformations: the pose where the robot changes is checked for the new configuration
-    // by its outgoing segment above, and for the old one by the incoming segment.
-    let claimed: Vec<(usize, String, String)> =
-        record.transformations.iter().map(|t| (t.step, t.from.clone(), t.to.clone())).collect();
+    Some((length, transformations))
+}
+
+/// Whether step `i`'s configuration `name` is one of the robot's and allowed by the
+/// scenario (else a violation).
+fn configuration_allowed(scenario: &Scenario, i: usize, name: &str, bad: &mut Bad) -> bool {
+    if scenario.robot.get(name).is_none() {
+        let known: Vec<&str> = scenario.robot.configurations.iter().map(|c| c.name.as_str()).collect();
+        bad(Some(i), format!("configuration {name:?} is not one of the robot's ({})", known.join(", ")));
+        return false;
+    }
+    if !scenario.configurations.iter().any(|c| c == name) {
+        bad(Some(i), format!("configuration {name} is not allowed here"));
+        return false;
+    }
+    true
+}
+
+/// From step `prev` to step `s` (number `i`): time does not run backwards, and a change
+/// of configuration (returned) is made standing: a new pose at the same place.
+fn change_problems(prev: &Step, s: &Step, i: usize, bad: &mut Bad) -> Option<Change> {
+    if s.t < prev.t {
+        bad(Some(i), format!("time runs backwards: {} after {}", s.t, prev.t));
+    }
+    if s.configuration == prev.configuration {
+        return None;
+    }
+    let moved = ((s.x - prev.x).powi(2) + (s.y - prev.y).powi(2)).sqrt();
+    if moved > 1e-9 {
+        bad(
+            Some(i),
+            format!(
+                "changes configuration from {} to {} while moving ({moved:.4} m from step {}): \
+                 a transformation is made standing",
+                prev.configuration,
+                s.configuration,
+                i - 1
+            ),
+        );
+    }
+    Some((i, prev.configuration.clone(), s.configuration.clone()))
+}
+
+/// What the record claims of the whole run against its steps: the transformations (the
+/// steps' `transformations`), the escapes' steps, the path length (`length`), the travel
+/// time, and the target reached within the tolerance.
+fn summary_problems(scenario: &Scenario, record: &RunRecord, length: f64, transformations: &[Change], bad: &mut Bad) {
+    let steps = &record.steps;
+    // the pose where the robot changes is checked for the new configuration by its
+    // outgoing segment, and for the old one by the incoming segment
+    let claimed: Vec<Change> = record.transformations.iter().map(|t| (t.step, t.from.clone(), t.to.clone())).collect();
     if claimed != transformations {
         bad(None, format!("transformations listed {:?} but the steps change at {:?}", claimed, transformations));
     }
@@ -459,7 +505,6 @@ pub fn verify_with(scenario: &Scenario, record: &RunRecord, body: BodyModel) -> 
             ),
         );
     }
-    out
 }
 
 #[cfg(test)]
