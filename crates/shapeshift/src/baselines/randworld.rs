@@ -169,143 +169,207 @@ fn hull(mut p: Vec<Vec2>) -> Vec<Vec2> {
 
 /// Draws the world of `spec` for `seed`, named `name`.
 pub fn generate(spec: &RandomSpec, seed: u64, name: &str) -> Result<RandomWorld, String> {
-    let robot = Robot::default();
-    let params = PlannerParams::default();
-    let mut confs = Vec::new();
-    for n in &spec.configurations {
-        confs.push(robot.get(n).ok_or_else(|| format!("unknown configuration '{n}'"))?.clone());
-    }
-    if confs.is_empty() {
-        return Err("no configurations".into());
-    }
-    if !(spec.density.is_finite() && (0.0..0.5).contains(&spec.density)) {
-        return Err(format!("density must be in [0, 0.5), got {}", spec.density));
-    }
-    if !(spec.discs.is_finite() && (0.0..=1.0).contains(&spec.discs)) {
-        return Err(format!("discs must be in [0, 1], got {}", spec.discs));
-    }
-    let (w, h) = (spec.width, spec.height);
-    if !(w >= 12.0 && h >= 6.0 && w.is_finite() && h.is_finite()) {
-        return Err("the world must be at least 12 x 6 m".into());
-    }
-    // classes, widest first
-    let mut by_width: Vec<usize> = (0..confs.len()).collect();
-    by_width.sort_by(|&a, &b| confs[b].half_width.total_cmp(&confs[a].half_width));
-    let bands: Vec<(f64, f64, String)> = by_width
-        .iter()
-        .enumerate()
-        .map(|(k, &c)| {
-            let wider = (k > 0).then(|| confs[by_width[k - 1]].half_width);
-            let (lo, hi) = passage_band(confs[c].half_width, wider, &params, 0.01);
-            (lo, hi, confs[c].name.clone())
-        })
-        .collect();
-    let widest = confs[by_width[0]].half_width;
-    let mut key = format!("{}|{}|{}|{}|{}|{}", w, h, spec.density, spec.configurations.join(","), spec.barriers, seed);
-    if spec.discs > 0.0 {
-        key.push_str(&format!("|discs {}", spec.discs));
-    }
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(fnv(&key) ^ seed.wrapping_mul(0x9E3779B97F4A7C15));
-    let thick = 0.4;
+    let layout = Layout::new(spec)?;
+    let mut rng = stream(spec, seed);
     for attempt in 1..=spec.max_attempts.max(1) {
-        let start = Vec2::new(2.0, rng.gen_range(3.0..h - 3.0));
-        let goal = Vec2::new(w - 2.0, rng.gen_range(3.0..h - 3.0));
-        let mut obstacles: Vec<Vec<Vec2>> = Vec::new();
-        let mut gaps_out = Vec::new();
-        let mut barrier_x = Vec::new();
-        for k in 0..spec.barriers {
-            let x = w * (k + 1) as f64 / (spec.barriers + 1) as f64 + rng.gen_range(-1.0..1.0);
-            barrier_x.push(x);
-            // gaps: class, width, then non-overlapping centres at least 2 m apart
-            let mut gaps: Vec<(f64, f64, String)> = Vec::new(); // (centre, width, class)
-            let mut tries = 0;
-            while gaps.len() < spec.gaps_per_barrier.max(1) && tries < 1000 {
-                tries += 1;
-                let (lo, hi, cls) = &bands[rng.gen_range(0..bands.len())];
-                let width = if hi > lo { rng.gen_range(*lo..*hi) } else { *lo };
-                let y = rng.gen_range(1.5 + width / 2.0..h - 1.5 - width / 2.0);
-                if gaps.iter().all(|g| (g.0 - y).abs() - (g.1 + width) / 2.0 >= 2.0) {
-                    gaps.push((y, width, cls.clone()));
-                }
-            }
-            gaps.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let mut y0 = 0.0;
-            for g in &gaps {
-                let y1 = g.0 - g.1 / 2.0;
-                obstacles.push(vec![
-                    Vec2::new(x, y0),
-                    Vec2::new(x + thick, y0),
-                    Vec2::new(x + thick, y1),
-                    Vec2::new(x, y1),
-                ]);
-                y0 = g.0 + g.1 / 2.0;
-            }
-            obstacles.push(vec![Vec2::new(x, y0), Vec2::new(x + thick, y0), Vec2::new(x + thick, h), Vec2::new(x, h)]);
-            gaps_out.push(gaps.iter().map(|g| (g.1, g.2.clone())).collect::<Vec<_>>());
-        }
-        // clutter
-        let target = spec.density * w * h;
-        let mut area = 0.0;
-        let mut boxes: Vec<Aabb> = Vec::new();
-        let keep_off = widest + 1.0;
-        let mut tries = 0;
-        while area < target && tries < 20_000 {
-            tries += 1;
-            let c = Vec2::new(rng.gen_range(3.0..w - 3.0), rng.gen_range(0.5..h - 0.5));
-            let poly = if spec.discs > 0.0 && rng.gen_bool(spec.discs.min(1.0)) {
-                disc(&mut rng, c)
-            } else {
-                convex(&mut rng, c)
-            };
-            if poly.len() < 3 || signed_area2(&poly).abs() < 0.1 {
-                continue;
-            }
-            let b = Aabb::of_points(&poly);
-            let inside = b.min.x > 0.3 && b.min.y > 0.3 && b.max.x < w - 0.3 && b.max.y < h - 0.3;
-            let off_barriers = barrier_x.iter().all(|&x| b.max.x < x - 1.0 || b.min.x > x + thick + 1.0);
-            let off_ends = !b.inflated(keep_off).contains(start) && !b.inflated(keep_off).contains(goal);
-            let apart = boxes.iter().all(|o| !o.inflated(0.1).overlaps(&b));
-            if inside && off_barriers && off_ends && apart {
-                area += signed_area2(&poly).abs() / 2.0;
-                boxes.push(b);
-                obstacles.push(poly);
-            }
-        }
-        let mut text = String::new();
-        writeln!(text, "name = \"{name}\"").unwrap();
-        let classes: Vec<String> = gaps_out
-            .iter()
-            .map(|g| g.iter().map(|(wd, c)| format!("{c} {wd:.3}")).collect::<Vec<_>>().join(", "))
-            .collect();
-        writeln!(
-            text,
-            "description = \"random world, seed {seed}, attempt {attempt}: clutter density {:.3} (asked {}), gaps {}\"",
-            area / (w * h),
-            spec.density,
-            classes.join(" | ")
-        )
-        .unwrap();
-        writeln!(text, "bounds = [0.0, 0.0, {}, {}]", f(w), f(h)).unwrap();
-        writeln!(text, "start = [{}, {}]", f(start.x), f(start.y)).unwrap();
-        writeln!(text, "goal = [{}, {}]", f(goal.x), f(goal.y)).unwrap();
-        let names: Vec<String> = spec.configurations.iter().map(|c| format!("\"{c}\"")).collect();
-        writeln!(text, "configurations = [{}]", names.join(", ")).unwrap();
-        for o in &obstacles {
-            let pts: Vec<String> = o.iter().map(|p| format!("[{}, {}]", f(p.x), f(p.y))).collect();
-            writeln!(text, "\n[[obstacles]]\npoints = [{}]", pts.join(", ")).unwrap();
-        }
+        let draft = layout.draw(&mut rng);
+        let text = layout.scenario_text(name, seed, attempt, &draft);
         let Ok(sc) = Scenario::from_toml(&text, name) else { continue };
         if let Some(p) = shortest_path(&sc, &ReferenceOptions::default()) {
             return Ok(RandomWorld {
                 scenario: sc,
                 optimal_length: p.length,
                 attempts: attempt,
-                actual_density: area / (w * h),
-                gaps: gaps_out,
+                actual_density: draft.area / (layout.w * layout.h),
+                gaps: draft.gaps,
             });
         }
     }
     Err(format!("no solvable world in {} attempts", spec.max_attempts))
+}
+
+/// A barrier's thickness, metres.
+const THICK: f64 = 0.4;
+
+/// The random stream of `spec` and `seed`: seeded from both, so that another spec gives
+/// another world for the same seed.
+fn stream(spec: &RandomSpec, seed: u64) -> rand_chacha::ChaCha8Rng {
+    let (w, h) = (spec.width, spec.height);
+    let mut key = format!("{}|{}|{}|{}|{}|{}", w, h, spec.density, spec.configurations.join(","), spec.barriers, seed);
+    if spec.discs > 0.0 {
+        key.push_str(&format!("|discs {}", spec.discs));
+    }
+    rand_chacha::ChaCha8Rng::seed_from_u64(fnv(&key) ^ seed.wrapping_mul(0x9E3779B97F4A7C15))
+}
+
+/// What every attempt of a spec draws from: the spec, the world's size, the gap width
+/// band of each class (lower, upper, class name; widest class first) and the widest
+/// configuration's half-width.
+struct Layout<'a> {
+    spec: &'a RandomSpec,
+    w: f64,
+    h: f64,
+    bands: Vec<(f64, f64, String)>,
+    widest: f64,
+}
+
+/// One attempt's world: the start, the goal, the obstacles (barriers' walls, then
+/// clutter), each barrier's gaps (width and class, bottom to top) and x, and the
+/// clutter's area.
+struct Draft {
+    start: Vec2,
+    goal: Vec2,
+    obstacles: Vec<Vec<Vec2>>,
+    gaps: Vec<Vec<(f64, String)>>,
+    barrier_x: Vec<f64>,
+    area: f64,
+}
+
+impl<'a> Layout<'a> {
+    /// Checks `spec` (configurations of the default robot, density, discs, size) and
+    /// sizes the gap classes by [`passage_band`] with the default coefficients.
+    fn new(spec: &'a RandomSpec) -> Result<Self, String> {
+        let robot = Robot::default();
+        let params = PlannerParams::default();
+        let mut confs = Vec::new();
+        for n in &spec.configurations {
+            confs.push(robot.get(n).ok_or_else(|| format!("unknown configuration '{n}'"))?.clone());
+        }
+        if confs.is_empty() {
+            return Err("no configurations".into());
+        }
+        if !(spec.density.is_finite() && (0.0..0.5).contains(&spec.density)) {
+            return Err(format!("density must be in [0, 0.5), got {}", spec.density));
+        }
+        if !(spec.discs.is_finite() && (0.0..=1.0).contains(&spec.discs)) {
+            return Err(format!("discs must be in [0, 1], got {}", spec.discs));
+        }
+        let (w, h) = (spec.width, spec.height);
+        if !(w >= 12.0 && h >= 6.0 && w.is_finite() && h.is_finite()) {
+            return Err("the world must be at least 12 x 6 m".into());
+        }
+        // classes, widest first
+        let mut by_width: Vec<usize> = (0..confs.len()).collect();
+        by_width.sort_by(|&a, &b| confs[b].half_width.total_cmp(&confs[a].half_width));
+        let bands = by_width
+            .iter()
+            .enumerate()
+            .map(|(k, &c)| {
+                let wider = (k > 0).then(|| confs[by_width[k - 1]].half_width);
+                let (lo, hi) = passage_band(confs[c].half_width, wider, &params, 0.01);
+                (lo, hi, confs[c].name.clone())
+            })
+            .collect();
+        Ok(Layout { spec, w, h, bands, widest: confs[by_width[0]].half_width })
+    }
+
+    /// One attempt: the start and goal heights, the barriers, then the clutter.
+    fn draw(&self, rng: &mut impl Rng) -> Draft {
+        let (w, h) = (self.w, self.h);
+        let start = Vec2::new(2.0, rng.gen_range(3.0..h - 3.0));
+        let goal = Vec2::new(w - 2.0, rng.gen_range(3.0..h - 3.0));
+        let mut d = Draft { start, goal, obstacles: Vec::new(), gaps: Vec::new(), barrier_x: Vec::new(), area: 0.0 };
+        for k in 0..self.spec.barriers {
+            let x = w * (k + 1) as f64 / (self.spec.barriers + 1) as f64 + rng.gen_range(-1.0..1.0);
+            d.barrier_x.push(x);
+            let gaps = self.gaps(rng);
+            let mut y0 = 0.0;
+            for g in &gaps {
+                let y1 = g.0 - g.1 / 2.0;
+                d.obstacles.push(wall(x, y0, y1));
+                y0 = g.0 + g.1 / 2.0;
+            }
+            d.obstacles.push(wall(x, y0, h));
+            d.gaps.push(gaps.iter().map(|g| (g.1, g.2.clone())).collect::<Vec<_>>());
+        }
+        self.clutter(rng, &mut d);
+        d
+    }
+
+    /// A barrier's gaps, bottom to top, as (centre, width, class): each of a class drawn
+    /// among the bands and a width in its band, at a centre that keeps 2 m from the others.
+    fn gaps(&self, rng: &mut impl Rng) -> Vec<(f64, f64, String)> {
+        let h = self.h;
+        let mut gaps: Vec<(f64, f64, String)> = Vec::new();
+        let mut tries = 0;
+        while gaps.len() < self.spec.gaps_per_barrier.max(1) && tries < 1000 {
+            tries += 1;
+            let (lo, hi, cls) = &self.bands[rng.gen_range(0..self.bands.len())];
+            let width = if hi > lo { rng.gen_range(*lo..*hi) } else { *lo };
+            let y = rng.gen_range(1.5 + width / 2.0..h - 1.5 - width / 2.0);
+            if gaps.iter().all(|g| (g.0 - y).abs() - (g.1 + width) / 2.0 >= 2.0) {
+                gaps.push((y, width, cls.clone()));
+            }
+        }
+        gaps.sort_by(|a, b| a.0.total_cmp(&b.0));
+        gaps
+    }
+
+    /// Clutter polygons (discs for the spec's share of them) until they cover the spec's
+    /// density: inside the world, 1 m off every barrier (the gaps stay as drawn), off the
+    /// start and goal by 1 m plus the widest half-width, apart from each other's boxes.
+    fn clutter(&self, rng: &mut impl Rng, d: &mut Draft) {
+        let (w, h, spec) = (self.w, self.h, self.spec);
+        let target = spec.density * w * h;
+        let mut boxes: Vec<Aabb> = Vec::new();
+        let keep_off = self.widest + 1.0;
+        let mut tries = 0;
+        while d.area < target && tries < 20_000 {
+            tries += 1;
+            let c = Vec2::new(rng.gen_range(3.0..w - 3.0), rng.gen_range(0.5..h - 0.5));
+            let poly =
+                if spec.discs > 0.0 && rng.gen_bool(spec.discs.min(1.0)) { disc(rng, c) } else { convex(rng, c) };
+            if poly.len() < 3 || signed_area2(&poly).abs() < 0.1 {
+                continue;
+            }
+            let b = Aabb::of_points(&poly);
+            let inside = b.min.x > 0.3 && b.min.y > 0.3 && b.max.x < w - 0.3 && b.max.y < h - 0.3;
+            let off_barriers = d.barrier_x.iter().all(|&x| b.max.x < x - 1.0 || b.min.x > x + THICK + 1.0);
+            let off_ends = !b.inflated(keep_off).contains(d.start) && !b.inflated(keep_off).contains(d.goal);
+            let apart = boxes.iter().all(|o| !o.inflated(0.1).overlaps(&b));
+            if inside && off_barriers && off_ends && apart {
+                d.area += signed_area2(&poly).abs() / 2.0;
+                boxes.push(b);
+                d.obstacles.push(poly);
+            }
+        }
+    }
+
+    /// The scenario file of attempt `attempt`'s draft `d`, named `name`; its description
+    /// gives the seed, the attempt, the clutter's density and the gaps.
+    fn scenario_text(&self, name: &str, seed: u64, attempt: usize, d: &Draft) -> String {
+        let (w, h, spec) = (self.w, self.h, self.spec);
+        let mut text = String::new();
+        writeln!(text, "name = \"{name}\"").unwrap();
+        let classes: Vec<String> = d
+            .gaps
+            .iter()
+            .map(|g| g.iter().map(|(wd, c)| format!("{c} {wd:.3}")).collect::<Vec<_>>().join(", "))
+            .collect();
+        writeln!(
+            text,
+            "description = \"random world, seed {seed}, attempt {attempt}: clutter density {:.3} (asked {}), gaps {}\"",
+            d.area / (w * h),
+            spec.density,
+            classes.join(" | ")
+        )
+        .unwrap();
+        writeln!(text, "bounds = [0.0, 0.0, {}, {}]", f(w), f(h)).unwrap();
+        writeln!(text, "start = [{}, {}]", f(d.start.x), f(d.start.y)).unwrap();
+        writeln!(text, "goal = [{}, {}]", f(d.goal.x), f(d.goal.y)).unwrap();
+        let names: Vec<String> = spec.configurations.iter().map(|c| format!("\"{c}\"")).collect();
+        writeln!(text, "configurations = [{}]", names.join(", ")).unwrap();
+        for o in &d.obstacles {
+            let pts: Vec<String> = o.iter().map(|p| format!("[{}, {}]", f(p.x), f(p.y))).collect();
+            writeln!(text, "\n[[obstacles]]\npoints = [{}]", pts.join(", ")).unwrap();
+        }
+        text
+    }
+}
+
+/// A piece of a barrier at `x`, from `y0` up to `y1`.
+fn wall(x: f64, y0: f64, y1: f64) -> Vec<Vec2> {
+    vec![Vec2::new(x, y0), Vec2::new(x + THICK, y0), Vec2::new(x + THICK, y1), Vec2::new(x, y1)]
 }
 
 #[cfg(test)]
