@@ -276,3 +276,31 @@ fn bench_on_a_scen_file_writes_the_usual_outputs() {
     fails(&["bench", "--scen", &scen, "--suite", "paper"], &["exclude each other"]);
     fails(&["bench", "--cell-size", "2"], &["apply to bench --scen only"]);
 }
+
+#[test]
+fn a_turtlebot_sized_robot_drives_between_free_points_of_turtlebot3_world() {
+    let yaml = shared("ros/turtlebot3_world/map.yaml");
+    let robot = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/maps/turtlebot3-robot.toml");
+    for (k, (start, goal)) in [
+        ("-2,-0.5", "1.5,0.5"),
+        ("1.5,0.5", "-2,-0.5"),
+        ("-0.5,-1.8", "0.5,1.8"),
+        ("-1.5,0", "2,0"),
+        ("0,-1.5", "0,1.5"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let out = tmp(&format!("tb-paper-{k}.json"));
+        let pts = ["--start", start, "--goal", goal, "--robot", robot];
+        let mut a = vec!["plan", &yaml, "--out", s(&out)];
+        a.extend_from_slice(&pts);
+        // exit 0: reached, and the run's own audit with the real bodies is clean
+        let o = run(&a);
+        assert_eq!(o.status.code(), Some(0), "{start} -> {goal}: {}", text(&o));
+        let mut v = vec!["verify", &yaml, s(&out)];
+        v.extend_from_slice(&pts);
+        let o = run(&v);
+        assert_eq!(o.status.code(), Some(0), "{start} -> {goal}: {}", text(&o));
+    }
+}
