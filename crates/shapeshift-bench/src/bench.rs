@@ -11,15 +11,15 @@
 //! `ompl::tools::Benchmark::saveResultsToFile`, for `ompl_benchmark_statistics` and Planner
 //! Arena).
 
-use shapeshift::aga::GaMode;
+use shapeshift::baselines::body_reference::{plan_body_reference, BodyReferenceOptions};
+use shapeshift::baselines::classic::{run_classic, ClassicParams};
 use shapeshift::baselines::grid::{run_grid, GridOptions};
-use shapeshift::body_reference::{plan_body_reference, BodyReferenceOptions};
-use shapeshift::classic::{run_classic, ClassicParams};
-use shapeshift::randworld::{generate, RandomSpec};
+use shapeshift::baselines::randworld::{generate, RandomSpec};
+use shapeshift::baselines::reference::{plan_reference, shortest_path, Objective, ReferenceOptions};
+use shapeshift::planning::aga::GaMode;
 use shapeshift::record::{Outcome, RunRecord};
-use shapeshift::reference::{plan_reference, shortest_path, Objective, ReferenceOptions};
+use shapeshift::run::oracle::RunOptions;
 use shapeshift::scenario::Scenario;
-use shapeshift::sim::RunOptions;
 use std::fmt::Write as _;
 
 /// The planners the project can run.
@@ -29,22 +29,22 @@ pub enum PlannerKind {
     Paper,
     /// The paper's method with configuration switching off: the first configuration only.
     Fixed,
-    /// The paper's method routed over everything it has sensed ([`shapeshift::route`],
+    /// The paper's method routed over everything it has sensed ([`shapeshift::planning::route`],
     /// `[planner.route] mode = "memory"`); its records say planner `paper-memory`.
     PaperMemory,
-    /// Khatib's classic potential field ([`shapeshift::classic`]).
+    /// Khatib's classic potential field ([`shapeshift::baselines::classic`]).
     Classic,
     /// A navigation stack's grid replanner with the same senses ([`shapeshift::baselines::grid`]):
     /// a costmap of what was sensed, unknown space free, the narrowest disc.
     Grid,
-    /// The length- or time-optimal reference planner ([`shapeshift::reference`]): discs,
+    /// The length- or time-optimal reference planner ([`shapeshift::baselines::reference`]): discs,
     /// a lower bound on the real bodies' shortest path.
     Reference,
-    /// The body-aware reference planner ([`shapeshift::body_reference`]): the real bodies
+    /// The body-aware reference planner ([`shapeshift::baselines::body_reference`]): the real bodies
     /// on a lattice of poses, a path they can drive. Not in the default benchmark.
     ReferenceBody,
     /// The paper's method on the robot's own sonar memory, realistic sensor noise
-    /// ([`shapeshift::robotsim::run_sonar`]; its records say planner `paper`, perception
+    /// ([`shapeshift::run::sonar::run_sonar`]; its records say planner `paper`, perception
     /// `sonar`). Not in the default benchmark: a run takes about a thousand times longer.
     Sonar,
 }
@@ -81,15 +81,15 @@ impl PlannerKind {
     /// real bodies; the reference planner's discs give a (near) lower bound on their
     /// shortest path; the classic field, the grid baseline and the sonar robot (by
     /// default) move discs.
-    pub fn body_model(self) -> shapeshift::verify::BodyModel {
+    pub fn body_model(self) -> shapeshift::run::verify::BodyModel {
         match self {
             PlannerKind::Paper | PlannerKind::Fixed | PlannerKind::PaperMemory | PlannerKind::ReferenceBody => {
-                shapeshift::verify::BodyModel::Rectangle
+                shapeshift::run::verify::BodyModel::Rectangle
             }
             // a lower bound, Khatib's field of a disc robot, the sonar robot planning as
             // discs (`SonarOptions::bodies` off)
             PlannerKind::Reference | PlannerKind::Classic | PlannerKind::Grid | PlannerKind::Sonar => {
-                shapeshift::verify::BodyModel::Disc
+                shapeshift::run::verify::BodyModel::Disc
             }
         }
     }
@@ -116,7 +116,7 @@ pub struct PlanOptions {
     /// A wall-clock bound on each run (paper, fixed): see `RunOptions::time_limit`.
     pub time_limit: Option<std::time::Duration>,
     /// Override of the route mode (paper, fixed): see `RunOptions::route`.
-    pub route: Option<shapeshift::route::RouteMode>,
+    pub route: Option<shapeshift::planning::route::RouteMode>,
 }
 
 impl Default for PlanOptions {
@@ -146,15 +146,15 @@ pub fn run_planner(kind: PlannerKind, scenario: &Scenario, o: &PlanOptions) -> R
         route: o.route,
     };
     match kind {
-        PlannerKind::Paper => shapeshift::sim::run(scenario, &sim_opts("paper")),
-        PlannerKind::PaperMemory => shapeshift::sim::run(
+        PlannerKind::Paper => shapeshift::run::oracle::run(scenario, &sim_opts("paper")),
+        PlannerKind::PaperMemory => shapeshift::run::oracle::run(
             scenario,
-            &RunOptions { route: Some(shapeshift::route::RouteMode::Memory), ..sim_opts("paper-memory") },
+            &RunOptions { route: Some(shapeshift::planning::route::RouteMode::Memory), ..sim_opts("paper-memory") },
         ),
         PlannerKind::Fixed => {
             let mut one = scenario.clone();
             one.configurations.truncate(1);
-            let mut rec = shapeshift::sim::run(&one, &sim_opts("fixed"));
+            let mut rec = shapeshift::run::oracle::run(&one, &sim_opts("fixed"));
             rec.configurations = scenario.configurations.clone();
             rec
         }
@@ -184,10 +184,10 @@ pub fn run_planner(kind: PlannerKind, scenario: &Scenario, o: &PlanOptions) -> R
             rec.seed = o.seed;
             rec
         }
-        PlannerKind::Sonar => shapeshift::robotsim::run_sonar(
+        PlannerKind::Sonar => shapeshift::run::sonar::run_sonar(
             scenario,
             &sim_opts("paper"),
-            &shapeshift::sensors::SensorNoise::realistic(),
+            &shapeshift::sensing::sensors::SensorNoise::realistic(),
         ),
     }
 }
@@ -199,7 +199,7 @@ pub enum Suite {
     Paper,
     /// The trap scenarios.
     Traps,
-    /// Seeded random worlds ([`shapeshift::randworld`]).
+    /// Seeded random worlds ([`shapeshift::baselines::randworld`]).
     Random,
     /// Dense clutter: random worlds of density 0.15 and 0.20, half of the obstacles discs, no
     /// barriers.
@@ -290,7 +290,7 @@ pub struct Instance {
     pub scen_optimum: Option<f64>,
     /// The reference planner's graph of the instance's world, shared by the queries of a
     /// map (built once); `None`: each reference run builds its own.
-    pub reference: Option<std::sync::Arc<shapeshift::reference::PreparedReference>>,
+    pub reference: Option<std::sync::Arc<shapeshift::baselines::reference::PreparedReference>>,
 }
 
 fn names(list: &[&str]) -> Vec<String> {
@@ -330,7 +330,7 @@ pub fn instances(suite: Suite, seeds: &[u64], config_sets: Option<&[Vec<String>]
             }
         },
         Suite::Traps => {
-            for w in shapeshift::builtin::names().into_iter().filter(|n| n.starts_with("trap-")) {
+            for w in shapeshift::scenario::builtin::names().into_iter().filter(|n| n.starts_with("trap-")) {
                 match config_sets {
                     None => builtin(w, None),
                     Some(sets) => {
@@ -382,7 +382,8 @@ pub fn instances(suite: Suite, seeds: &[u64], config_sets: Option<&[Vec<String>]
 pub fn build(spec: &InstanceSpec) -> Result<Instance, String> {
     let (scenario, optimal_length) = match &spec.source {
         Source::Builtin(name, configs) => {
-            let sc = shapeshift::builtin::get(name).ok_or_else(|| format!("no built-in scenario '{name}'"))?;
+            let sc =
+                shapeshift::scenario::builtin::get(name).ok_or_else(|| format!("no built-in scenario '{name}'"))?;
             let sc = match configs {
                 Some(c) => sc.with_configurations(c).map_err(|e| format!("{name} with {}: {e}", c.join(",")))?,
                 None => sc,
@@ -511,7 +512,7 @@ pub fn run_job_with(instances: &[Instance], job: &Job, time_limit: Option<std::t
         _ => run_planner(job.planner, &inst.scenario, &opts),
     };
     let time_us = t0.elapsed().as_micros() as u64;
-    let violations = shapeshift::verify::verify_with(&inst.scenario, &rec, job.planner.body_model()).len();
+    let violations = shapeshift::run::verify::verify_with(&inst.scenario, &rec, job.planner.body_model()).len();
     let reached = rec.outcome == Outcome::Reached;
     let last = rec.steps.last().map(|s| s.pos()).unwrap_or(inst.scenario.start);
     Row {
@@ -1132,7 +1133,7 @@ mod tests {
 
     #[test]
     fn every_planner_passes_the_auditor_on_a_paper_scenario() {
-        let sc = shapeshift::builtin::get("paper-fig4").unwrap();
+        let sc = shapeshift::scenario::builtin::get("paper-fig4").unwrap();
         for p in PlannerKind::ALL {
             let rec = run_planner(p, &sc, &PlanOptions::default());
             if p == PlannerKind::Sonar {
@@ -1141,7 +1142,7 @@ mod tests {
                 assert_eq!(rec.planner, p.name());
             }
             assert_eq!(rec.configurations, sc.configurations);
-            let v = shapeshift::verify::verify_with(&sc, &rec, p.body_model());
+            let v = shapeshift::run::verify::verify_with(&sc, &rec, p.body_model());
             assert!(v.is_empty(), "{}: {v:?}", p.name());
         }
         let fixed = run_planner(PlannerKind::Fixed, &sc, &PlanOptions::default());

@@ -3,12 +3,12 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use shapeshift::aga::test_functions::{compare_on_seeded, rastrigin, schaffer_f6, CompareRow};
-use shapeshift::aga::{self, GaMode, GaParams};
-use shapeshift::sim::{run_collecting, RunOptions};
+use shapeshift::planning::aga::test_functions::{compare_on_seeded, rastrigin, schaffer_f6, CompareRow};
+use shapeshift::planning::aga::{self, GaMode, GaParams};
+use shapeshift::run::oracle::{run_collecting, RunOptions};
 
 /// The trap scenarios whose first escape problem is compared.
-pub use shapeshift::builtin::TRAP_SCENARIOS;
+pub use shapeshift::scenario::builtin::TRAP_SCENARIOS;
 
 /// The modes compared, in table order.
 pub const MODES: [GaMode; 3] = [GaMode::Adaptive, GaMode::Printed, GaMode::Simple];
@@ -39,7 +39,7 @@ fn compare<F: Fn(&[f64]) -> f64>(
 pub fn ga_compare(runs: usize, seed: u64) -> Vec<CompareRow> {
     let mut rows = Vec::new();
     for name in TRAP_SCENARIOS {
-        let sc = shapeshift::builtin::get(name).expect("built-in");
+        let sc = shapeshift::scenario::builtin::get(name).expect("built-in");
         let mut snaps = Vec::new();
         run_collecting(&sc, &RunOptions::default(), Some(&mut snaps));
         let Some(snap) = snaps.first() else { continue };
@@ -76,7 +76,7 @@ pub fn ga_compare(runs: usize, seed: u64) -> Vec<CompareRow> {
             |g| problem.fitness_from(g, start),
         ));
     }
-    let params = shapeshift::escape::EscapeParams::default().ga;
+    let params = shapeshift::planning::escape::EscapeParams::default().ga;
     rows.extend(compare("rastrigin-2d", &[(-5.12, 5.12); 2], &[], -0.05, &params, runs, seed, |x| -rastrigin(x)));
     rows.extend(compare("schaffer-f6", &[(-100.0, 100.0); 2], &[], -0.005, &params, runs, seed, |x| -schaffer_f6(x)));
     rows

@@ -2,9 +2,9 @@
 //! and one reference graph.
 
 use crate::bench::{Instance, InstanceSpec, Source, Suite};
-use shapeshift::reference::{PreparedReference, ReferenceOptions};
-use shapeshift::robot::Robot;
+use shapeshift::baselines::reference::{PreparedReference, ReferenceOptions};
 use shapeshift::world::maps::{Map, ScenQuery};
+use shapeshift::world::robot::Robot;
 use std::sync::Arc;
 
 /// The instances of queries `first..first + count` of `queries` (a `.scen` file already

@@ -2,11 +2,11 @@
 //! every record passes the auditor with the body model its planner moves, on the
 //! built-ins and on random worlds.
 
-use shapeshift::builtin;
-use shapeshift::randworld::{generate, RandomSpec};
+use shapeshift::baselines::randworld::{generate, RandomSpec};
 use shapeshift::record::{Outcome, RunRecord};
+use shapeshift::run::verify::verify_with;
+use shapeshift::scenario::builtin;
 use shapeshift::scenario::Scenario;
-use shapeshift::verify::verify_with;
 use shapeshift_bench::bench::{run_planner, PlanOptions, PlannerKind};
 
 fn audited(kind: PlannerKind, sc: &Scenario, seed: u64) -> RunRecord {

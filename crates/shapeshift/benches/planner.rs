@@ -4,9 +4,9 @@ use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criteri
 use rand::{Rng, SeedableRng};
 use shapeshift::geometry::Pose;
 use shapeshift::geometry::{Aabb, Vec2};
-use shapeshift::params::PlannerParams;
-use shapeshift::planner::Planner;
-use shapeshift::robot::Robot;
+use shapeshift::planning::params::PlannerParams;
+use shapeshift::planning::planner::Planner;
+use shapeshift::world::robot::Robot;
 use shapeshift::world::{Obstacle, World};
 
 /// `n` small squares scattered inside the visibility field of a robot at (10, 10) facing +x
@@ -51,8 +51,8 @@ fn per_step(c: &mut Criterion) {
 fn whole_runs(c: &mut Criterion) {
     let mut g = c.benchmark_group("run");
     for name in ["paper-fig5", "paper-fig3", "paper-fig2"] {
-        let sc = shapeshift::builtin::get(name).unwrap();
-        g.bench_function(name, |b| b.iter(|| black_box(shapeshift::sim::run(&sc, &Default::default()))));
+        let sc = shapeshift::scenario::builtin::get(name).unwrap();
+        g.bench_function(name, |b| b.iter(|| black_box(shapeshift::run::oracle::run(&sc, &Default::default()))));
     }
     g.finish();
 }
@@ -60,14 +60,14 @@ fn whole_runs(c: &mut Criterion) {
 /// One escape: the cost-to-go over memory plus the GA, at the first trap of each trap scenario.
 fn escapes(c: &mut Criterion) {
     let mut g = c.benchmark_group("escape");
-    for name in shapeshift::builtin::TRAP_SCENARIOS {
-        let sc = shapeshift::builtin::get(name).unwrap();
+    for name in shapeshift::scenario::builtin::TRAP_SCENARIOS {
+        let sc = shapeshift::scenario::builtin::get(name).unwrap();
         let mut snaps = Vec::new();
-        shapeshift::sim::run_collecting(&sc, &Default::default(), Some(&mut snaps));
+        shapeshift::run::oracle::run_collecting(&sc, &Default::default(), Some(&mut snaps));
         let snap = snaps.into_iter().next().expect("a trap");
         g.bench_function(name, |b| {
             b.iter(|| {
-                let field = shapeshift::escape::DistanceField::build(
+                let field = shapeshift::planning::escape::DistanceField::build(
                     &sc.world,
                     &snap.segments,
                     sc.goal,
@@ -89,10 +89,10 @@ fn escapes(c: &mut Criterion) {
 /// into the run), one control period of the whole module loop (0.5 s simulated: ten ticks
 /// of bus, sensors, drive, pose estimate and memory, and one plan), and whole runs.
 fn sonar(c: &mut Criterion) {
-    use shapeshift::robotsim::{SonarOptions, SonarSim};
-    use shapeshift::sensors::SensorNoise;
-    let sc = shapeshift::builtin::get("paper-fig5").unwrap();
-    let opts = shapeshift::sim::RunOptions::default();
+    use shapeshift::run::sonar::{SonarOptions, SonarSim};
+    use shapeshift::sensing::sensors::SensorNoise;
+    let sc = shapeshift::scenario::builtin::get("paper-fig5").unwrap();
+    let opts = shapeshift::run::oracle::RunOptions::default();
     let so = SonarOptions::with_noise(SensorNoise::realistic());
     let at = 30.0;
     let mut sim = SonarSim::new(&sc, &opts, &so);
@@ -139,7 +139,7 @@ fn sonar(c: &mut Criterion) {
     });
     g.sample_size(10);
     g.bench_function("run/paper-fig5", |b| {
-        b.iter(|| black_box(shapeshift::robotsim::run_sonar_with(&sc, &opts, &so).record.path_length))
+        b.iter(|| black_box(shapeshift::run::sonar::run_sonar_with(&sc, &opts, &so).record.path_length))
     });
     g.finish();
 }

@@ -4,7 +4,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use shapeshift::reference::{shortest_path, Objective, ReferenceOptions};
+use shapeshift::baselines::reference::{shortest_path, Objective, ReferenceOptions};
 use shapeshift::scenario::Scenario;
 use std::fmt::Write as _;
 use std::hint::black_box;

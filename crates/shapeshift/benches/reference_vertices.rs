@@ -4,8 +4,8 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use rand::{Rng, SeedableRng};
-use shapeshift::randworld::{generate, RandomSpec};
-use shapeshift::reference::{shortest_path, ReferenceOptions};
+use shapeshift::baselines::randworld::{generate, RandomSpec};
+use shapeshift::baselines::reference::{shortest_path, ReferenceOptions};
 use shapeshift::scenario::Scenario;
 use std::fmt::Write as _;
 use std::hint::black_box;

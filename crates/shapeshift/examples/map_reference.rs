@@ -3,7 +3,7 @@
 //!
 //! `cargo run --release --example map_reference -- MAP.map MAP.map.scen CELL_SIZE [QUERIES]`
 
-use shapeshift::reference::{shortest_path, PreparedReference, ReferenceOptions};
+use shapeshift::baselines::reference::{shortest_path, PreparedReference, ReferenceOptions};
 use shapeshift::world::maps::{load_map, load_scen, MapOptions};
 use std::path::Path;
 
@@ -17,7 +17,7 @@ fn main() {
     let n: usize = a.get(3).and_then(|s| s.parse().ok()).unwrap_or(100);
     let map = load_map(Path::new(&a[0]), &MapOptions { cell_size: Some(cell), ..Default::default() }).expect("the map");
     let queries = load_scen(Path::new(&a[1])).expect("the queries");
-    let robot = shapeshift::robot::Robot::default();
+    let robot = shapeshift::world::robot::Robot::default();
     let first = map.query_scenario(&queries[0], 0, robot.clone()).expect("query 0");
     let opts = ReferenceOptions::default();
     let t0 = std::time::Instant::now();

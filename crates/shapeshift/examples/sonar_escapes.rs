@@ -9,15 +9,17 @@
 //! With `LEGS` set it also prints, per escape, how near the memory's obstacles come to
 //! the robot and to each leg of the via-point chain.
 
-use shapeshift::robotsim::{SonarOptions, SonarSim};
-use shapeshift::sim::RunOptions;
+use shapeshift::run::oracle::RunOptions;
+use shapeshift::run::sonar::{SonarOptions, SonarSim};
 
 fn main() {
     let a: Vec<String> = std::env::args().skip(1).collect();
     let usage = "usage: sonar_escapes NAME SEED OUTDIR (NAME a built-in scenario)";
-    let (Some(sc), Some(seed), Some(dir)) =
-        (a.first().and_then(|n| shapeshift::builtin::get(n)), a.get(1).and_then(|s| s.parse::<u64>().ok()), a.get(2))
-    else {
+    let (Some(sc), Some(seed), Some(dir)) = (
+        a.first().and_then(|n| shapeshift::scenario::builtin::get(n)),
+        a.get(1).and_then(|s| s.parse::<u64>().ok()),
+        a.get(2),
+    ) else {
         eprintln!("{usage}");
         std::process::exit(2);
     };
@@ -66,7 +68,7 @@ fn main() {
                 );
                 s += &format!("<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"1.5\" fill=\"red\"/>\n", x(p.x), y(p.y));
             }
-            let field = shapeshift::escape::DistanceField::build(&sc.world, &segs, sc.goal, 0.53, 160);
+            let field = shapeshift::planning::escape::DistanceField::build(&sc.world, &segs, sc.goal, 0.53, 160);
             let c = 0.25;
             let mut gy = b.min.y + 0.5 * c;
             while gy < b.max.y {

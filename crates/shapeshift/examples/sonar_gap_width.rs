@@ -9,10 +9,10 @@
 //! has sensed, so L needs a gap that its memory shows at least 0.54 m wide.
 
 use shapeshift::record::Outcome;
-use shapeshift::robotsim::{run_sonar_with, SonarOptions};
+use shapeshift::run::oracle::RunOptions;
+use shapeshift::run::sonar::{run_sonar_with, SonarOptions};
 use shapeshift::scenario::Scenario;
-use shapeshift::sensors::SensorNoise;
-use shapeshift::sim::RunOptions;
+use shapeshift::sensing::sensors::SensorNoise;
 
 /// A 20 x 10 m world, start (2, 5), target (18, 5), a 0.6 m-thick wall at x = 10 with one
 /// gap `width` wide centred `offset` metres above the line.
@@ -41,13 +41,13 @@ fn main() {
     println!("|---|---|---|---|---|---|");
     for w in widths {
         let sc = world(w, offset);
-        let oracle = shapeshift::sim::run(&sc, &RunOptions::default());
-        let oracle_clean = shapeshift::verify::verify(&sc, &oracle).is_empty();
+        let oracle = shapeshift::run::oracle::run(&sc, &RunOptions::default());
+        let oracle_clean = shapeshift::run::verify::verify(&sc, &oracle).is_empty();
         let (mut ok, mut hit, mut lens, mut times) = (0, 0, Vec::new(), Vec::new());
         for seed in 0..seeds {
             let so = SonarOptions::with_noise(SensorNoise::realistic());
             let run = run_sonar_with(&sc, &RunOptions { seed, ..Default::default() }, &so);
-            let violations = shapeshift::verify::verify(&sc, &run.record);
+            let violations = shapeshift::run::verify::verify(&sc, &run.record);
             let clean = violations.is_empty();
             if !clean {
                 hit += 1;

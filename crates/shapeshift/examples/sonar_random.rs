@@ -1,11 +1,11 @@
-//! Sonar-mode runs on seeded random worlds ([`shapeshift::randworld`]): outcome and auditor.
+//! Sonar-mode runs on seeded random worlds ([`shapeshift::baselines::randworld`]): outcome and auditor.
 //!
 //! `cargo run --release -p shapeshift --example sonar_random -- [SEEDS] [FIRST]`
 
-use shapeshift::randworld::{generate, RandomSpec};
-use shapeshift::robotsim::{run_sonar_with, SonarOptions};
-use shapeshift::sensors::SensorNoise;
-use shapeshift::sim::RunOptions;
+use shapeshift::baselines::randworld::{generate, RandomSpec};
+use shapeshift::run::oracle::RunOptions;
+use shapeshift::run::sonar::{run_sonar_with, SonarOptions};
+use shapeshift::sensing::sensors::SensorNoise;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -23,9 +23,9 @@ fn main() {
             so.safety_margin = m;
         }
         let run = run_sonar_with(&sc, &RunOptions { seed, ..Default::default() }, &so);
-        let v = shapeshift::verify::verify(&sc, &run.record);
+        let v = shapeshift::run::verify::verify(&sc, &run.record);
         if std::env::var_os("VERBOSE").is_some() {
-            let names = shapeshift::robotsim::ACTIVITY_NAMES;
+            let names = shapeshift::run::sonar::ACTIVITY_NAMES;
             let parts: Vec<String> = names.iter().zip(run.activity).map(|(n, t)| format!("{n} {t}")).collect();
             println!("    plans {} probes/scans in activity: {}", run.plans, parts.join(", "));
             if let Some(dir) = std::env::var_os("JSON_DIR") {

@@ -4,9 +4,9 @@
 //! (a NAME is a built-in scenario, `NAME@T,d` one with only those configurations, or
 //! `random:SEED` a random world; settings from the environment, see the code)
 
-use shapeshift::robotsim::{run_sonar_with, SonarOptions};
-use shapeshift::sensors::SensorNoise;
-use shapeshift::sim::RunOptions;
+use shapeshift::run::oracle::RunOptions;
+use shapeshift::run::sonar::{run_sonar_with, SonarOptions};
+use shapeshift::sensing::sensors::SensorNoise;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -18,17 +18,19 @@ fn main() {
     let names: Vec<String> = if args.len() > 2 {
         args[2..].to_vec()
     } else {
-        shapeshift::builtin::names().into_iter().map(String::from).collect()
+        shapeshift::scenario::builtin::names().into_iter().map(String::from).collect()
     };
     for n in &names {
         // NAME, NAME@T,d (only those configurations) or random:SEED
         let sc = if let Some(k) = n.strip_prefix("random:") {
-            shapeshift::randworld::generate(&Default::default(), k.parse().unwrap(), "random").unwrap().scenario
+            shapeshift::baselines::randworld::generate(&Default::default(), k.parse().unwrap(), "random")
+                .unwrap()
+                .scenario
         } else if let Some((name, c)) = n.split_once('@') {
             let names: Vec<String> = c.split(',').map(String::from).collect();
-            shapeshift::builtin::get(name).unwrap().with_configurations(&names).unwrap()
+            shapeshift::scenario::builtin::get(name).unwrap().with_configurations(&names).unwrap()
         } else {
-            shapeshift::builtin::get(n).unwrap()
+            shapeshift::scenario::builtin::get(n).unwrap()
         };
         let mut lens = Vec::new();
         let (mut ok, mut bad) = (0, 0);
@@ -77,10 +79,10 @@ fn main() {
                 so.no_echo_free = false;
             }
             let run = run_sonar_with(&sc, &RunOptions { seed, ..Default::default() }, &so);
-            let v = shapeshift::verify::verify(&sc, &run.record);
+            let v = shapeshift::run::verify::verify(&sc, &run.record);
             if std::env::var_os("STEPS").is_some() {
                 step_stats(&run.record);
-                let names = shapeshift::robotsim::ACTIVITY_NAMES;
+                let names = shapeshift::run::sonar::ACTIVITY_NAMES;
                 let parts: Vec<String> = names.iter().zip(run.activity).map(|(n, t)| format!("{n} {t:.0}")).collect();
                 println!("    {}", parts.join(", "));
             }
@@ -129,7 +131,7 @@ fn main() {
 }
 
 /// Writes `svg` of the run with the final memory (env SVG_DIR).
-pub fn dump(sc: &shapeshift::scenario::Scenario, run: &shapeshift::robotsim::SonarRun, path: &str) {
+pub fn dump(sc: &shapeshift::scenario::Scenario, run: &shapeshift::run::sonar::SonarRun, path: &str) {
     let mut pic = shapeshift::render::svg(sc, Some(&run.record), &sc.params, &Default::default());
     let b = sc.world.bounds;
     let k = (900.0 - 20.0) / (b.max.x - b.min.x);

@@ -35,16 +35,18 @@ pub fn scenario_toml(bytes: &[u8]) -> Result<(), String> {
 /// `paper-fig5`) with the configurations it claims, with both body models.
 pub fn record_json(bytes: &[u8]) -> Result<(), String> {
     let rec = crate::record::RunRecord::from_json(text(bytes)?).map_err(|e| e.to_string())?;
-    let sc = crate::builtin::get(&rec.scenario).or_else(|| crate::builtin::get("paper-fig5")).ok_or("no scenario")?;
+    let sc = crate::scenario::builtin::get(&rec.scenario)
+        .or_else(|| crate::scenario::builtin::get("paper-fig5"))
+        .ok_or("no scenario")?;
     let sc = sc.with_configurations(&rec.configurations)?;
-    crate::verify::verify_with(&sc, &rec, crate::verify::BodyModel::Rectangle);
-    crate::verify::verify_with(&sc, &rec, crate::verify::BodyModel::Disc);
+    crate::run::verify::verify_with(&sc, &rec, crate::run::verify::BodyModel::Rectangle);
+    crate::run::verify::verify_with(&sc, &rec, crate::run::verify::BodyModel::Disc);
     Ok(())
 }
 
 /// A sonar options file.
 pub fn sonar_toml(bytes: &[u8]) -> Result<(), String> {
-    crate::robotsim::SonarOptions::from_toml(text(bytes)?, "fuzz.toml").map_err(|e| e.to_string())?;
+    crate::run::sonar::SonarOptions::from_toml(text(bytes)?, "fuzz.toml").map_err(|e| e.to_string())?;
     Ok(())
 }
 

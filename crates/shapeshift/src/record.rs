@@ -121,7 +121,7 @@ pub struct RunRecord {
 pub struct SonarRay {
     /// Firing time, seconds.
     pub t: f64,
-    /// Which ranger (index into [`crate::sensors::SONAR_NAMES`]).
+    /// Which ranger (index into [`crate::sensing::sensors::SONAR_NAMES`]).
     pub sensor: u8,
     /// The ranger's true position, metres.
     pub x: f64,

@@ -3,12 +3,12 @@
 //! the disc reference (a lower bound), and a long body that cannot turn where a disc can is
 //! routed another way or not at all.
 
-use shapeshift::body_reference::{body_path, plan_body_reference, BodyReferenceOptions, NoBodyPath};
-use shapeshift::randworld::{generate, RandomSpec};
+use shapeshift::baselines::body_reference::{body_path, plan_body_reference, BodyReferenceOptions, NoBodyPath};
+use shapeshift::baselines::randworld::{generate, RandomSpec};
+use shapeshift::baselines::reference::{shortest_path, Objective, ReferenceOptions};
 use shapeshift::record::{Outcome, RunRecord};
-use shapeshift::reference::{shortest_path, Objective, ReferenceOptions};
+use shapeshift::run::verify::verify;
 use shapeshift::scenario::Scenario;
-use shapeshift::verify::verify;
 
 /// The record's length, plus what it stops short of the goal.
 fn to_goal(sc: &Scenario, rec: &RunRecord) -> f64 {
@@ -29,8 +29,8 @@ fn check_reached(sc: &Scenario, rec: &RunRecord, what: &str) {
 
 #[test]
 fn every_builtin_scenario_gives_a_body_clean_path_no_shorter_than_the_discs() {
-    for name in shapeshift::builtin::names() {
-        let sc = shapeshift::builtin::get(name).unwrap();
+    for name in shapeshift::scenario::builtin::names() {
+        let sc = shapeshift::scenario::builtin::get(name).unwrap();
         let rec = plan_body_reference(&sc, &BodyReferenceOptions::default());
         check_reached(&sc, &rec, name);
         // each step's heading is the body's during the drive into it: along the step
@@ -158,7 +158,7 @@ fn a_long_body_that_cannot_turn_where_a_disc_can_is_routed_otherwise_or_not_at_a
 
 #[test]
 fn the_time_objective_and_the_budgets_give_clean_records() {
-    let sc = shapeshift::builtin::get("two-gaps").unwrap();
+    let sc = shapeshift::scenario::builtin::get("two-gaps").unwrap();
     let opts = BodyReferenceOptions { objective: Objective::Time, ..BodyReferenceOptions::default() };
     let rec = plan_body_reference(&sc, &opts);
     assert_eq!(rec.outcome, Outcome::Reached);

@@ -5,9 +5,9 @@ mod common;
 
 use common::audited;
 use shapeshift::record::{Outcome, RunRecord};
+use shapeshift::run::oracle::RunOptions;
+use shapeshift::run::verify::verify;
 use shapeshift::scenario::Scenario;
-use shapeshift::sim::RunOptions;
-use shapeshift::verify::verify;
 
 fn world(body: &str) -> Scenario {
     let text = format!("name = \"degenerate\"\nbounds = [0.0, 0.0, 20.0, 10.0]\n{body}");

@@ -49,21 +49,21 @@ fn seeds(name: &str) -> Vec<Vec<u8>> {
         "scenario_toml" => {
             let mut v = files_in(&manifest().join("scenarios"), &["toml"]);
             v.extend(
-                shapeshift::builtin::names()
+                shapeshift::scenario::builtin::names()
                     .iter()
-                    .map(|n| shapeshift::builtin::get(n).unwrap().to_toml().into_bytes()),
+                    .map(|n| shapeshift::scenario::builtin::get(n).unwrap().to_toml().into_bytes()),
             );
             v
         }
         "record_json" => ["paper-fig4", "paper-fig5"]
             .iter()
             .map(|n| {
-                let sc = shapeshift::builtin::get(n).unwrap();
-                shapeshift::sim::run(&sc, &Default::default()).to_json().into_bytes()
+                let sc = shapeshift::scenario::builtin::get(n).unwrap();
+                shapeshift::run::oracle::run(&sc, &Default::default()).to_json().into_bytes()
             })
             .collect(),
         "sonar_toml" => vec![
-            shapeshift::robotsim::SonarOptions::default().to_toml().into_bytes(),
+            shapeshift::run::sonar::SonarOptions::default().to_toml().into_bytes(),
             b"safety_margin = 0.12\n[sensors.sonar]\ncone_angle_deg = 25.0\n[memory]\ncell = 0.07\n".to_vec(),
         ],
         "movingai_map" => {

@@ -27,20 +27,37 @@ fn rank(stage: &str) -> Option<usize> {
     STAGES.iter().position(|s| *s == stage)
 }
 
-/// The root's `pub use STAGE::{a, b as c}` aliases: (alias, stage).
+/// The names the root re-exports (`pub use STAGE::path::{A, b as c};`): (name, stage).
+/// A stage reaching one through `crate::NAME` uses the stage it comes from.
 fn aliases(lib: &str) -> Vec<(String, String)> {
     let mut out = Vec::new();
-    for line in lib.lines() {
-        let Some(rest) = line.strip_prefix("pub use ") else { continue };
-        let Some((stage, items)) = rest.split_once("::") else { continue };
-        let items = items.trim_end_matches(';').trim_start_matches('{').trim_end_matches('}');
+    // the statements, a `pub use` possibly spanning lines
+    for stmt in lib.split(';') {
+        let stmt: String = stmt.lines().filter(|l| !l.trim_start().starts_with("//")).collect::<Vec<_>>().join(" ");
+        let Some(rest) = stmt.trim().strip_prefix("pub use ") else { continue };
+        let Some((stage, path)) = rest.split_once("::") else { continue };
+        let items = match path.split_once('{') {
+            Some((_, group)) => group.trim_end_matches('}').to_string(),
+            None => path.to_string(),
+        };
         for item in items.split(',').map(str::trim).filter(|s| !s.is_empty()) {
             let name = item.rsplit(" as ").next().unwrap_or(item);
             let name = name.rsplit("::").next().unwrap_or(name);
-            out.push((name.trim().to_string(), stage.to_string()));
+            out.push((name.trim().to_string(), stage.trim().to_string()));
         }
     }
     out
+}
+
+#[test]
+fn the_root_reexports_resolve_to_stages() {
+    let lib = std::fs::read_to_string(src().join("lib.rs")).unwrap();
+    let aliases = aliases(&lib);
+    assert!(aliases.iter().any(|(a, s)| a == "Scenario" && s == "scenario"), "{aliases:?}");
+    assert!(aliases.iter().any(|(a, s)| a == "Vec2" && s == "geometry"), "{aliases:?}");
+    for (name, stage) in &aliases {
+        assert!(rank(stage).is_some(), "lib.rs re-exports {name} from {stage}, not a stage");
+    }
 }
 
 /// `text` without its `#[cfg(test)]` items (a `mod tests { ... }`, a `use` line).

@@ -7,12 +7,12 @@ mod common;
 
 use common::{builtin_with, shared};
 use rand::{Rng, SeedableRng};
+use shapeshift::baselines::reference::{plan_reference, shortest_path, PreparedReference, ReferenceOptions};
 use shapeshift::geometry::Vec2;
 use shapeshift::record::Outcome;
-use shapeshift::reference::{plan_reference, shortest_path, PreparedReference, ReferenceOptions};
-use shapeshift::robot::Robot;
-use shapeshift::verify::BodyModel;
+use shapeshift::run::verify::BodyModel;
 use shapeshift::world::maps::{check_scen, load_map, load_scen, Map, MapOptions};
+use shapeshift::world::robot::Robot;
 use std::path::Path;
 
 fn movingai(name: &str, cell: f64) -> (Map, Vec<shapeshift::world::maps::ScenQuery>) {
@@ -42,7 +42,7 @@ fn reference_ratios(name: &str, n: usize) -> Vec<f64> {
         let rec = prepared.plan(&sc);
         assert_eq!(rec.outcome, Outcome::Reached, "{name} query {k}");
         // the reference's discs: a lower bound on the bodies' shortest path
-        let v = shapeshift::verify::verify_with(&sc, &rec, BodyModel::Disc);
+        let v = shapeshift::run::verify::verify_with(&sc, &rec, BodyModel::Disc);
         assert!(v.is_empty(), "{name} query {k}: {v:?}");
         let opt = map.optimal_metres(q);
         // the file prints the optimum to 6 significant digits (2.82842 for 2 sqrt 2)
@@ -85,7 +85,7 @@ fn the_graph_built_once_gives_the_paths_of_a_graph_per_query() {
     }
     // free points anywhere, some close to obstacles (where the planner rebuilds the graph)
     for (world, n) in [("paper-complex", 60), ("trap-maze", 40)] {
-        let base = shapeshift::builtin::get(world).unwrap();
+        let base = shapeshift::scenario::builtin::get(world).unwrap();
         let prepared = PreparedReference::new(&base, &opts).unwrap();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
         let b = base.world.bounds;
@@ -168,9 +168,9 @@ fn turtlebot3_world_runs_between_free_points_are_clean() {
         let sc = map.scenario("turtlebot3_world", w[0], w[1], robot.clone()).unwrap();
         let reference = plan_reference(&sc, &ReferenceOptions::default());
         assert_eq!(reference.outcome, Outcome::Reached, "{:?} -> {:?}", w[0], w[1]);
-        let paper = shapeshift::sim::run(&sc, &Default::default());
+        let paper = shapeshift::run::oracle::run(&sc, &Default::default());
         for (rec, model) in [(&reference, BodyModel::Disc), (&paper, BodyModel::Rectangle)] {
-            let v = shapeshift::verify::verify_with(&sc, rec, model);
+            let v = shapeshift::run::verify::verify_with(&sc, rec, model);
             assert!(v.is_empty(), "{} {:?} -> {:?}: {v:?}", rec.planner, w[0], w[1]);
         }
         reached += (paper.outcome == Outcome::Reached) as usize;

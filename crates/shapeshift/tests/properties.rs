@@ -4,12 +4,12 @@
 
 use geo::{Contains, Distance, Euclidean, Intersects};
 use proptest::prelude::*;
+use shapeshift::baselines::randworld::{generate, RandomSpec};
 use shapeshift::geometry::{
     distance_point_segment, point_in_polygon, polygon_self_intersection, segments_intersect, Vec2,
 };
-use shapeshift::randworld::{generate, RandomSpec};
-use shapeshift::sim::{run, RunOptions};
-use shapeshift::verify::verify;
+use shapeshift::run::oracle::{run, RunOptions};
+use shapeshift::run::verify::verify;
 
 fn config(cases: u32) -> ProptestConfig {
     ProptestConfig { cases, failure_persistence: None, ..ProptestConfig::default() }

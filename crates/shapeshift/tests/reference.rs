@@ -7,11 +7,11 @@ use common::{with, world_file};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use shapeshift::geometry::Vec2;
-use shapeshift::record::{Outcome, RunRecord};
-use shapeshift::reference::{
+use shapeshift::baselines::reference::{
     optimal_length, plan_reference, shortest_path, Objective, ReferenceOptions, ReferencePath,
 };
+use shapeshift::geometry::Vec2;
+use shapeshift::record::{Outcome, RunRecord};
 use shapeshift::scenario::Scenario;
 use std::f64::consts::PI;
 use std::fmt::Write as _;

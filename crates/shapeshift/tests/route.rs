@@ -5,13 +5,13 @@
 mod common;
 
 use common::audited;
-use shapeshift::builtin;
 use shapeshift::geometry::Pose;
-use shapeshift::navigator::Navigator;
+use shapeshift::planning::route::RouteMode;
 use shapeshift::record::Outcome;
-use shapeshift::route::RouteMode;
+use shapeshift::run::navigator::Navigator;
+use shapeshift::run::oracle::{run, RunOptions};
+use shapeshift::scenario::builtin;
 use shapeshift::scenario::Scenario;
-use shapeshift::sim::{run, RunOptions};
 
 fn memory() -> RunOptions {
     RunOptions { route: Some(RouteMode::Memory), ..RunOptions::default() }
@@ -63,7 +63,7 @@ fn the_papers_figures_arrive_routed_over_memory() {
         let sc = builtin::get(name).unwrap();
         let r = audited(&sc, &memory());
         assert_eq!(r.outcome, Outcome::Reached, "{name}");
-        let reference = shapeshift::reference::shortest_path(&sc, &Default::default()).unwrap();
+        let reference = shapeshift::baselines::reference::shortest_path(&sc, &Default::default()).unwrap();
         // unknown space counts free: a gap seen closed only from near costs a detour
         assert!(r.path_length < 1.15 * reference.length, "{name}: {} m, optimum {} m", r.path_length, reference.length);
     }

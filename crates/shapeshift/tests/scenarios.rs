@@ -3,10 +3,10 @@
 mod common;
 
 use common::{audited, builtin_with, one_gap, shared, with, GapWall};
-use shapeshift::builtin;
 use shapeshift::record::{Outcome, RunRecord};
+use shapeshift::run::oracle::{run, RunOptions};
+use shapeshift::scenario::builtin;
 use shapeshift::scenario::Scenario;
-use shapeshift::sim::{run, RunOptions};
 
 /// A run with the default options, audited.
 fn plan(sc: &Scenario) -> RunRecord {
@@ -158,7 +158,7 @@ fn random_worlds_never_collide() {
 /// fits to that width, and back in T between them.
 #[test]
 fn gap_ladder_uses_the_widest_configuration_that_fits_each_gap() {
-    use shapeshift::field::fits_gap;
+    use shapeshift::planning::field::fits_gap;
     let sc = builtin::get("gap-ladder").unwrap();
     let rec = plan(&sc);
     assert_eq!(rec.outcome, Outcome::Reached);
@@ -184,7 +184,7 @@ fn gap_ladder_uses_the_widest_configuration_that_fits_each_gap() {
 fn routes_through(width: f64, allowance: f64) -> bool {
     let sc = one_gap(width, 0.0, &GapWall::SHORT);
     let allowed: Vec<_> = sc.allowed().into_iter().cloned().collect();
-    let mut pl = shapeshift::planner::Planner::new(&sc.world, &sc.params, &allowed, sc.goal);
+    let mut pl = shapeshift::planning::planner::Planner::new(&sc.world, &sc.params, &allowed, sc.goal);
     pl.set_gap_allowance(allowance);
     // the route is searched every `route_period` steps (the first steps follow the field)
     let pose = shapeshift::geometry::Pose { pos: sc.start, heading: 0.0 };
@@ -208,8 +208,8 @@ fn the_gap_allowance_opens_only_gaps_within_it_of_table_1() {
 /// run through a wall.
 #[test]
 fn scenarios_built_in_code_get_the_loaders_errors() {
-    use shapeshift::navigator::Navigator;
-    use shapeshift::sim::try_run;
+    use shapeshift::run::navigator::Navigator;
+    use shapeshift::run::oracle::try_run;
     let base = builtin::get("two-gaps").unwrap();
     let message = |sc: &Scenario| match try_run(sc, &RunOptions::default()) {
         Ok(rec) => panic!("ran: {}", rec.outcome.as_str()),
@@ -230,5 +230,8 @@ fn scenarios_built_in_code_get_the_loaders_errors() {
     assert!(message(&unknown).contains("unknown configuration 'Q'"), "{}", message(&unknown));
     assert!(Navigator::new(&unknown, &RunOptions::default()).is_err());
     // a valid one runs as the loader's copy does
-    assert_eq!(try_run(&base, &RunOptions::default()).unwrap(), shapeshift::sim::run(&base, &RunOptions::default()));
+    assert_eq!(
+        try_run(&base, &RunOptions::default()).unwrap(),
+        shapeshift::run::oracle::run(&base, &RunOptions::default())
+    );
 }

@@ -6,15 +6,15 @@
 mod common;
 
 use common::{builtin_with, median, one_gap, GapWall};
-use shapeshift::builtin;
-use shapeshift::can::{decode, Message};
-use shapeshift::drive::TransformTimes;
 use shapeshift::record::{Outcome, RunRecord};
-use shapeshift::robotsim::{run_sonar, run_sonar_with, SonarOptions};
+use shapeshift::run::oracle::RunOptions;
+use shapeshift::run::sonar::{run_sonar, run_sonar_with, SonarOptions};
+use shapeshift::run::verify::{verify_with, BodyModel, Violation};
+use shapeshift::scenario::builtin;
 use shapeshift::scenario::Scenario;
-use shapeshift::sensors::SensorNoise;
-use shapeshift::sim::RunOptions;
-use shapeshift::verify::{verify_with, BodyModel, Violation};
+use shapeshift::sensing::can::{decode, Message};
+use shapeshift::sensing::drive::TransformTimes;
+use shapeshift::sensing::sensors::SensorNoise;
 
 /// The auditor as the sonar robot plans: it moves the paper's discs
 /// (`SonarOptions::bodies` is off by default, see docs/experiments.md), so its runs are
@@ -203,8 +203,8 @@ fn the_modules_talk_only_through_bus_messages() {
 /// adapter would do the same).
 #[test]
 fn the_main_module_drives_from_frames_alone() {
-    use shapeshift::can::encode;
-    use shapeshift::robotsim::MainControl;
+    use shapeshift::run::sonar::MainControl;
+    use shapeshift::sensing::can::encode;
     let sc = builtin::get("two-gaps").unwrap();
     let (opts, so) = (RunOptions::default(), SonarOptions::default());
     let mut main = MainControl::new(&sc, &opts, &so);
@@ -267,7 +267,7 @@ fn sensor_records_only_when_asked() {
     assert_eq!(back.sensing.as_ref().map(|s| s.steps.len()), Some(run.record.steps.len()));
     let plain = run_sonar(&sc, &RunOptions::default(), &SensorNoise::ideal()).to_json();
     assert!(!plain.contains("\"sensing\"") && plain.contains("\"perception\": \"sonar\""));
-    let oracle = shapeshift::sim::run(&sc, &RunOptions::default()).to_json();
+    let oracle = shapeshift::run::oracle::run(&sc, &RunOptions::default()).to_json();
     assert!(!oracle.contains("\"perception\"") && !oracle.contains("\"sensing\""));
 }
 
@@ -286,7 +286,7 @@ fn sonar_runs_are_reproducible() {
 /// front rangers at what blocks its way), and its runs still reach and never collide.
 #[test]
 fn scans_when_asked_and_stays_safe() {
-    use shapeshift::robotsim::SonarSim;
+    use shapeshift::run::sonar::SonarSim;
     let sc = builtin::get("two-gaps").unwrap();
     let so = SonarOptions { scan_range: Some(1.6), probe_range: None, ..SonarOptions::default() };
     for seed in 0..3 {
@@ -311,7 +311,7 @@ fn scans_when_asked_and_stays_safe() {
 /// with the option off it never does.
 #[test]
 fn looks_at_suspected_gaps() {
-    use shapeshift::robotsim::SonarSim;
+    use shapeshift::run::sonar::SonarSim;
     let sc = builtin::get("paper-fig2").unwrap();
     let opts = RunOptions::default();
     let looks = |so: &SonarOptions| {
@@ -352,7 +352,7 @@ fn sonar_random_worlds_arrive_and_never_collide() {
 /// Random world `seed` in sonar mode with the realistic preset (the run's seed too),
 /// audited.
 fn random_world_run(seed: u64) -> RunRecord {
-    let sc = shapeshift::randworld::generate(&Default::default(), seed, "random").unwrap().scenario;
+    let sc = shapeshift::baselines::randworld::generate(&Default::default(), seed, "random").unwrap().scenario;
     let rec = run_sonar(&sc, &RunOptions { seed, ..Default::default() }, &SensorNoise::realistic());
     let v = verify(&sc, &rec);
     assert!(v.is_empty(), "random seed {seed}: {} violations, first: {}", v.len(), v[0]);

@@ -3,11 +3,11 @@
 mod common;
 
 use common::audited;
-use shapeshift::aga::GaMode;
-use shapeshift::builtin;
+use shapeshift::planning::aga::GaMode;
 use shapeshift::record::Outcome;
+use shapeshift::run::oracle::{run, RunOptions};
+use shapeshift::scenario::builtin;
 use shapeshift::scenario::Scenario;
-use shapeshift::sim::{run, RunOptions};
 
 const TRAPS: [&str; 5] = ["trap-cup", "trap-bay-wall", "trap-dead-end", "trap-close-pair", "trap-maze"];
 

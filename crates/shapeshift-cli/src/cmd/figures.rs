@@ -147,7 +147,7 @@ fn table(runs: &[&Run]) -> String {
     for r in runs {
         let rec = &r.record;
         let tr: Vec<String> = rec.transformations.iter().map(|t| format!("{}→{}", t.from, t.to)).collect();
-        let opt = shapeshift::reference::optimal_length(&r.scenario);
+        let opt = shapeshift::baselines::reference::optimal_length(&r.scenario);
         let _ = writeln!(
             s,
             "| {} | {} | {} | {} | {:.2} m | {:.1} s | {} | {} | {} | {} |",

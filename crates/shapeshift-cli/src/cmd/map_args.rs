@@ -3,9 +3,9 @@
 
 use anyhow::Context;
 use shapeshift::geometry::Vec2;
-use shapeshift::robot::Robot;
 use shapeshift::scenario::Scenario;
 use shapeshift::world::maps::{self, Map, MapKind, MapOptions};
+use shapeshift::world::robot::Robot;
 use std::path::{Path, PathBuf};
 
 /// `--unknown` values.

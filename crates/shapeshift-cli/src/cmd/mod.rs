@@ -117,7 +117,7 @@ pub fn time_limit(seconds: Option<f64>) -> anyhow::Result<Option<std::time::Dura
 
 /// Loads a built-in scenario or a scenario file, with `--configs` applied.
 pub fn load_scenario(name: &str, configs: Option<&str>) -> anyhow::Result<shapeshift::scenario::Scenario> {
-    let sc = shapeshift::builtin::load(name)?;
+    let sc = shapeshift::scenario::builtin::load(name)?;
     match configs {
         Some(list) => {
             let names: Vec<String> = list.split(',').map(|s| s.trim().to_string()).collect();

@@ -1,7 +1,7 @@
 //! `shapeshift plan`: plan a run and write its record.
 
 use shapeshift::record::Outcome;
-use shapeshift::verify::BodyModel;
+use shapeshift::run::verify::BodyModel;
 use std::process::ExitCode;
 
 /// Arguments of `plan`.
@@ -141,7 +141,7 @@ pub enum GaArg {
     Simple,
 }
 
-impl From<GaArg> for shapeshift::aga::GaMode {
+impl From<GaArg> for shapeshift::planning::aga::GaMode {
     fn from(g: GaArg) -> Self {
         match g {
             GaArg::Adaptive => Self::Adaptive,
@@ -157,7 +157,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let sc = super::map_args::load_any(&a.scenario, &a.map, a.configs.as_deref())?;
     if let Some(n) = a.max_steps {
         // the same bound as a scenario file's planner.max_steps
-        let most = shapeshift::params::MAX_STEPS_LIMIT;
+        let most = shapeshift::planning::params::MAX_STEPS_LIMIT;
         anyhow::ensure!((1..=most).contains(&n), "--max-steps must be 1 to {most}, got {n}");
     }
     super::distinct_outputs(&[("--out", a.out.as_deref()), ("--svg", a.svg.as_deref()), ("--png", a.png.as_deref())])?;
@@ -193,13 +193,13 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         escape: a.no_escape.then_some(false),
         ga: a.ga.map(Into::into),
         objective: match a.objective {
-            Some(ObjectiveArg::Time) => shapeshift::reference::Objective::Time,
-            _ => shapeshift::reference::Objective::Length,
+            Some(ObjectiveArg::Time) => shapeshift::baselines::reference::Objective::Time,
+            _ => shapeshift::baselines::reference::Objective::Length,
         },
         time_limit,
         route: a.route.map(|r| match r {
-            RouteArg::Local => shapeshift::route::RouteMode::Local,
-            RouteArg::Memory => shapeshift::route::RouteMode::Memory,
+            RouteArg::Local => shapeshift::planning::route::RouteMode::Local,
+            RouteArg::Memory => shapeshift::planning::route::RouteMode::Memory,
         }),
     };
     let sonar = a.perception == PerceptionArg::Sonar;
@@ -216,19 +216,19 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let mut pic_opts = shapeshift::render::SvgOptions::default();
     let rec = if sonar {
         let mut so = match &a.sonar {
-            Some(path) => shapeshift::robotsim::SonarOptions::from_file(path)?,
-            None => shapeshift::robotsim::SonarOptions::default(),
+            Some(path) => shapeshift::run::sonar::SonarOptions::from_file(path)?,
+            None => shapeshift::run::sonar::SonarOptions::default(),
         };
         match a.noise {
-            Some(NoiseArg::Ideal) => so.sensors.noise = shapeshift::sensors::SensorNoise::ideal(),
-            Some(NoiseArg::Realistic) => so.sensors.noise = shapeshift::sensors::SensorNoise::realistic(),
+            Some(NoiseArg::Ideal) => so.sensors.noise = shapeshift::sensing::sensors::SensorNoise::ideal(),
+            Some(NoiseArg::Realistic) => so.sensors.noise = shapeshift::sensing::sensors::SensorNoise::realistic(),
             None => {}
         }
         so.record_sensors |= a.record_sensors;
         pic_opts.sonar_max_range = Some(so.sensors.sonar.max_range);
         let problems = so.problems_on(&sc);
         anyhow::ensure!(problems.is_empty(), "{}: {}", a.scenario, problems.join("; "));
-        let ro = shapeshift::sim::RunOptions {
+        let ro = shapeshift::run::oracle::RunOptions {
             seed: a.seed,
             max_steps: a.max_steps,
             escape: a.no_escape.then_some(false),
@@ -236,9 +236,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             ..Default::default()
         };
         model = if so.bodies { BodyModel::Rectangle } else { BodyModel::Disc };
-        let run = shapeshift::robotsim::run_sonar_with(&sc, &ro, &so);
+        let run = shapeshift::run::sonar::run_sonar_with(&sc, &ro, &so);
         let rec = run.record.clone();
-        sonar_run = Some((run, shapeshift::robotsim::noise_name(&so.sensors.noise)));
+        sonar_run = Some((run, shapeshift::run::sonar::noise_name(&so.sensors.noise)));
         rec
     } else {
         shapeshift_bench::bench::run_planner(kind, &sc, &opts)
@@ -274,14 +274,14 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     // that touches an obstacle is no success. A planner of discs (the reference's lower
     // bound, Khatib's field, the sonar robot by default) is audited as discs, and the real
     // bodies' verdict is printed beside it
-    let violations = shapeshift::verify::verify_with(&sc, &rec, model);
+    let violations = shapeshift::run::verify::verify_with(&sc, &rec, model);
     let discs = if model == BodyModel::Disc { " as discs" } else { "" };
     match violations.first() {
         None => outln!("auditor        clean{discs}"),
         Some(first) => outln!("auditor        {} violation(s){discs}, first: {first}", violations.len()),
     }
     if model == BodyModel::Disc {
-        let bodies = shapeshift::verify::verify(&sc, &rec);
+        let bodies = shapeshift::run::verify::verify(&sc, &rec);
         match bodies.first() {
             None => outln!("real bodies    clean"),
             Some(first) => outln!("real bodies    {} violation(s), first: {first}", bodies.len()),

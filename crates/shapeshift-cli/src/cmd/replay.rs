@@ -30,7 +30,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let record = super::load_record(&a.record)?;
     let name = match &a.scenario {
         Some(s) => s.clone(),
-        None if shapeshift::builtin::get(&record.scenario).is_some() => record.scenario.clone(),
+        None if shapeshift::scenario::builtin::get(&record.scenario).is_some() => record.scenario.clone(),
         None => anyhow::bail!(
             "{}: scenario {:?} is not a built-in: give --scenario NAME|FILE",
             a.record.display(),

@@ -13,13 +13,13 @@ pub struct Args {
 /// Runs `scenarios`.
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     if let Some(name) = a.export {
-        let sc = shapeshift::builtin::get(&name)
+        let sc = shapeshift::scenario::builtin::get(&name)
             .ok_or_else(|| anyhow::anyhow!("no built-in scenario named '{name}' (see `shapeshift scenarios`)"))?;
         out!("{}", sc.to_toml());
         return Ok(ExitCode::SUCCESS);
     }
-    for n in shapeshift::builtin::names() {
-        let sc = shapeshift::builtin::get(n).expect("listed");
+    for n in shapeshift::scenario::builtin::names() {
+        let sc = shapeshift::scenario::builtin::get(n).expect("listed");
         outln!("{n:<18} [{}] {}", sc.configurations.join(","), sc.description);
     }
     Ok(ExitCode::SUCCESS)

@@ -12,6 +12,6 @@ pub fn run(_: Args) -> anyhow::Result<ExitCode> {
     outln!("# shapeshift sonar options: every field at its default; see SonarOptions for each");
     outln!("# field's meaning. Give the edited file to `shapeshift plan --perception sonar --sonar FILE`;");
     outln!("# fields left out keep their defaults.");
-    out!("{}", shapeshift::robotsim::SonarOptions::default().to_toml());
+    out!("{}", shapeshift::run::sonar::SonarOptions::default().to_toml());
     Ok(ExitCode::SUCCESS)
 }

@@ -1,6 +1,6 @@
 //! `shapeshift verify`: audit a run record against its scenario.
 
-use shapeshift::verify::BodyModel;
+use shapeshift::run::verify::BodyModel;
 use std::process::ExitCode;
 
 /// Arguments of `verify`.
@@ -35,7 +35,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             .map_err(|e| anyhow::anyhow!("{}: configurations {:?}: {e}", a.record.display(), record.configurations))?,
     };
     let body = if a.disc { BodyModel::Disc } else { BodyModel::Rectangle };
-    let v = shapeshift::verify::verify_with(&sc, &record, body);
+    let v = shapeshift::run::verify::verify_with(&sc, &record, body);
     if v.is_empty() {
         outln!(
             "{}: clean: {} steps, {} m, outcome {}",

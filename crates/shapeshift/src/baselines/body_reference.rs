@@ -1,7 +1,7 @@
 //! The body-aware reference planner: the shortest path of the robot's real bodies (its
 //! oriented rectangles) over a lattice of poses, every move checked against the world.
 //!
-//! The disc reference ([`crate::reference`]) gives a lower bound on the real bodies'
+//! The disc reference ([`crate::baselines::reference`]) gives a lower bound on the real bodies'
 //! shortest path; this planner gives a path the bodies can drive, so the two bracket the
 //! real optimum. Its records pass the auditor's body model (`run::verify::verify`).
 //!
@@ -49,15 +49,15 @@
 //! a transformation two steps at the same position, and straight drives cut into steps of
 //! at most [`BodyReferenceOptions::max_step`]; each step's heading is the body's heading
 //! during the drive into it. When the lattice holds no path the outcome is `unreachable`
-//! and the start is the only step, as for [`crate::reference::plan_reference`].
+//! and the start is the only step, as for [`crate::baselines::reference::plan_reference`].
 //! [`body_path`] gives the same steps with the search's figures, or why it failed.
 
 use super::body_lattice::{DiscDistance, Lattice, NO_PATH};
+use crate::baselines::reference::Objective;
 use crate::geometry::{drive_rect, wrap_angle, Vec2};
 use crate::record::{Outcome, RunRecord, Step};
-use crate::reference::Objective;
-use crate::robot::Configuration;
 use crate::scenario::Scenario;
+use crate::world::robot::Configuration;
 use crate::world::BodyClearance;
 use std::cell::RefCell;
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -587,7 +587,7 @@ pub fn body_path(scenario: &Scenario, opts: &BodyReferenceOptions) -> Result<Bod
 /// `timeout` (the budget ran out) with the start as the only step.
 ///
 /// ```
-/// use shapeshift::body_reference::{plan_body_reference, BodyReferenceOptions};
+/// use shapeshift::baselines::body_reference::{plan_body_reference, BodyReferenceOptions};
 /// use shapeshift::record::Outcome;
 /// use shapeshift::scenario::Scenario;
 /// let sc = Scenario::from_toml(
@@ -598,7 +598,7 @@ pub fn body_path(scenario: &Scenario, opts: &BodyReferenceOptions) -> Result<Bod
 /// let rec = plan_body_reference(&sc, &BodyReferenceOptions::default());
 /// assert_eq!(rec.outcome, Outcome::Reached);
 /// assert!((rec.path_length - 10.0).abs() < 1e-9); // straight along a lattice axis
-/// assert!(shapeshift::verify::verify(&sc, &rec).is_empty());
+/// assert!(shapeshift::run::verify::verify(&sc, &rec).is_empty());
 /// ```
 pub fn plan_body_reference(scenario: &Scenario, opts: &BodyReferenceOptions) -> RunRecord {
     let names = &scenario.configurations;

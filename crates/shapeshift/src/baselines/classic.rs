@@ -186,7 +186,7 @@ pub fn run_classic(scenario: &Scenario, params: &ClassicParams, seed: u64, max_s
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::verify::verify;
+    use crate::run::verify::verify;
 
     fn scenario(obstacles: &str) -> Scenario {
         let text = format!(

@@ -4,15 +4,15 @@
 //! stack runs it (a costmap and a global grid planner replanning under the free-space
 //! assumption, as ROS's NavFn or a D* Lite robot):
 //!
-//! - **senses**: the paper's visibility field ([`crate::planner::field_rect`]), exactly as
+//! - **senses**: the paper's visibility field ([`crate::planning::planner::field_rect`]), exactly as
 //!   the paper's planner sees it; everything seen is remembered (merged edges,
-//!   [`crate::escape::Memory`]) and unknown space counts as free;
+//!   [`crate::planning::escape::Memory`]) and unknown space counts as free;
 //! - **costmap**: square cells of [`GridOptions::cell`] (0.1 m), a cell open when its
 //!   centre is at least the narrowest allowed configuration's half-width plus the
 //!   scenario's `safety_margin` from everything remembered (the inflation by the robot's
 //!   inscribed radius);
 //! - **global plan**: the shortest way to the target over the open cells (Dijkstra from
-//!   the target over 16 moves, [`crate::route::RouteGrid`]), replanned whenever something
+//!   the target over 16 moves, [`crate::planning::route::RouteGrid`]), replanned whenever something
 //!   newly seen comes near the plan;
 //! - **local control**: the robot drives toward the farthest point of the plan within
 //!   [`GridOptions::lookahead`] that its disc reaches straight, clear of what it
@@ -27,11 +27,11 @@
 //! `stuck` when its disc cannot move or makes no progress for the planner's
 //! `stuck_window` steps, `timeout` after `max_steps`.
 
-use crate::escape::Memory;
 use crate::geometry::{Pose, SweptSegment, Vec2};
-use crate::planner::Planner;
+use crate::planning::escape::Memory;
+use crate::planning::planner::Planner;
+use crate::planning::route::{RouteGrid, RouteParams};
 use crate::record::{Outcome, RunRecord, Step};
-use crate::route::{RouteGrid, RouteParams};
 use crate::scenario::{Scenario, ScenarioError};
 
 /// The grid baseline's settings.
@@ -296,7 +296,7 @@ impl<'s> GridRun<'s> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::verify::{verify, verify_with, BodyModel};
+    use crate::run::verify::{verify, verify_with, BodyModel};
 
     #[test]
     fn the_grid_baseline_goes_round_a_wall_it_discovers() {

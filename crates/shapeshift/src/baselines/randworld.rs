@@ -16,17 +16,17 @@
 //!   gaps stay as drawn), within 1 m plus the widest half-width of the start or goal, or
 //!   touching another one's box.
 //!
-//! Each world is checked with the reference planner ([`crate::reference::shortest_path`],
+//! Each world is checked with the reference planner ([`crate::baselines::reference::shortest_path`],
 //! length objective) for the configuration set used; a world it cannot solve is drawn
 //! again (the next attempt of the same random stream), so every world returned is
 //! solvable. The same spec and seed give the same world on every machine.
 
-use crate::field::fit_half_gap;
+use crate::baselines::reference::{shortest_path, ReferenceOptions};
 use crate::geometry::{signed_area2, Aabb, Vec2};
-use crate::params::PlannerParams;
-use crate::reference::{shortest_path, ReferenceOptions};
-use crate::robot::Robot;
+use crate::planning::field::fit_half_gap;
+use crate::planning::params::PlannerParams;
 use crate::scenario::Scenario;
+use crate::world::robot::Robot;
 use rand::{Rng, SeedableRng};
 use std::fmt::Write as _;
 
@@ -390,8 +390,8 @@ mod tests {
         for (s, wider) in [(d, t), (l, d)] {
             let (lo, hi) = passage_band(s, Some(wider), &p, 0.01);
             for g in [lo, (lo + hi) / 2.0, hi] {
-                assert!(crate::field::fits_gap(g, s, &p) && g > 2.0 * s);
-                assert!(!crate::field::fits_gap(g, wider, &p) && g < 2.0 * wider);
+                assert!(crate::planning::field::fits_gap(g, s, &p) && g > 2.0 * s);
+                assert!(!crate::planning::field::fits_gap(g, wider, &p) && g < 2.0 * wider);
             }
         }
     }

@@ -924,7 +924,7 @@ fn search(pb: &Problem, goal: Vec2) -> Option<Vec<u32>> {
 /// initial configuration as far as it fits, then in the widest configuration that fits all
 /// the rest. The change is at a vertex that ends a segment clear for the initial one (or at
 /// the start), so clear for both.
-fn relabel(env: &Env, allowed: &[&crate::robot::Configuration], points: &[Vec2], configs: &mut [usize]) {
+fn relabel(env: &Env, allowed: &[&crate::world::robot::Configuration], points: &[Vec2], configs: &mut [usize]) {
     let fits = |i: usize, r: f64| {
         let (a, b) = (points[i], points[i + 1]);
         env.bounds.inner_distance(a) >= r && env.bounds.inner_distance(b) >= r && env.visible(a, b, r)

@@ -488,7 +488,7 @@ impl SonarMemory {
             return;
         }
         let w = Wedge::new(apex, u, half, radius);
-        let bb = crate::sensors::sector_aabb(apex, u, half, radius);
+        let bb = crate::sensing::sensors::sector_aabb(apex, u, half, radius);
         let Some((_, y0, _, y1)) = self.cell_range(&bb) else { return };
         let c = p.cell;
         let m = p.free_lateral_margin;

@@ -230,7 +230,7 @@ fn sanitize(f: f64) -> f64 {
 /// ```
 /// use rand::SeedableRng;
 /// use rand_chacha::ChaCha8Rng;
-/// use shapeshift::aga::{optimize, GaParams};
+/// use shapeshift::planning::aga::{optimize, GaParams};
 ///
 /// let mut rng = ChaCha8Rng::seed_from_u64(7);
 /// let params = GaParams { max_generations: 100, stall_generations: 0, ..GaParams::default() };

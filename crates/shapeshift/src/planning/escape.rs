@@ -13,9 +13,9 @@
 //! - `collision_penalty` (plus the depth) for every escape segment that comes closer to a
 //!   remembered obstacle than the narrowest allowed configuration's half-width.
 
-use crate::aga::{self, GaParams, GaResult};
 use crate::geometry::{Aabb, SweptSegment, Vec2};
-use crate::route::Cost;
+use crate::planning::aga::{self, GaParams, GaResult};
+use crate::planning::route::Cost;
 use crate::world::World;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -449,7 +449,7 @@ impl DistanceField {
 /// nothing was within T's half-width.
 ///
 /// ```
-/// use shapeshift::escape::segments_off_path;
+/// use shapeshift::planning::escape::segments_off_path;
 /// use shapeshift::geometry::Vec2;
 /// let v = Vec2::new;
 /// let path = [v(0.0, 0.0), v(10.0, 0.0)];

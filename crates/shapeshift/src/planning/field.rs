@@ -1,11 +1,11 @@
 //! The modified potential field (eq. 1-7) and the configuration rule of Table 1.
 
-use crate::params::PlannerParams;
+use crate::planning::params::PlannerParams;
 
 /// Eq. 1: repulsion `w1 * exp(-c1 * (d^2 + a))` of an obstacle whose nearest point is `d` away.
 ///
 /// ```
-/// use shapeshift::{field::repulsion, params::PlannerParams};
+/// use shapeshift::{planning::field::repulsion, planning::params::PlannerParams};
 /// let p = PlannerParams::default(); // w1 = 1, c1 = 4, a = 0
 /// assert!((repulsion(0.5, &p) - (-1.0f64).exp()).abs() < 1e-12);
 /// ```
@@ -21,7 +21,7 @@ pub fn repulsion(d: f64, p: &PlannerParams) -> f64 {
 /// as printed: `k * w2 * d_a` with the band's `k`.
 ///
 /// ```
-/// use shapeshift::{field::attraction, params::PlannerParams};
+/// use shapeshift::{planning::field::attraction, planning::params::PlannerParams};
 /// let p = PlannerParams::default(); // w2 = 3, k1 = 1.5, k2 = 2
 /// assert!((attraction(2.0, &p) - 12.0).abs() < 1e-12);
 /// assert!((attraction(7.0, &p) - (18.0 + 13.5 + 3.0)).abs() < 1e-12);

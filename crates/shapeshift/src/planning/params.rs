@@ -78,9 +78,9 @@ pub struct PlannerParams {
     /// Upper bound on steps; reaching it ends the run as `timeout`. Default 5000.
     pub max_steps: usize,
     /// Local-minimum detection and the GA escape (`[planner.escape]`).
-    pub escape: crate::escape::EscapeParams,
+    pub escape: crate::planning::escape::EscapeParams,
     /// The route over what was sensed (`[planner.route]`).
-    pub route: crate::route::RouteParams,
+    pub route: crate::planning::route::RouteParams,
 }
 
 impl Default for PlannerParams {

@@ -13,13 +13,13 @@
 //!    visible obstacles near it plus attraction along the route), among those whose swept
 //!    disc clears every visible edge by the configuration's half-width.
 
-use crate::field::{attraction, fits_gap, repulsion};
 use crate::geometry::{
     closest_points_segment_segment, distance2_point_segment, distance2_rect_segment, distance2_segment_segment,
     drive_rect, segments_intersect, turn_clears, wrap_angle, Aabb, OrientedRect, Pose, SweptSegment, Vec2, TURN_GUARD,
 };
-use crate::params::PlannerParams;
-use crate::robot::Configuration;
+use crate::planning::field::{attraction, fits_gap, repulsion};
+use crate::planning::params::PlannerParams;
+use crate::world::robot::Configuration;
 use crate::world::{Stamp, World};
 use std::collections::VecDeque;
 use std::f64::consts::PI;
@@ -201,7 +201,7 @@ impl<'w> Planner<'w> {
     }
 
     /// The point the route leads to next and the way on from it to the target, metres
-    /// (a route over memory, [`crate::route`]); the step aims there instead of at the
+    /// (a route over memory, [`crate::planning::route`]); the step aims there instead of at the
     /// target, choosing among the corners and gaps in view when something blocks the way.
     /// `None` (the default) is the paper's own route choice toward the target.
     pub fn set_target(&mut self, target: Option<(Vec2, f64)>) {

@@ -6,14 +6,14 @@
 //! obstacle segments grown by a clearance (and never by less than half a cell's diagonal,
 //! so a segment closes every cell it passes through and no route crosses it). The
 //! navigator's clearance is Table 1's for the narrowest allowed configuration (the least
-//! half-gap it passes, [`crate::field::fit_half_gap`]): a narrower body passes wherever a
+//! half-gap it passes, [`crate::planning::field::fit_half_gap`]): a narrower body passes wherever a
 //! wider one does, so the shortest way for any sequence of configurations is the narrowest
 //! one's (the reference planner's `baselines::reference::Objective::Length` rule, on what
 //! was sensed), and Table 1 picks the configuration at each gap on the way. The grid is
 //! slightly optimistic (a cell is open when its centre is at least the clearance less half
 //! a cell from every segment): it never closes a gap the narrowest configuration fits, and
 //! the planner, which checks every move exactly, closes those it does not (they come back
-//! as closed-gap segments, see [`crate::escape::Memory::close_gap`]).
+//! as closed-gap segments, see [`crate::planning::escape::Memory::close_gap`]).
 //!
 //! The grid covers the box of what was sensed, the robot and the target (a shortest way
 //! never leaves the convex hull of the obstacles, its start and its end), so its size
@@ -23,7 +23,7 @@
 //!
 //! ```
 //! use shapeshift::geometry::{Aabb, Vec2};
-//! use shapeshift::route::{RouteGrid, RouteParams};
+//! use shapeshift::planning::route::{RouteGrid, RouteParams};
 //! let v = Vec2::new;
 //! let bounds = Aabb { min: v(0.0, 0.0), max: v(20.0, 10.0) };
 //! // a wall across the arena, open above y = 8

@@ -9,8 +9,8 @@
 //! rasterises the same SVG to PNG.
 
 use crate::geometry::{body_rect, OrientedRect, Pose, Vec2};
-use crate::params::PlannerParams;
-use crate::planner::field_rect;
+use crate::planning::params::PlannerParams;
+use crate::planning::planner::field_rect;
 use crate::record::{RunRecord, Step};
 use crate::scenario::Scenario;
 use std::fmt::Write as _;

@@ -6,8 +6,8 @@ pub mod oracle;
 pub mod sonar;
 pub mod verify;
 
-use crate::aga::GaResult;
 use crate::geometry::Vec2;
+use crate::planning::aga::GaResult;
 use crate::record::Escape;
 
 /// The record of a GA escape: the record stage does not know the GA, the run loops that

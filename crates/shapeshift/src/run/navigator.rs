@@ -2,11 +2,11 @@
 //! that a robot's control loop drives once per control period.
 //!
 //! ```
-//! use shapeshift::builtin;
-//! use shapeshift::navigator::Navigator;
+//! use shapeshift::scenario::builtin;
+//! use shapeshift::run::navigator::Navigator;
 //! use shapeshift::geometry::Pose;
 //! use shapeshift::record::Outcome;
-//! use shapeshift::sim::{run, RunOptions};
+//! use shapeshift::run::oracle::{run, RunOptions};
 //!
 //! let trap = builtin::get("trap-bay-wall").unwrap();
 //! let mut nav = Navigator::new(&trap, &RunOptions::default()).unwrap();
@@ -33,16 +33,18 @@
 //! assert!((record.path_length - length).abs() < 1e-9);
 //! ```
 
-use crate::escape::{DistanceField, EscapeFollow, EscapeParams, EscapeProblem, FollowStep, Memory, TrapDetector};
-use crate::field::fit_half_gap;
 use crate::geometry::{Pose, Vec2};
-use crate::params::PlannerParams;
-use crate::planner::Planner;
+use crate::planning::escape::{
+    DistanceField, EscapeFollow, EscapeParams, EscapeProblem, FollowStep, Memory, TrapDetector,
+};
+use crate::planning::field::fit_half_gap;
+use crate::planning::params::PlannerParams;
+use crate::planning::planner::Planner;
+use crate::planning::route::{RouteGrid, RouteMode};
 use crate::record::{Escape, Outcome};
-use crate::robot::Configuration;
-use crate::route::{RouteGrid, RouteMode};
+use crate::run::oracle::{EscapeSnapshot, RunOptions};
 use crate::scenario::{Scenario, ScenarioError};
-use crate::sim::{EscapeSnapshot, RunOptions};
+use crate::world::robot::Configuration;
 use rand::SeedableRng;
 
 /// A robot facing more than this away from its route's next corner turns to look, radians.

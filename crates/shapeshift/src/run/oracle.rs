@@ -1,10 +1,10 @@
 //! The fixed-step run loop: from a scenario to a run record.
 
-use crate::aga::GaMode;
-use crate::escape::{DistanceField, EscapeProblem, Memory};
 use crate::geometry::{Pose, Vec2};
-use crate::navigator::Navigator;
+use crate::planning::aga::GaMode;
+use crate::planning::escape::{DistanceField, EscapeProblem, Memory};
 use crate::record::{RunRecord, Step};
+use crate::run::navigator::Navigator;
 use crate::scenario::{Scenario, ScenarioError};
 
 /// Options of a run that are not planner coefficients.
@@ -26,7 +26,7 @@ pub struct RunOptions {
     /// different (shorter) record. Default `None`.
     pub time_limit: Option<std::time::Duration>,
     /// Override of `planner.route.mode` (`--route`). Default `None`.
-    pub route: Option<crate::route::RouteMode>,
+    pub route: Option<crate::planning::route::RouteMode>,
 }
 
 impl Default for RunOptions {
@@ -77,7 +77,7 @@ pub struct EscapeSnapshot {
     /// Clearance of the escape path.
     pub clearance: f64,
     /// The escape coefficients.
-    pub params: crate::escape::EscapeParams,
+    pub params: crate::planning::escape::EscapeParams,
 }
 
 impl EscapeSnapshot {

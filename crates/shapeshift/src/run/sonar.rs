@@ -8,20 +8,20 @@
 //!   receives and acts only through the frames it sends: it holds no reference to the
 //!   drive, the sensors or the world's obstacles (it knows the arena's bounds and the
 //!   robot's own geometry).
-//! * **Motor control module** (node 1): the tracked drive of [`crate::drive`] with its
+//! * **Motor control module** (node 1): the tracked drive of [`crate::sensing::drive`] with its
 //!   acceleration limits and turning in place, the track odometer, and the configuration
 //!   mechanism ([`TransformTimes`]). Takes `WheelSpeedCommand`, `ConfigurationCommand`
 //!   and `EmergencyStop`; reports `WheelOdometry` and `ConfigurationStatus` every tick.
 //! * **Sensor feedback modules**: the ultrasonic controller (node 2: six rangers, one
 //!   `SonarReading` per return) and the navigation sensors (node 3: `CompassHeading`,
-//!   `GpsFix`, `Inclination`), on the schedules of [`crate::sensors`].
+//!   `GpsFix`, `Inclination`), on the schedules of [`crate::sensing::sensors`].
 //!
 //! Every node sends a `Heartbeat` once a second. The harness ([`run_sonar_with`]) moves
 //! the true robot, polls the sensors at the true pose, and passes frames between the
 //! nodes through [`SimBus`] (arbitration, transmission time, latency): each frame goes to
 //! the nodes whose acceptance filter takes its identifier (commands to the motor module,
 //! everything else to the main module). A hardware adapter implementing [`CanBus`] could
-//! replace the simulated bus; the message table is in [`crate::can`].
+//! replace the simulated bus; the message table is in [`crate::sensing::can`].
 //!
 //! # Time
 //!
@@ -51,16 +51,16 @@
 //!   where it has just looked);
 //! * otherwise follow the step with [`track_to`] until the next period.
 //!
-//! When trapped (no move, no progress, oscillation: [`crate::escape::TrapDetector`]) the
+//! When trapped (no move, no progress, oscillation: [`crate::planning::escape::TrapDetector`]) the
 //! robot first looks around (a full turn in place, which lets the front rangers see
 //! through gaps that the cones could not resolve from afar, and clears phantoms from its
-//! blind spots); if that does not help, the local-minimum escape of [`crate::escape`]
+//! blind spots); if that does not help, the local-minimum escape of [`crate::planning::escape`]
 //! runs on the same memory (its obstacles within `memory_radius`, recalled over
 //! `recall_lifetime`, less those the robot's body has passed through:
 //! [`MainControl::escape_obstacles`]), with the GA's trail kept free of loops (in the
 //! odometry frame, as the memory is) and its cost-to-go at the widest configuration's
 //! clearance. While the cost-to-go guides, only oscillation counts as trapped again, as
-//! in [`crate::sim`]: getting round a trap means going away from the target.
+//! in [`crate::run::oracle`]: getting round a trap means going away from the target.
 //!
 //! Before it acts on a gap that no cone has looked through lately, toward the target and
 //! within [`SonarOptions::probe_range`], the robot stops and points each front ranger at
@@ -87,24 +87,24 @@
 //! final pose. With [`SonarOptions::record_sensors`] the record also carries, per step,
 //! the pose estimate and the sonar returns up to the next step.
 
-use crate::can::{decode, encode, BusParams, CanBus, CanFrame, Message, SimBus};
-use crate::drive::{
+use crate::geometry::{body_rect, distance2_rect_segment, turn_clears, wrap_angle, Aabb, OrientedRect, Pose, Vec2};
+use crate::perception::{MemoryParams, SonarMemory};
+use crate::planning::escape::{DistanceField, EscapeFollow, EscapeProblem, FollowStep, Memory, TrapDetector};
+use crate::planning::params::PlannerParams;
+use crate::planning::planner::{self, Planner};
+use crate::record::{Escape, Outcome, RunRecord, SensedStep, Sensing, SonarRay, Step};
+use crate::run::oracle::RunOptions;
+use crate::scenario::Scenario;
+use crate::sensing::can::{decode, encode, BusParams, CanBus, CanFrame, Message, SimBus};
+use crate::sensing::drive::{
     track_back, track_to, turn_to, Drive, DriveLimits, DriveParams, DriveState, TrackCommand, TrackPhase,
     TransformTimes,
 };
-use crate::escape::{DistanceField, EscapeFollow, EscapeProblem, FollowStep, Memory, TrapDetector};
-use crate::geometry::{body_rect, distance2_rect_segment, turn_clears, wrap_angle, Aabb, OrientedRect, Pose, Vec2};
-use crate::params::PlannerParams;
-use crate::perception::{MemoryParams, SonarMemory};
-use crate::planner::{self, Planner};
-use crate::record::{Escape, Outcome, RunRecord, SensedStep, Sensing, SonarRay, Step};
-use crate::robot::Configuration;
-use crate::scenario::Scenario;
-use crate::sensors::{
+use crate::sensing::sensors::{
     sonar_mounts, EstimatorParams, Mount, Odometer, PoseEstimator, Reading, SensorNoise, SensorParams, SensorSuite,
     SONAR_COUNT,
 };
-use crate::sim::RunOptions;
+use crate::world::robot::Configuration;
 use crate::world::{Stamp, World};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -150,7 +150,7 @@ const MEMORY_MARGIN: f64 = 4.0;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Perception {
-    /// The world's polygons inside the visibility field ([`crate::sim::run`]).
+    /// The world's polygons inside the visibility field ([`crate::run::oracle::run`]).
     Oracle,
     /// The robot's own sonar memory ([`run_sonar`]).
     Sonar,
@@ -191,7 +191,7 @@ pub struct SonarOptions {
     /// it change its mind each time it turns. Default `Some(10.0)`.
     pub field: Option<f64>,
     /// Mount the rangers on a body of half-length `min(half_length, half_width)` (true)
-    /// or on the configuration's full length (false, as [`crate::sensors`] describes).
+    /// or on the configuration's full length (false, as [`crate::sensing::sensors`] describes).
     /// The collision model is a disc of radius `half_width`: it lets a long
     /// configuration's nose (L: 0.8 m ahead of the centre, 0.18 m wide) overlap an
     /// obstacle, and a ranger there would read from inside it; and the region between the
@@ -325,7 +325,7 @@ impl SonarOptions {
     /// known, the line.
     ///
     /// ```
-    /// use shapeshift::robotsim::SonarOptions;
+    /// use shapeshift::run::sonar::SonarOptions;
     /// let text = "safety_margin = 0.12\n[sensors.noise]\nsonar_dropout = 0.05\n[memory]\ncell = 0.05\n";
     /// let so = SonarOptions::from_toml(text, "sonar.toml").unwrap();
     /// assert_eq!((so.safety_margin, so.sensors.noise.sonar_dropout, so.memory.cell), (0.12, 0.05, 0.05));
@@ -350,7 +350,7 @@ impl SonarOptions {
     /// options (options that are `None` are left out: absent means `None` for them).
     ///
     /// ```
-    /// use shapeshift::robotsim::SonarOptions;
+    /// use shapeshift::run::sonar::SonarOptions;
     /// let so = SonarOptions::default();
     /// let text = so.to_toml();
     /// assert!(text.contains("recall_lifetime = 3600.0"));
@@ -820,7 +820,7 @@ impl<'w> MainControl<'w> {
         // the configuration it had there, less 5 cm for the odometry's drift
         let radii: Vec<f64> = self.trail.iter().map(|&(_, hw)| (hw - 0.05).max(0.0)).collect();
         let segs: Vec<(Vec2, Vec2)> = self.segs.iter().map(|s| (s.1, s.2)).collect();
-        (crate::escape::segments_off_path(&segs, &trail, &radii), trail)
+        (crate::planning::escape::segments_off_path(&segs, &trail, &radii), trail)
     }
 
     /// What the planner is given at time `now`: its coefficients (sonar mode's), the pose
@@ -1435,7 +1435,7 @@ impl<'w> MainControl<'w> {
         self.state = State::Done;
     }
 
-    /// Trap detection and escapes after a step (as [`crate::sim`] does, on the memory).
+    /// Trap detection and escapes after a step (as [`crate::run::oracle`] does, on the memory).
     fn after_step(&mut self, now: f64, pos: Vec2, mut trapped: Option<&'static str>) {
         let esc = self.params.escape.clone();
         if esc.enabled {
@@ -1655,7 +1655,7 @@ pub struct SonarSim<'a> {
     steps: Vec<Step>,
     sensed: Vec<SensedStep>,
     escapes: Vec<Escape>,
-    events: Vec<crate::sensors::SensorEvent>,
+    events: Vec<crate::sensing::sensors::SensorEvent>,
     main_inbox: Vec<(f64, CanFrame)>,
     motor_inbox: Vec<(f64, CanFrame)>,
     max_time: f64,

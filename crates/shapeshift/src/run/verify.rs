@@ -5,8 +5,8 @@
 //! written here.
 
 use crate::record::{Outcome, RunRecord, Step};
-use crate::robot::Configuration;
 use crate::scenario::Scenario;
+use crate::world::robot::Configuration;
 
 /// The longest step a run record may contain, metres.
 pub const MAX_STEP: f64 = 0.5;

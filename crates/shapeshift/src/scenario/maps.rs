@@ -1,9 +1,9 @@
 //! Scenarios on a loaded map: a start and a goal (or a MovingAI query) for a robot.
 
 use crate::geometry::Vec2;
-use crate::robot::Robot;
 use crate::scenario::Scenario;
 use crate::world::maps::{Map, MapError, ScenQuery};
+use crate::world::robot::Robot;
 
 impl Map {
     /// The scenario of a run from `start` to `goal` (metres, the map's frame) for `robot`,

@@ -4,9 +4,9 @@ pub mod builtin;
 mod maps;
 
 use crate::geometry::{point_in_polygon, polygon_self_intersection, signed_area2, Aabb, Vec2};
-use crate::params::PlannerParams;
-use crate::robot::{Configuration, Robot};
+use crate::planning::params::PlannerParams;
 use crate::validate::read_at_most;
+use crate::world::robot::{Configuration, Robot};
 use crate::world::{Obstacle, World};
 use serde::Deserialize;
 use std::fmt::Write as _;

@@ -21,7 +21,7 @@
 //! | 0x030 | [`Message::ConfigurationCommand`] | 1 | `target: u8` | index into `Robot::configurations` |
 //! | 0x080 | [`Message::WheelOdometry`] | 8 | `left: i32, right: i32` | mm, cumulative since power-up, wrapping |
 //! | 0x090 | [`Message::ConfigurationStatus`] | 3 | `current: u8, target: u8, busy: bool` | indices as 0x030 |
-//! | 0x100 + s | [`Message::SonarReading`] | 3 | `range: u16, valid: bool` | mm; ranger `s` = 0 to 255 (0 to 5 as in [`crate::sensors`]) |
+//! | 0x100 + s | [`Message::SonarReading`] | 3 | `range: u16, valid: bool` | mm; ranger `s` = 0 to 255 (0 to 5 as in [`crate::sensing::sensors`]) |
 //! | 0x200 | [`Message::CompassHeading`] | 2 | `heading: u16` | 0.01 degree, 0 to 35999, counter-clockwise from +x |
 //! | 0x210 | [`Message::Inclination`] | 4 | `pitch: i16, roll: i16` | 0.01 degree, +-327.67 |
 //! | 0x220 | [`Message::GpsFix`] | 8 | `x: i32, y: i32` | mm in the world frame, +-2147 km |

@@ -21,11 +21,11 @@
 //!   track width and speed limit ([`Drive::request_configuration`]).
 //!
 //! Not modelled: track slip (the true motion is the ideal kinematic one; the odometer in
-//! [`crate::sensors`] adds measurement error), motor torque limits beyond the
+//! [`crate::sensing::sensors`] adds measurement error), motor torque limits beyond the
 //! acceleration limit, terrain.
 
 use crate::geometry::{wrap_angle, Pose, Vec2};
-use crate::robot::Configuration;
+use crate::world::robot::Configuration;
 use serde::{Deserialize, Serialize};
 
 /// `sin(x) / x`, stable near zero.
@@ -197,7 +197,7 @@ impl Drive {
     }
 
     /// Distance travelled by each track since the start, metres (signed: reversing
-    /// subtracts). This is the truth; [`crate::sensors::Odometer`] measures it with error.
+    /// subtracts). This is the truth; [`crate::sensing::sensors::Odometer`] measures it with error.
     pub fn odometry(&self) -> (f64, f64) {
         self.odometry
     }
@@ -430,7 +430,7 @@ impl Default for TransformTimes {
 
 impl TransformTimes {
     /// The time to change from the configuration named `from` to the one named `to`
-    /// (names as in [`crate::robot::Robot::default`]: `R`, `T`, `d`, `L`, case-sensitive);
+    /// (names as in [`crate::world::robot::Robot::default`]: `R`, `T`, `d`, `L`, case-sensitive);
     /// zero when they are the same.
     pub fn duration(&self, from: &str, to: &str) -> f64 {
         if from == to {
@@ -460,7 +460,7 @@ impl TransformTimes {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robot::Robot;
+    use crate::world::robot::Robot;
     use approx::assert_relative_eq;
     use proptest::prelude::*;
 

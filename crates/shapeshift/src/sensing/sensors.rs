@@ -80,9 +80,9 @@
 //! 0.3 m per fix is itself optimistic for a plain receiver (1 to 3 m without correction,
 //! with errors correlated over minutes): it stands for an SBAS/DGPS-corrected fix.
 
-use crate::drive::integrate_arc;
 use crate::geometry::{wrap_angle, Aabb, Pose, Vec2};
-use crate::robot::Configuration;
+use crate::sensing::drive::integrate_arc;
+use crate::world::robot::Configuration;
 use crate::world::{Stamp, World};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -457,7 +457,7 @@ fn nearest_param_in_sector(
 ///
 /// ```
 /// use shapeshift::geometry::Vec2;
-/// use shapeshift::sensors::nearest_in_sector;
+/// use shapeshift::sensing::sensors::nearest_in_sector;
 /// let apex = Vec2::new(0.0, 0.0);
 /// let ahead = Vec2::new(1.0, 0.0);
 /// // a wall across the beam 2 m ahead
@@ -755,7 +755,7 @@ impl SensorSuite {
 }
 
 /// The motor module's track odometer: measures the drive's cumulative track distances
-/// ([`crate::drive::Drive::odometry`]) with a fixed per-track scale error and fresh noise
+/// ([`crate::sensing::drive::Drive::odometry`]) with a fixed per-track scale error and fresh noise
 /// on each increment.
 #[derive(Clone, Debug)]
 pub struct Odometer {
@@ -896,8 +896,8 @@ impl PoseEstimator {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::drive::{track_to, Drive, DriveParams};
-    use crate::robot::Robot;
+    use crate::sensing::drive::{track_to, Drive, DriveParams};
+    use crate::world::robot::Robot;
     use crate::world::Obstacle;
     use proptest::prelude::*;
     use rand::SeedableRng;
@@ -1480,7 +1480,7 @@ mod tests {
             sensed.v_right = (m.1 - last_odo.1) / dt;
             last_odo = m;
             let cmd = track_to(&sensed, &drive.limits(), &dp, from, to);
-            if cmd.phase == crate::drive::TrackPhase::Arrived {
+            if cmd.phase == crate::sensing::drive::TrackPhase::Arrived {
                 leg += 1;
             }
             drive.command(cmd.left, cmd.right);

@@ -3,9 +3,9 @@
 #![allow(dead_code)] // each test file uses some of them
 
 use shapeshift::record::RunRecord;
+use shapeshift::run::oracle::{run, RunOptions};
+use shapeshift::run::verify::verify;
 use shapeshift::scenario::Scenario;
-use shapeshift::sim::{run, RunOptions};
-use shapeshift::verify::verify;
 use std::path::PathBuf;
 
 /// A run of the paper's planner, checked by the auditor on the real bodies (the planner
@@ -25,7 +25,7 @@ pub fn with(sc: &Scenario, configs: &[&str]) -> Scenario {
 
 /// The built-in scenario `name` allowed only the configurations `configs`.
 pub fn builtin_with(name: &str, configs: &[&str]) -> Scenario {
-    with(&shapeshift::builtin::get(name).unwrap(), configs)
+    with(&shapeshift::scenario::builtin::get(name).unwrap(), configs)
 }
 
 /// Where a one-gap world's wall stands across the line y = 5 and where the robot starts.

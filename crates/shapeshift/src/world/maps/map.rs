@@ -3,7 +3,7 @@
 
 use super::{load_movingai, load_ros, polygons, MapError, OccupancyGrid, ScenQuery};
 use crate::geometry::{Aabb, Vec2};
-use crate::robot::Robot;
+use crate::world::robot::Robot;
 use crate::world::{Obstacle, World};
 use std::path::Path;
 
