@@ -27,12 +27,13 @@
 //! `stuck` when its disc cannot move or makes no progress for the planner's
 //! `stuck_window` steps, `timeout` after `max_steps`.
 
-use crate::geometry::{Pose, SweptSegment, Vec2};
+use crate::geometry::{Aabb, Pose, SweptSegment, Vec2};
 use crate::planning::escape::Memory;
 use crate::planning::planner::Planner;
 use crate::planning::route::{RouteGrid, RouteParams};
 use crate::record::{Outcome, RunRecord, Step};
 use crate::scenario::{Scenario, ScenarioError};
+use crate::world::robot::Configuration;
 
 /// The grid baseline's settings.
 #[derive(Clone, Debug, PartialEq)]
@@ -79,8 +80,8 @@ pub fn run_grid(scenario: &Scenario, opts: &GridOptions) -> Result<RunRecord, Sc
 /// One run's state.
 struct GridRun<'s> {
     sc: &'s Scenario,
-    /// The allowed configurations' names, half-widths and speeds, widest first.
-    by_width: Vec<(String, f64, f64)>,
+    /// The allowed configurations, widest first.
+    by_width: Vec<Configuration>,
     planner: Planner<'s>,
     memory: Memory,
     route: RouteGrid,
@@ -102,11 +103,9 @@ impl<'s> GridRun<'s> {
     fn new(sc: &'s Scenario, opts: &GridOptions) -> Self {
         let allowed: Vec<_> = sc.allowed().into_iter().cloned().collect();
         let planner = Planner::new(&sc.world, &sc.params, &allowed, sc.goal);
-        let mut by_width: Vec<(String, f64, f64)> =
-            allowed.iter().map(|c| (c.name.clone(), c.half_width, c.speed)).collect();
-        let first = by_width[0].0.clone();
-        by_width.sort_by(|a, b| b.1.total_cmp(&a.1));
-        let config = by_width.iter().position(|c| c.0 == first).unwrap_or(0);
+        let mut by_width = allowed.clone();
+        by_width.sort_by(|a, b| b.half_width.total_cmp(&a.half_width));
+        let config = by_width.iter().position(|c| c.name == allowed[0].name).unwrap_or(0);
         let pose = Pose { pos: sc.start, heading: sc.start_heading };
         let route_params = RouteParams { cell: opts.cell, max_cells: opts.max_cells, ..RouteParams::default() };
         GridRun {
@@ -124,7 +123,7 @@ impl<'s> GridRun<'s> {
                 x: pose.pos.x,
                 y: pose.pos.y,
                 heading: pose.heading,
-                configuration: by_width[config].0.clone(),
+                configuration: by_width[config].name.clone(),
             }],
             by_width,
             pose,
@@ -136,7 +135,7 @@ impl<'s> GridRun<'s> {
 
     /// The disc radius of configuration `c` (half-width and margin).
     fn radius(&self, c: usize) -> f64 {
-        self.by_width[c].1 + self.sc.params.safety_margin
+        self.by_width[c].half_width + self.sc.params.safety_margin
     }
 
     /// The control loop, to the run's end.
@@ -198,15 +197,9 @@ impl<'s> GridRun<'s> {
         stale
     }
 
-    /// Whether the disc of radius `r` swept from `a` to `b` clears every remembered
-    /// segment and the walls.
+    /// [`disc_clear`] against the remembered segments near the robot.
     fn clear(&self, a: Vec2, b: Vec2, r: f64) -> bool {
-        let inner = self.sc.world.bounds.inflated(-r);
-        if !inner.contains(b) {
-            return false;
-        }
-        let sweep = SweptSegment::new(a, b, r);
-        self.segments.iter().all(|&(c, d)| !sweep.hits(c, d))
+        disc_clear(&self.sc.world.bounds, &self.segments, a, b, r)
     }
 
     /// The farthest point of the plan within the lookahead that the narrowest disc reaches
@@ -217,19 +210,20 @@ impl<'s> GridRun<'s> {
         self.segments.clear();
         self.memory.segments_near(&self.sc.world, pos, self.lookahead + 2.0, &mut self.segments);
         let r = self.radius(self.by_width.len() - 1);
-        let path: Vec<Vec2> = self.route.path(pos, self.lookahead).to_vec();
+        let (bounds, segments) = (&self.sc.world.bounds, &self.segments);
+        let reachable = |q: &Vec2| q.dist(pos) > 1e-9 && disc_clear(bounds, segments, pos, *q, r);
+        let path = self.route.path(pos, self.lookahead);
         let mut best = None;
         for &q in path.iter().skip(1) {
             if q.dist(pos) > self.lookahead + 1e-9 {
                 break;
             }
-            if self.clear(pos, q, r) {
+            if disc_clear(bounds, segments, pos, q, r) {
                 best = Some(q);
             } else if best.is_some() {
                 break;
             }
         }
-        let reachable = |q: &Vec2| q.dist(pos) > 1e-9 && self.clear(pos, *q, r);
         best = best.or_else(|| path.first().copied().filter(reachable));
         best = best.or_else(|| self.last_target.filter(reachable));
         self.last_target = best;
@@ -244,7 +238,7 @@ impl<'s> GridRun<'s> {
         let want = (0..self.by_width.len())
             .find(|&c| {
                 let extra = if c < self.config { widen } else { 0.0 };
-                self.clear(pos, target, self.radius(c) + extra) && self.clear(pos, pos, self.radius(c) + extra)
+                self.clear(pos, target, self.radius(c) + extra)
             })
             .unwrap_or(self.by_width.len() - 1);
         if want != self.config {
@@ -255,7 +249,7 @@ impl<'s> GridRun<'s> {
 
     /// One control period's drive toward `target`, turning in place to face it first.
     fn move_toward(&mut self, target: Vec2) {
-        let (_, _, speed) = self.by_width[self.config];
+        let speed = self.by_width[self.config].speed;
         let p = &self.sc.params;
         let d = target - self.pose.pos;
         let len = (speed * p.dt).min(p.max_step).min(d.norm());
@@ -275,7 +269,7 @@ impl<'s> GridRun<'s> {
         self.segments.clear();
         self.memory.segments_near(&self.sc.world, pos, pos.dist(goal) + 2.0, &mut self.segments);
         if self.clear(pos, goal, self.radius(self.config)) {
-            let (_, _, speed) = self.by_width[self.config];
+            let speed = self.by_width[self.config].speed;
             self.t += pos.dist(goal) / speed;
             self.pose = Pose { pos: goal, heading: (goal - pos).angle() };
             self.push_step();
@@ -288,9 +282,20 @@ impl<'s> GridRun<'s> {
             x: self.pose.pos.x,
             y: self.pose.pos.y,
             heading: self.pose.heading,
-            configuration: self.by_width[self.config].0.clone(),
+            configuration: self.by_width[self.config].name.clone(),
         });
     }
+}
+
+/// Whether the disc of radius `r` swept from `a` to `b` stays inside `bounds` and clears
+/// every segment.
+fn disc_clear(bounds: &Aabb, segments: &[(Vec2, Vec2)], a: Vec2, b: Vec2, r: f64) -> bool {
+    let inner = bounds.inflated(-r);
+    if !inner.contains(a) || !inner.contains(b) {
+        return false;
+    }
+    let sweep = SweptSegment::new(a, b, r);
+    segments.iter().all(|&(c, d)| !sweep.hits(c, d))
 }
 
 #[cfg(test)]
