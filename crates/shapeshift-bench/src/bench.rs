@@ -32,6 +32,10 @@ pub enum PlannerKind {
     /// The paper's method routed over everything it has sensed ([`shapeshift::planning::route`],
     /// `[planner.route] mode = "memory"`); its records say planner `paper-memory`.
     PaperMemory,
+    /// The navigator's body route ([`shapeshift::run::body_route`], `[planner.route] mode =
+    /// "body"`): the real bodies' shortest path over everything sensed, replanned; its
+    /// records say planner `body`.
+    Body,
     /// Khatib's classic potential field ([`shapeshift::baselines::classic`]).
     Classic,
     /// A navigation stack's grid replanner with the same senses ([`shapeshift::baselines::grid`]):
@@ -51,10 +55,11 @@ pub enum PlannerKind {
 
 impl PlannerKind {
     /// Every planner, in the benchmark's order.
-    pub const ALL: [PlannerKind; 8] = [
+    pub const ALL: [PlannerKind; 9] = [
         PlannerKind::Paper,
         PlannerKind::Fixed,
         PlannerKind::PaperMemory,
+        PlannerKind::Body,
         PlannerKind::Classic,
         PlannerKind::Grid,
         PlannerKind::Reference,
@@ -68,6 +73,7 @@ impl PlannerKind {
             PlannerKind::Paper => "paper",
             PlannerKind::Fixed => "fixed",
             PlannerKind::PaperMemory => "paper-memory",
+            PlannerKind::Body => "body",
             PlannerKind::Classic => "classic",
             PlannerKind::Grid => "grid",
             PlannerKind::Reference => "reference",
@@ -83,9 +89,11 @@ impl PlannerKind {
     /// default) move discs.
     pub fn body_model(self) -> shapeshift::run::verify::BodyModel {
         match self {
-            PlannerKind::Paper | PlannerKind::Fixed | PlannerKind::PaperMemory | PlannerKind::ReferenceBody => {
-                shapeshift::run::verify::BodyModel::Rectangle
-            }
+            PlannerKind::Paper
+            | PlannerKind::Fixed
+            | PlannerKind::PaperMemory
+            | PlannerKind::Body
+            | PlannerKind::ReferenceBody => shapeshift::run::verify::BodyModel::Rectangle,
             // a lower bound, Khatib's field of a disc robot, the sonar robot planning as
             // discs (`SonarOptions::bodies` off)
             PlannerKind::Reference | PlannerKind::Classic | PlannerKind::Grid | PlannerKind::Sonar => {
@@ -150,6 +158,10 @@ pub fn run_planner(kind: PlannerKind, scenario: &Scenario, o: &PlanOptions) -> R
         PlannerKind::PaperMemory => shapeshift::run::oracle::run(
             scenario,
             &RunOptions { route: Some(shapeshift::planning::route::RouteMode::Memory), ..sim_opts("paper-memory") },
+        ),
+        PlannerKind::Body => shapeshift::run::oracle::run(
+            scenario,
+            &RunOptions { route: Some(shapeshift::planning::route::RouteMode::Body), ..sim_opts("body") },
         ),
         PlannerKind::Fixed => {
             let mut one = scenario.clone();
@@ -358,10 +370,11 @@ pub fn instances(suite: Suite, seeds: &[u64], config_sets: Option<&[Vec<String>]
                                 configurations: s.clone(),
                                 barriers: 0,
                                 discs: 0.5,
+                                bodies: true,
                                 ..RandomSpec::default()
                             }
                         } else {
-                            RandomSpec { density, configurations: s.clone(), ..RandomSpec::default() }
+                            RandomSpec { density, configurations: s.clone(), bodies: true, ..RandomSpec::default() }
                         };
                         out.push(InstanceSpec {
                             suite,
@@ -1019,6 +1032,7 @@ pub fn ompl_log(rows: &[&Row], meta: &LogMeta, instance: &Instance) -> String {
                 ("escape", "adaptive_GA".into()),
                 ("route", "memory".into()),
             ],
+            PlannerKind::Body => vec![("configuration switching", "body_lattice".into()), ("route", "body".into())],
             PlannerKind::Classic => {
                 let c = ClassicParams::default();
                 vec![("k_att", c.k_att.to_string()), ("eta", c.eta.to_string()), ("rho0", c.rho0.to_string())]

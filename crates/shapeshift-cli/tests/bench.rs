@@ -28,6 +28,7 @@ fn plan_verified(scenario: &str, out: &Path, args: &[&str]) -> Output {
 fn every_planner_gives_a_record_that_passes_verify() {
     for (planner, extra) in [
         ("paper", &[][..]),
+        ("paper", &["--route", "body"][..]),
         ("fixed", &[][..]),
         ("classic", &[][..]),
         ("grid", &[][..]),
@@ -59,6 +60,7 @@ fn every_planner_gives_a_record_that_passes_verify() {
     let time = |p: &str| json(&tmp(p))["travel_time"].as_f64().unwrap();
     let changes = |p: &str| json(&tmp(p))["transformations"].as_array().unwrap().len() as f64;
     assert!(len("fig5-reference-0.json") <= len("fig5-paper-0.json"));
+    assert!(len("fig5-reference-0.json") <= len("fig5-paper-2.json"));
     assert!(len("fig5-reference-0.json") <= len("fig5-reference-2.json") + 1e-9);
     assert!(
         time("fig5-reference-2.json") <= time("fig5-reference-0.json") + 2.0 * changes("fig5-reference-0.json") + 1e-9

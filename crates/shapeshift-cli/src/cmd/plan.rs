@@ -37,7 +37,8 @@ pub struct Args {
     #[arg(long)]
     no_escape: bool,
     /// How the paper's planner chooses its way: local (the paper's Figure 2 choice among
-    /// the gaps in view) or memory (the shortest route over everything sensed so far).
+    /// the gaps in view), memory (the shortest route over everything sensed so far) or body
+    /// (the real bodies' shortest path over everything sensed so far, followed pose by pose).
     /// Default: the scenario's `[planner.route] mode`, local unless set.
     #[arg(long, value_enum)]
     route: Option<RouteArg>,
@@ -119,6 +120,8 @@ pub enum RouteArg {
     Local,
     /// The shortest route over everything sensed so far.
     Memory,
+    /// The real bodies' shortest path over everything sensed so far, replanned.
+    Body,
 }
 
 /// `--objective` values.
@@ -200,6 +203,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         route: a.route.map(|r| match r {
             RouteArg::Local => shapeshift::planning::route::RouteMode::Local,
             RouteArg::Memory => shapeshift::planning::route::RouteMode::Memory,
+            RouteArg::Body => shapeshift::planning::route::RouteMode::Body,
         }),
     };
     let sonar = a.perception == PerceptionArg::Sonar;

@@ -54,11 +54,11 @@
 
 use super::body_lattice::{DiscDistance, Lattice, NO_PATH};
 use crate::baselines::reference::Objective;
-use crate::geometry::{drive_rect, wrap_angle, Vec2};
+use crate::geometry::{drive_rect, wrap_angle, Pose, Vec2};
 use crate::record::{Outcome, RunRecord, Step};
 use crate::scenario::Scenario;
 use crate::world::robot::Configuration;
-use crate::world::BodyClearance;
+use crate::world::{BodyClearance, World};
 use std::cell::RefCell;
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::time::Instant;
@@ -96,6 +96,15 @@ pub struct BodyReferenceOptions {
     /// At most this many steps in the record: a longer path is cut there, with outcome
     /// `timeout`. `None`: every step. Default none.
     pub max_steps: Option<usize>,
+    /// Cost of a metre driven backward, over one driven forward; `None`: the body drives
+    /// either way along its axis at the same cost, and states do not tell the two apart
+    /// (the shortest path). With a value, each state knows which way the body faces, so a
+    /// robot that senses ahead of it can be kept to driving forward. Default none.
+    pub reverse_cost: Option<f64>,
+    /// The heuristic's weight (weighted A*): above 1 the search expands far fewer states
+    /// and its path costs at most this many times the lattice's optimum. Default 1 (the
+    /// optimum).
+    pub heuristic_weight: f64,
 }
 
 impl Default for BodyReferenceOptions {
@@ -111,6 +120,8 @@ impl Default for BodyReferenceOptions {
             time_limit: None,
             max_step: 0.45,
             max_steps: None,
+            reverse_cost: None,
+            heuristic_weight: 1.0,
         }
     }
 }
@@ -162,6 +173,34 @@ impl std::fmt::Display for NoBodyPath {
     }
 }
 
+/// One search of the lattice: the world, the bodies, where from and where to.
+/// [`body_path`] makes it of a scenario; the navigator of what the robot remembers.
+#[derive(Clone, Debug)]
+pub struct BodyTask<'a> {
+    /// The obstacles and walls every move keeps clear of.
+    pub world: &'a World,
+    /// The bodies; the path's configurations index this list.
+    pub configurations: Vec<&'a Configuration>,
+    /// Where the robot stands and which way it faces.
+    pub start: Pose,
+    /// Its configuration there, an index into `configurations`.
+    pub start_configuration: usize,
+    /// The target.
+    pub goal: Vec2,
+    /// How near the target counts as there, metres.
+    pub goal_tolerance: f64,
+    /// Clearance every move keeps from obstacles and walls, metres.
+    pub margin: f64,
+    /// Extra cost of a metre driven in a body, as a fraction, for each allowed body wider
+    /// than it: with 0.001 a metre in the narrowest of three costs 1.002. The path then keeps
+    /// the widest body that fits, as Table 1 does, and takes it back after a narrow
+    /// passage. 0 for the shortest path (the reference).
+    pub narrow_cost: f64,
+    /// Longest record step, metres, per configuration (else
+    /// [`BodyReferenceOptions::max_step`] for all).
+    pub step_lengths: Option<Vec<f64>>,
+}
+
 /// Most configurations one search takes.
 const MAX_CONFIGS: usize = 16;
 /// Axis value of the start state (position the start, heading the scenario's).
@@ -195,6 +234,15 @@ fn half_turn(angle: f64) -> f64 {
     }
 }
 
+/// The heuristic `h` times `weight` (1 leaves it as it is).
+fn weigh(h: u64, weight: f64) -> u64 {
+    if weight == 1.0 {
+        h
+    } else {
+        (h as f64 * weight).min(1e18) as u64
+    }
+}
+
 /// A cost in integer units (rounded; negative, NaN or infinite as 0 or the largest).
 fn units(x: f64) -> u64 {
     if x.is_nan() || x <= 0.0 {
@@ -208,8 +256,13 @@ fn units(x: f64) -> u64 {
 struct Geo<'a> {
     lat: Lattice,
     cfgs: Vec<&'a Configuration>,
+    /// The cost of a metre in each configuration, relative to the widest's.
+    factor: Vec<f64>,
+    /// The cost of a metre backward over one forward, when states know the facing.
+    reverse: Option<f64>,
     start: Vec2,
     heading0: f64,
+    cfg0: usize,
     goal: Vec2,
     tol: f64,
     spacing: f64,
@@ -237,16 +290,58 @@ impl Geo<'_> {
         self.start + Vec2::new(n.i as f64, n.j as f64) * self.spacing
     }
 
-    /// The heading of a state's body (modulo pi for lattice states).
+    /// How many axes a state may have: the lattice's, or twice as many (each facing)
+    /// when states know which way the body faces.
+    fn axes(&self) -> usize {
+        self.lat.axes.len() * if self.reverse.is_some() { 2 } else { 1 }
+    }
+
+    /// The heading of a state's body (modulo pi when states do not know the facing).
     fn heading(&self, n: &Node) -> f64 {
-        match self.lat.angle.get(n.axis as usize) {
-            Some(&a) => a,
-            None => self.heading0,
+        let k = self.lat.axes.len();
+        match self.lat.angle.get(n.axis as usize % k.max(1)) {
+            Some(&a) if (n.axis as usize) < self.axes() => a + if n.axis as usize >= k { PI } else { 0.0 },
+            _ => self.heading0,
+        }
+    }
+
+    /// The lattice step forward along axis `a`.
+    fn step_of(&self, a: usize) -> (i32, i32) {
+        let k = self.lat.axes.len();
+        let (x, y) = self.lat.axes[a % k];
+        if a >= k {
+            (-x, -y)
+        } else {
+            (x, y)
+        }
+    }
+
+    /// The neighbouring axis of `a` counter-clockwise (`up`) or clockwise, and the signed
+    /// rotation to it.
+    fn turn(&self, a: usize, up: bool) -> (usize, f64) {
+        let k = self.lat.axes.len();
+        let (b, delta) = self.lat.turn(a % k, up);
+        if self.reverse.is_none() {
+            return (b, delta);
+        }
+        let n = 2 * k;
+        (if up { (a + 1) % n } else { (a + n - 1) % n }, delta)
+    }
+
+    /// The rotation from heading `h` to axis `a`: to its nearer end when states do not
+    /// know the facing.
+    fn rotation_to(&self, a: usize, h: f64) -> f64 {
+        let to = self.heading(&Node { i: 0, j: 0, axis: a as u8, cfg: 0 });
+        if self.reverse.is_some() {
+            wrap_angle(to - h)
+        } else {
+            half_turn(to - h)
         }
     }
 
     /// The cost of driving `len` metres in configuration `cfg`.
     fn drive_cost(&self, len: f64, cfg: usize) -> u64 {
+        let len = len * self.factor[cfg];
         units(if self.time { len / self.cfgs[cfg].speed } else { len })
     }
 
@@ -331,16 +426,17 @@ impl Mover<'_> {
         let (p, h, c) = (g.pos(n), g.heading(n), n.cfg as usize);
         let cfg = g.cfgs[c];
         if n.axis == START {
-            for a in 0..g.lat.axes.len() {
-                let delta = half_turn(g.lat.angle[a] - h);
+            for a in 0..g.axes() {
+                let delta = g.rotation_to(a, h);
                 if self.bc.turn_clear(p, h, h + delta, cfg.half_length, cfg.half_width, g.margin) {
                     out.push(Node { axis: a as u8, ..*n }, if delta.abs() > 1e-12 { g.turn } else { 0 });
                 }
             }
         } else {
             let a = n.axis as usize;
-            let (di, dj) = g.lat.axes[a];
+            let (di, dj) = g.step_of(a);
             for sign in [1, -1] {
+                let back = if sign < 0 { g.reverse.unwrap_or(1.0) } else { 1.0 };
                 let (Some(i), Some(j)) = (n.i.checked_add(sign * di), n.j.checked_add(sign * dj)) else { continue };
                 let next = Node { i, j, ..*n };
                 if !g.hopeful(i, j) {
@@ -348,11 +444,13 @@ impl Mover<'_> {
                 }
                 let r = drive_rect(p, g.pos(&next), cfg.half_length, cfg.half_width);
                 if self.bc.clear(&r, g.margin) {
-                    out.push(next, g.drive_cost(g.lat.len[a] * g.spacing, c));
+                    let len = g.lat.len[a % g.lat.axes.len()] * g.spacing;
+                    let cost = g.drive_cost(len, c);
+                    out.push(next, if back == 1.0 { cost } else { (cost as f64 * back).min(1e18) as u64 });
                 }
             }
             for up in [true, false] {
-                let (b, delta) = g.lat.turn(a, up);
+                let (b, delta) = g.turn(a, up);
                 if self.bc.turn_clear(p, h, h + delta, cfg.half_length, cfg.half_width, g.margin) {
                     out.push(Node { axis: b as u8, ..*n }, g.turn);
                 }
@@ -424,14 +522,14 @@ fn moves_of(g: &Geo, path: &[Node]) -> Vec<Move> {
         } else if a.cfg != b.cfg {
             out.push(Move::Transform(b.cfg as usize));
         } else if a.axis == START {
-            let delta = half_turn(g.heading(&b) - heading);
+            let delta = g.rotation_to(b.axis as usize, heading);
             if delta.abs() > 1e-12 {
                 out.push(Move::Turn(delta));
                 heading += delta;
             }
         } else if a.axis != b.axis {
-            let up = g.lat.turn(a.axis as usize, true);
-            let delta = if up.0 == b.axis as usize { up.1 } else { g.lat.turn(a.axis as usize, false).1 };
+            let up = g.turn(a.axis as usize, true);
+            let delta = if up.0 == b.axis as usize { up.1 } else { g.turn(a.axis as usize, false).1 };
             out.push(Move::Turn(delta));
             heading += delta;
         } else {
@@ -444,8 +542,8 @@ fn moves_of(g: &Geo, path: &[Node]) -> Vec<Move> {
 
 /// The record's steps of `moves`: turns in a row merged, legs cut into steps of at most
 /// `max_step`.
-fn steps_of(g: &Geo, moves: &[Move], names: &[String], max_step: f64, ttime: f64) -> Vec<Step> {
-    let (mut pos, mut heading, mut cfg, mut t) = (g.start, g.heading0, 0usize, 0.0);
+fn steps_of(g: &Geo, moves: &[Move], names: &[String], max_step: &[f64], ttime: f64) -> Vec<Step> {
+    let (mut pos, mut heading, mut cfg, mut t) = (g.start, g.heading0, g.cfg0, 0.0);
     let step =
         |t: f64, p: Vec2, h: f64, c: usize| Step { t, x: p.x, y: p.y, heading: h, configuration: names[c].clone() };
     let mut steps = vec![step(0.0, pos, heading, cfg)];
@@ -479,7 +577,7 @@ fn steps_of(g: &Geo, moves: &[Move], names: &[String], max_step: f64, ttime: f64
                     k += 1;
                 }
                 let len = pos.dist(end);
-                let n = (len / max_step).ceil().max(1.0) as usize;
+                let n = (len / max_step[cfg]).ceil().max(1.0) as usize;
                 let dt = len / n as f64 / g.cfgs[cfg].speed;
                 for s in 1..=n {
                     let p = if s == n { end } else { pos + (end - pos) * (s as f64 / n as f64) };
@@ -494,18 +592,20 @@ fn steps_of(g: &Geo, moves: &[Move], names: &[String], max_step: f64, ttime: f64
     steps
 }
 
-/// The search's fixed part for `scenario`, or why it cannot be searched.
-fn prepare<'a>(scenario: &'a Scenario, opts: &BodyReferenceOptions) -> Result<Geo<'a>, NoBodyPath> {
-    let cfgs = scenario.allowed();
-    if cfgs.is_empty() || cfgs.len() > MAX_CONFIGS || cfgs.len() != scenario.configurations.len() {
+/// The search's fixed part for `task`, or why it cannot be searched.
+fn prepare<'a>(task: &BodyTask<'a>, opts: &BodyReferenceOptions) -> Result<Geo<'a>, NoBodyPath> {
+    let cfgs = task.configurations.clone();
+    if cfgs.is_empty() || cfgs.len() > MAX_CONFIGS || task.start_configuration >= cfgs.len() {
         return Err(NoBodyPath::Invalid(format!(
-            "the search takes 1 to {MAX_CONFIGS} configurations the robot has, got {:?}",
-            scenario.configurations
+            "the search takes 1 to {MAX_CONFIGS} configurations and starts in one of them, got {} and {}",
+            cfgs.len(),
+            task.start_configuration
         )));
     }
-    let margin = opts.margin.unwrap_or(scenario.params.safety_margin);
-    let numbers = [opts.spacing, opts.turn_cost, opts.transform_time, margin, scenario.goal_tolerance];
-    let finite = scenario.start.is_finite() && scenario.goal.is_finite() && scenario.start_heading.is_finite();
+    let margin = task.margin;
+    let numbers = [opts.spacing, opts.turn_cost, opts.transform_time, margin, task.goal_tolerance, task.narrow_cost];
+    let (start, goal) = (task.start.pos, task.goal);
+    let finite = start.is_finite() && goal.is_finite() && task.start.heading.is_finite();
     if !(finite && numbers.iter().all(|x| x.is_finite() && *x >= 0.0)) {
         return Err(NoBodyPath::Invalid("non-finite or negative options or scenario numbers".into()));
     }
@@ -514,12 +614,16 @@ fn prepare<'a>(scenario: &'a Scenario, opts: &BodyReferenceOptions) -> Result<Ge
     if time && !(fastest > 0.0 && fastest.is_finite()) {
         return Err(NoBodyPath::Invalid("the Time objective needs positive speeds".into()));
     }
+    let wider = |c: &Configuration| cfgs.iter().filter(|o| o.half_width > c.half_width).count() as f64;
     Ok(Geo {
         lat: Lattice::new(opts.headings),
-        start: scenario.start,
-        heading0: scenario.start_heading,
-        goal: scenario.goal,
-        tol: scenario.goal_tolerance,
+        factor: cfgs.iter().map(|c| 1.0 + task.narrow_cost * wider(c)).collect(),
+        reverse: opts.reverse_cost.filter(|r| r.is_finite() && *r >= 1.0),
+        start,
+        heading0: task.start.heading,
+        cfg0: task.start_configuration,
+        goal,
+        tol: task.goal_tolerance,
         spacing: opts.spacing.max(0.005),
         margin,
         time,
@@ -534,9 +638,33 @@ fn prepare<'a>(scenario: &'a Scenario, opts: &BodyReferenceOptions) -> Result<Ge
 /// The shortest path of the real bodies on the lattice (see the module documentation), or
 /// why there is none.
 pub fn body_path(scenario: &Scenario, opts: &BodyReferenceOptions) -> Result<BodyPath, NoBodyPath> {
-    let g = prepare(scenario, opts)?;
+    let configurations = scenario.allowed();
+    if configurations.len() != scenario.configurations.len() {
+        return Err(NoBodyPath::Invalid(format!(
+            "the robot lacks some of the configurations {:?}",
+            scenario.configurations
+        )));
+    }
+    let task = BodyTask {
+        world: &scenario.world,
+        configurations,
+        start: Pose { pos: scenario.start, heading: scenario.start_heading },
+        start_configuration: 0,
+        goal: scenario.goal,
+        goal_tolerance: scenario.goal_tolerance,
+        margin: opts.margin.unwrap_or(scenario.params.safety_margin),
+        narrow_cost: 0.0,
+        step_lengths: None,
+    };
+    search(&task, opts)
+}
+
+/// The path of [`body_path`] for any task: from any pose and configuration, over any
+/// world (say, the obstacles a robot remembers).
+pub fn search(task: &BodyTask, opts: &BodyReferenceOptions) -> Result<BodyPath, NoBodyPath> {
+    let g = prepare(task, opts)?;
     let mut mv = Mover {
-        bc: BodyClearance::new(&scenario.world),
+        bc: BodyClearance::new(task.world),
         expanded: 0,
         max_expansions: opts.max_expansions,
         deadline: opts
@@ -545,7 +673,7 @@ pub fn body_path(scenario: &Scenario, opts: &BodyReferenceOptions) -> Result<Bod
             .and_then(|s| Instant::now().checked_add(std::time::Duration::from_secs_f64(s.min(1e9)))),
         stopped: None,
     };
-    let c0 = g.cfgs[0];
+    let c0 = g.cfgs[g.cfg0];
     if !mv.bc.stands_clear(g.start, g.heading0, c0.half_length, c0.half_width, g.margin) {
         return Err(NoBodyPath::Invalid(format!(
             "the start pose's body ({}) does not keep the margin of {} m from obstacles and walls",
@@ -554,16 +682,17 @@ pub fn body_path(scenario: &Scenario, opts: &BodyReferenceOptions) -> Result<Bod
     }
     let radius = g.cfgs.iter().map(|c| c.half_length.min(c.half_width)).fold(f64::INFINITY, f64::min) + g.margin;
     let step_cost = |len: f64| units(len * g.per_metre);
-    let table = DiscDistance::new(&scenario.world, &g.lat, g.start, g.spacing, radius, g.goal, g.tol, step_cost);
+    let table = DiscDistance::new(task.world, &g.lat, g.start, g.spacing, radius, g.goal, g.tol, step_cost);
     *g.table.borrow_mut() = table;
     if !g.hopeful(0, 0) {
         return Err(NoBodyPath::Unreachable { expanded: 0 });
     }
-    let start = Node { i: 0, j: 0, axis: START, cfg: 0 };
+    let start = Node { i: 0, j: 0, axis: START, cfg: g.cfg0 as u8 };
+    let weight = if opts.heuristic_weight.is_finite() { opts.heuristic_weight.clamp(1.0, 10.0) } else { 1.0 };
     let found = pathfinding::directed::astar::astar(
         &start,
         |n| mv.successors(&g, n),
-        |n| g.heuristic(n),
+        |n| weigh(g.heuristic(n), weight),
         |n| n.axis == GOAL_DRIVE || n.axis == GOAL_STOP,
     );
     let expanded = mv.expanded;
@@ -574,8 +703,15 @@ pub fn body_path(scenario: &Scenario, opts: &BodyReferenceOptions) -> Result<Bod
         });
     };
     let max_step = if opts.max_step.is_finite() && opts.max_step > 0.0 { opts.max_step.min(0.5) } else { 0.45 };
+    let step_lengths = match &task.step_lengths {
+        Some(l) if l.len() == g.cfgs.len() => {
+            l.iter().map(|&x| if x > 0.0 { x.min(max_step) } else { max_step }).collect()
+        }
+        _ => vec![max_step; g.cfgs.len()],
+    };
     let ttime = if g.time { opts.transform_time } else { 0.0 };
-    let steps = steps_of(&g, &moves_of(&g, &path), &scenario.configurations, max_step, ttime);
+    let names: Vec<String> = g.cfgs.iter().map(|c| c.name.clone()).collect();
+    let steps = steps_of(&g, &moves_of(&g, &path), &names, &step_lengths, ttime);
     let length = steps.windows(2).map(|w| w[0].pos().dist(w[1].pos())).sum();
     let exact_goal = path.last().is_some_and(|n| n.axis == GOAL_DRIVE);
     Ok(BodyPath { steps, length, cost: cost as f64 / UNITS, exact_goal, expanded })

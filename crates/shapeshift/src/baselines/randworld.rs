@@ -17,10 +17,13 @@
 //!   touching another one's box.
 //!
 //! Each world is checked with the reference planner ([`crate::baselines::reference::shortest_path`],
-//! length objective) for the configuration set used; a world it cannot solve is drawn
-//! again (the next attempt of the same random stream), so every world returned is
+//! length objective) for the configuration set used, and with [`RandomSpec::bodies`] also
+//! with the body-aware reference ([`crate::baselines::body_reference::body_path`]: the real
+//! bodies, turning in place and driving straight, can reach the goal); a world that fails
+//! is drawn again (the next attempt of the same random stream), so every world returned is
 //! solvable. The same spec and seed give the same world on every machine.
 
+use crate::baselines::body_reference::{body_path, BodyReferenceOptions};
 use crate::baselines::reference::{shortest_path, ReferenceOptions};
 use crate::geometry::{signed_area2, Aabb, Vec2};
 use crate::planning::field::fit_half_gap;
@@ -51,6 +54,11 @@ pub struct RandomSpec {
     /// Fraction of the clutter drawn as discs (regular 16-gons of radius 0.3-0.9 m), the
     /// rest as convex polygons. Default 0.
     pub discs: f64,
+    /// Keep only worlds the robot's real bodies can cross, by the body-aware reference
+    /// with its default options (a world its search budget does not settle counts as not
+    /// solvable): a disc of a configuration's half-width passes where its longer body
+    /// cannot turn. Default false (the discs' check only, which is much faster).
+    pub bodies: bool,
 }
 
 impl Default for RandomSpec {
@@ -64,6 +72,7 @@ impl Default for RandomSpec {
             gaps_per_barrier: 3,
             max_attempts: 100,
             discs: 0.0,
+            bodies: false,
         }
     }
 }
@@ -75,6 +84,8 @@ pub struct RandomWorld {
     pub scenario: Scenario,
     /// The reference planner's shortest path length over the allowed configurations.
     pub optimal_length: f64,
+    /// The body-aware reference's path length, when [`RandomSpec::bodies`] asked for it.
+    pub body_length: Option<f64>,
     /// Which attempt gave it (1 = the first draw was solvable).
     pub attempts: usize,
     /// The clutter's share of the world's area.
@@ -175,15 +186,22 @@ pub fn generate(spec: &RandomSpec, seed: u64, name: &str) -> Result<RandomWorld,
         let draft = layout.draw(&mut rng);
         let text = layout.scenario_text(name, seed, attempt, &draft);
         let Ok(sc) = Scenario::from_toml(&text, name) else { continue };
-        if let Some(p) = shortest_path(&sc, &ReferenceOptions::default()) {
-            return Ok(RandomWorld {
-                scenario: sc,
-                optimal_length: p.length,
-                attempts: attempt,
-                actual_density: draft.area / (layout.w * layout.h),
-                gaps: draft.gaps,
-            });
-        }
+        let Some(p) = shortest_path(&sc, &ReferenceOptions::default()) else { continue };
+        let body_length = match spec.bodies {
+            true => match body_path(&sc, &BodyReferenceOptions::default()) {
+                Ok(b) => Some(b.length),
+                Err(_) => continue,
+            },
+            false => None,
+        };
+        return Ok(RandomWorld {
+            scenario: sc,
+            optimal_length: p.length,
+            body_length,
+            attempts: attempt,
+            actual_density: draft.area / (layout.w * layout.h),
+            gaps: draft.gaps,
+        });
     }
     Err(format!("no solvable world in {} attempts", spec.max_attempts))
 }

@@ -55,6 +55,9 @@ pub enum RouteMode {
     /// The paper's local choice (Figure 2) among the gaps and corners in view only.
     #[default]
     Local,
+    /// The shortest path of the real bodies over everything sensed so far, followed pose
+    /// by pose (`run::body_route`); the field and the escape stand aside.
+    Body,
 }
 
 /// The route's coefficients (the `[planner.route]` table).
@@ -73,11 +76,32 @@ pub struct RouteParams {
     /// The aim lies at least this far along the route, metres: past a corner the route
     /// hugs at the narrowest body's clearance, nearer than a wider body can go. Default 2.0.
     pub carrot: f64,
+    /// With the `body` route: the extra cost of a metre in a body, as a fraction, for each
+    /// allowed body wider than it, so the path keeps the widest body that fits wherever a
+    /// narrower one saves no more than that. Default 0.001.
+    pub narrow_cost: f64,
+    /// With the `body` route: the path is planned again when something newly sensed
+    /// blocks it within this distance ahead along it, metres (farther off, the robot
+    /// keeps to it and sees more of what blocks it first). Default 2.0.
+    pub replan_ahead: f64,
+    /// With the `body` route: the cost of a metre driven backward over one forward. The
+    /// robot senses ahead of its heading, so backing up drives into what it has not
+    /// seen; it still may, where it cannot turn. Default 2.0.
+    pub reverse_cost: f64,
 }
 
 impl Default for RouteParams {
     fn default() -> Self {
-        RouteParams { mode: RouteMode::Local, cell: 0.2, max_cells: 1_000_000, aim_ahead: 8.0, carrot: 3.0 }
+        RouteParams {
+            mode: RouteMode::Local,
+            cell: 0.2,
+            max_cells: 1_000_000,
+            aim_ahead: 8.0,
+            carrot: 3.0,
+            narrow_cost: 0.001,
+            replan_ahead: 2.0,
+            reverse_cost: 2.0,
+        }
     }
 }
 
@@ -88,8 +112,19 @@ impl RouteParams {
         require_positive(
             &mut out,
             "planner.route.",
-            &[("cell", self.cell), ("aim_ahead", self.aim_ahead), ("carrot", self.carrot)],
+            &[
+                ("cell", self.cell),
+                ("aim_ahead", self.aim_ahead),
+                ("carrot", self.carrot),
+                ("replan_ahead", self.replan_ahead),
+            ],
         );
+        if !(self.reverse_cost.is_finite() && self.reverse_cost >= 1.0) {
+            out.push(format!("planner.route.reverse_cost must be a finite number >= 1, got {}", self.reverse_cost));
+        }
+        if !(self.narrow_cost.is_finite() && self.narrow_cost >= 0.0) {
+            out.push(format!("planner.route.narrow_cost must be a finite number >= 0, got {}", self.narrow_cost));
+        }
         if self.max_cells < 4 {
             out.push(format!("planner.route.max_cells must be at least 4, got {}", self.max_cells));
         }

@@ -1,6 +1,7 @@
 //! Runs: the navigator a control loop drives, the oracle run loop, the sonar robot's
 //! control modules and the independent auditor of their records.
 
+pub mod body_route;
 pub mod navigator;
 pub mod oracle;
 pub mod sonar;

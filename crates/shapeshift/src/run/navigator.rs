@@ -33,6 +33,7 @@
 //! assert!((record.path_length - length).abs() < 1e-9);
 //! ```
 
+use crate::baselines::body_reference::{BodyReferenceOptions, NoBodyPath};
 use crate::geometry::{Pose, Vec2};
 use crate::planning::escape::{
     DistanceField, EscapeFollow, EscapeParams, EscapeProblem, FollowStep, Memory, TrapDetector,
@@ -42,6 +43,7 @@ use crate::planning::params::PlannerParams;
 use crate::planning::planner::Planner;
 use crate::planning::route::{RouteGrid, RouteMode};
 use crate::record::{Escape, Outcome};
+use crate::run::body_route::{BodyGoal, BodyRoute};
 use crate::run::oracle::{EscapeSnapshot, RunOptions};
 use crate::scenario::{Scenario, ScenarioError};
 use crate::world::robot::Configuration;
@@ -98,6 +100,10 @@ pub struct Navigator<'s> {
     fresh: Vec<(Vec2, Vec2)>,
     /// Why the run ended unreachable.
     reason: Option<String>,
+    /// The real bodies' path over memory ([`RouteMode::Body`]).
+    body: Option<BodyRoute>,
+    /// The longest step of each allowed configuration, metres.
+    step_lengths: Vec<f64>,
     /// The route's corner aimed at last, and the way on from it.
     aim: Option<(Vec2, f64)>,
     /// Where the robot last turned to look along its route, and which way.
@@ -140,6 +146,16 @@ impl<'s> Navigator<'s> {
             since_best: 0,
             snapshots: None,
             route: (params.route.mode == RouteMode::Memory).then(RouteGrid::default),
+            body: (params.route.mode == RouteMode::Body).then(|| {
+                BodyRoute::new(
+                    scenario.world.bounds,
+                    BodyReferenceOptions {
+                        reverse_cost: Some(params.route.reverse_cost),
+                        ..BodyReferenceOptions::default()
+                    },
+                )
+            }),
+            step_lengths: allowed.iter().map(|c| (c.speed * params.dt).min(params.max_step)).collect(),
             fresh: Vec::new(),
             reason: None,
             looked: None,
@@ -179,7 +195,7 @@ impl<'s> Navigator<'s> {
 
     /// How many times the route over memory has been planned (0 with the local route).
     pub fn replans(&self) -> usize {
-        self.route.as_ref().map_or(0, |r| r.builds())
+        self.route.as_ref().map_or(0, |r| r.builds()) + self.body.as_ref().map_or(0, |r| r.builds())
     }
 
     /// Takes the escapes made so far.
@@ -200,6 +216,9 @@ impl<'s> Navigator<'s> {
         }
         if self.trail.len() > self.max_steps || self.deadline.is_some_and(|d| std::time::Instant::now() >= d) {
             return Command { transform: None, next: None, outcome: Some(Outcome::Timeout) };
+        }
+        if self.body.is_some() {
+            return self.step_body(pose, config);
         }
         if self.route.is_some() && !self.update_route(pose) {
             self.reason = Some(UNREACHABLE.into());
@@ -233,6 +252,51 @@ impl<'s> Navigator<'s> {
         let trapped = next.is_none().then_some("no move");
         let outcome = self.after_move(here, trapped);
         Command { transform, next, outcome }
+    }
+
+    /// One control period on the body route: perceive, remember, plan again when what is
+    /// new comes near the path (or none is left), and go to the path's next pose.
+    fn step_body(&mut self, pose: &Pose, config: usize) -> Command {
+        let sc = self.scenario;
+        self.planner.look(pose, None);
+        self.fresh.clear();
+        self.memory.observe_new(&sc.world, self.planner.seen_edges(), &mut self.fresh);
+        let margin = self.params.safety_margin;
+        let Some(route) = self.body.as_mut() else { return Command { transform: None, next: None, outcome: None } };
+        let ahead = route.blocked_ahead(&self.fresh, &self.allowed, margin);
+        if !route.has_next() || ahead.is_some_and(|d| d <= self.params.route.replan_ahead) {
+            self.segments.clear();
+            self.memory.segments_near(&sc.world, pose.pos, f64::INFINITY, &mut self.segments);
+            let goal = BodyGoal {
+                goal: sc.goal,
+                tolerance: sc.goal_tolerance,
+                configurations: &self.allowed,
+                margin,
+                narrow_cost: self.params.route.narrow_cost,
+                step_lengths: &self.step_lengths,
+            };
+            let res = route.plan(&self.segments, pose, config, &goal);
+            if let Err(why) = res {
+                let outcome = match why {
+                    NoBodyPath::Unreachable { .. } => Outcome::Unreachable,
+                    _ => Outcome::Stuck,
+                };
+                self.reason = Some(match why {
+                    NoBodyPath::Unreachable { .. } => UNREACHABLE.to_string(),
+                    other => format!("the body route over memory failed: {other}"),
+                });
+                return Command { transform: None, next: None, outcome: Some(outcome) };
+            }
+        }
+        let Some((next, c)) = route.advance() else {
+            self.reason = Some("the body route over memory ended short of the target".into());
+            return Command { transform: None, next: None, outcome: Some(Outcome::Stuck) };
+        };
+        self.trail.push(next.pos);
+        if c != config {
+            return Command { transform: Some(c), next: None, outcome: None };
+        }
+        Command { transform: None, next: Some(next), outcome: None }
     }
 
     /// Perceives at `pose`, remembers what is new, replans the route over memory when that

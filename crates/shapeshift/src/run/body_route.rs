@@ -1,0 +1,171 @@
+//! The body route: the shortest path of the robot's real bodies over what it remembers,
+//! unknown space free, replanned when something newly sensed comes near it.
+//!
+//! The path is the body-aware reference's lattice search
+//! ([`crate::baselines::body_reference::search`]) run on a world made of the remembered
+//! obstacle edges (each a two-point obstacle) inside the known walls, from the robot's
+//! pose and configuration: turns in place, straight drives and transformations standing,
+//! each checked with the oriented rectangles keeping the safety margin. A metre in a
+//! narrower body costs a little more ([`crate::planning::route::RouteParams::narrow_cost`]),
+//! so the path keeps the widest body that fits, as Table 1 does. The robot follows the
+//! path pose by pose; a newly sensed edge within the margin of the bodies along the rest
+//! of it makes it plan again from where it stands. An edge elsewhere cannot lengthen the
+//! path, so it stays the shortest over memory. When the search goes through every state
+//! the memory leaves open without reaching the target, no allowed body can get there
+//! through what was sensed (up to the lattice's resolution).
+
+use crate::baselines::body_reference::{search, BodyReferenceOptions, BodyTask, NoBodyPath};
+use crate::geometry::{distance2_point_segment, distance2_rect_segment, drive_rect, Aabb, Pose, Vec2};
+use crate::world::robot::Configuration;
+use crate::world::{Obstacle, World};
+
+/// What the robot must reach: the target and the bodies it may take.
+#[derive(Clone, Copy, Debug)]
+pub struct BodyGoal<'a> {
+    /// The target.
+    pub goal: Vec2,
+    /// How near counts as there, metres.
+    pub tolerance: f64,
+    /// The allowed bodies (the path's configuration indices index this list).
+    pub configurations: &'a [Configuration],
+    /// The clearance every move keeps, metres.
+    pub margin: f64,
+    /// See [`BodyTask::narrow_cost`].
+    pub narrow_cost: f64,
+    /// Longest step per configuration, metres.
+    pub step_lengths: &'a [f64],
+}
+
+/// The path over memory and where the robot is along it.
+#[derive(Clone, Debug)]
+pub struct BodyRoute {
+    bounds: Aabb,
+    opts: BodyReferenceOptions,
+    /// The poses to go to, each with its configuration; `plan[0]` is where it was planned.
+    plan: Vec<(Pose, usize)>,
+    /// The length of the path from its start to each pose, metres.
+    along: Vec<f64>,
+    /// The index of the next pose to go to.
+    next: usize,
+    /// The first pose whose move something sensed since the plan blocks.
+    conflict: Option<usize>,
+    builds: usize,
+    expanded: usize,
+}
+
+impl BodyRoute {
+    /// A route inside the walls `bounds`, searched with `opts`.
+    pub fn new(bounds: Aabb, opts: BodyReferenceOptions) -> Self {
+        BodyRoute { bounds, opts, plan: Vec::new(), along: Vec::new(), next: 0, conflict: None, builds: 0, expanded: 0 }
+    }
+
+    /// How many times the path has been planned.
+    pub fn builds(&self) -> usize {
+        self.builds
+    }
+
+    /// States the searches expanded, in all.
+    pub fn expanded(&self) -> usize {
+        self.expanded
+    }
+
+    /// Whether the path has poses left to go to.
+    pub fn has_next(&self) -> bool {
+        self.next < self.plan.len()
+    }
+
+    /// Notes where one of `fresh` first comes within `margin` of a body along the rest of
+    /// the path (see [`BodyRoute::first_touch`]), and says how far ahead of the robot the
+    /// first such place is, metres along the path (`None`: the path is clear).
+    pub fn blocked_ahead(&mut self, fresh: &[(Vec2, Vec2)], cfgs: &[Configuration], margin: f64) -> Option<f64> {
+        if let Some(k) = self.first_touch(fresh, cfgs, margin) {
+            self.conflict = Some(self.conflict.map_or(k, |c| c.min(k)));
+        }
+        let k = self.conflict?;
+        let here = self.along.get(self.next.saturating_sub(1)).copied().unwrap_or(0.0);
+        Some(self.along.get(k).copied().unwrap_or(here) - here)
+    }
+
+    /// The first pose of the rest of the path whose move one of `fresh` comes within
+    /// `margin` of: the drives' swept rectangles, and at a turn or a transformation in
+    /// place the circle of the larger half-diagonal.
+    pub fn first_touch(&self, fresh: &[(Vec2, Vec2)], cfgs: &[Configuration], margin: f64) -> Option<usize> {
+        if fresh.is_empty() || !self.has_next() {
+            return None;
+        }
+        let m2 = margin.max(0.0).powi(2);
+        let from = self.next.max(1);
+        let touches = |(&(b, cb), &(a, ca)): (&(Pose, usize), &(Pose, usize))| {
+            let (p, q) = (a.pos, b.pos);
+            let (ra, rb) =
+                (cfgs[ca].half_length.hypot(cfgs[ca].half_width), cfgs[cb].half_length.hypot(cfgs[cb].half_width));
+            let reach = p.dist(q) * 0.5 + ra.max(rb) + margin.max(0.0);
+            let mid = (p + q) * 0.5;
+            fresh.iter().any(|&(s, t)| {
+                if distance2_point_segment(mid, s, t) > reach * reach {
+                    return false;
+                }
+                if p.dist(q) < 1e-12 {
+                    let r = ra.max(rb) + margin.max(0.0);
+                    return distance2_point_segment(p, s, t) <= r * r;
+                }
+                let rect = drive_rect(p, q, cfgs[cb].half_length, cfgs[cb].half_width);
+                distance2_rect_segment(&rect, s, t) <= m2
+            })
+        };
+        self.plan[from..].iter().zip(&self.plan[from - 1..]).position(touches).map(|k| k + from)
+    }
+
+    /// Plans from `pose` in configuration `config` over the remembered `segments`.
+    pub fn plan(
+        &mut self,
+        segments: &[(Vec2, Vec2)],
+        pose: &Pose,
+        config: usize,
+        goal: &BodyGoal,
+    ) -> Result<(), NoBodyPath> {
+        let obstacles = segments.iter().map(|&(a, b)| Obstacle::new(vec![a, b])).collect();
+        let world = World::new(self.bounds, obstacles);
+        let task = BodyTask {
+            world: &world,
+            configurations: goal.configurations.iter().collect(),
+            start: *pose,
+            start_configuration: config,
+            goal: goal.goal,
+            goal_tolerance: goal.tolerance,
+            margin: goal.margin,
+            narrow_cost: goal.narrow_cost,
+            step_lengths: Some(goal.step_lengths.to_vec()),
+        };
+        self.builds += 1;
+        self.plan.clear();
+        self.along.clear();
+        self.next = 0;
+        self.conflict = None;
+        let path = search(&task, &self.opts);
+        if let Ok(p) = &path {
+            self.expanded += p.expanded;
+        }
+        let path = path?;
+        let index = |name: &str| goal.configurations.iter().position(|c| c.name == name).unwrap_or(config);
+        self.plan
+            .extend(path.steps.iter().map(|s| (Pose { pos: s.pos(), heading: s.heading }, index(&s.configuration))));
+        let mut total = 0.0;
+        self.along.push(0.0);
+        for w in self.plan.windows(2) {
+            total += w[0].0.pos.dist(w[1].0.pos);
+            self.along.push(total);
+        }
+        self.next = 1;
+        Ok(())
+    }
+
+    /// The next pose to go to and its configuration, advancing along the path.
+    pub fn advance(&mut self) -> Option<(Pose, usize)> {
+        let p = self.plan.get(self.next).copied();
+        if p.is_some() {
+            self.next += 1;
+        }
+        p
+    }
+}

@@ -1,0 +1,94 @@
+//! The navigator's body route (`[planner.route] mode = "body"`): the real bodies' shortest
+//! path over what was sensed, replanned; every run audited with the bodies.
+
+mod common;
+
+use common::{audited, builtin_with, one_gap, GapWall};
+use shapeshift::baselines::reference::{shortest_path, ReferenceOptions};
+use shapeshift::record::{Outcome, RunRecord};
+use shapeshift::run::oracle::RunOptions;
+use shapeshift::scenario::{builtin, Scenario};
+
+fn body() -> RunOptions {
+    RunOptions { route: Some(shapeshift::planning::route::RouteMode::Body), ..RunOptions::default() }
+}
+
+fn plan(sc: &Scenario) -> RunRecord {
+    audited(sc, &body())
+}
+
+#[test]
+fn paper_worlds_are_reached_near_the_optimum() {
+    for name in ["paper-fig2", "paper-fig3", "paper-fig4", "paper-fig5", "two-gaps", "slalom", "gap-ladder"] {
+        let sc = builtin::get(name).unwrap();
+        let rec = plan(&sc);
+        assert_eq!(rec.outcome, Outcome::Reached, "{name}: {:?}", rec.reason);
+        let opt = shortest_path(&sc, &ReferenceOptions::default()).unwrap().length;
+        // the disc reference is a lower bound; the bodies' lattice path is within a few
+        // per cent of it on these worlds, and the route over memory only learns what it
+        // sees: 10 % over it is far off
+        assert!(rec.path_length <= 1.10 * opt, "{name}: {:.2} m against {:.2} m", rec.path_length, opt);
+        assert!(rec.path_length >= opt - 1e-6, "{name}: {:.2} m below the lower bound {:.2} m", rec.path_length, opt);
+    }
+}
+
+#[test]
+fn traps_are_reached_without_an_escape() {
+    let mut ratios = Vec::new();
+    for name in builtin::TRAP_SCENARIOS {
+        let sc = builtin::get(name).unwrap();
+        let rec = plan(&sc);
+        assert_eq!(rec.outcome, Outcome::Reached, "{name}: {:?}", rec.reason);
+        assert!(rec.escapes.is_empty(), "{name}");
+        let opt = shortest_path(&sc, &ReferenceOptions::default()).unwrap().length;
+        // the robot cannot see a trap's far side before it is inside: unknown space counts
+        // free, so a dead end deeper than the sensed window (8 m) is driven in and out
+        assert!(rec.path_length <= 2.2 * opt, "{name}: {:.2} m against {:.2} m", rec.path_length, opt);
+        ratios.push(rec.path_length / opt);
+    }
+    assert!(common::median(ratios.clone()) <= 1.8, "{ratios:?}");
+}
+
+#[test]
+fn the_papers_orderings_hold() {
+    let len = |name: &str, configs: &[&str]| plan(&builtin_with(name, configs)).path_length;
+    let (fig3, fig4, fig5) =
+        (len("paper-fig5", &["T"]), len("paper-fig5", &["T", "d"]), len("paper-fig5", &["T", "d", "L"]));
+    // L's own way through the narrowest space saves 1 mm on the optimum (36.057 m against
+    // 36.056 m for discs): the path may as well stay in d, so fig5 is no longer than fig4
+    assert!(fig3 > fig4 && fig4 >= fig5, "{fig3} {fig4} {fig5}");
+    let (l3, l2, l1) = (len("paper-fig2", &["T"]), len("paper-fig2", &["T", "d"]), len("paper-fig2", &["T", "d", "L"]));
+    assert!(l3 > l2 && l2 > l1, "{l3} {l2} {l1}");
+}
+
+#[test]
+fn narrow_bodies_are_taken_only_for_the_narrow_spaces() {
+    let rec = plan(&builtin::get("paper-fig5").unwrap());
+    let names: Vec<&str> = rec.steps.iter().map(|s| s.configuration.as_str()).collect();
+    assert!(names.contains(&"d"), "fig5's narrow spaces need a narrower body than T");
+    // the widest body most of the way, and back in it at the end
+    let t = names.iter().filter(|n| **n == "T").count();
+    assert!(2 * t > names.len(), "{t} of {} steps in T", names.len());
+    assert_eq!(names.last(), Some(&"T"));
+}
+
+#[test]
+fn a_wall_whose_gaps_no_body_fits_ends_unreachable_soon() {
+    // 0.3 m: narrower than L, the narrowest body (0.36 m wide)
+    let sc = one_gap(0.3, 0.0, &GapWall::ACROSS);
+    let rec = plan(&sc);
+    assert_eq!(rec.outcome, Outcome::Unreachable);
+    assert!(rec.reason.as_deref().is_some_and(|r| r.contains("closed")), "{:?}", rec.reason);
+    // it walks up to the wall, sees all of it and stops: no 30 escapes over hundreds of metres
+    assert!(rec.path_length < 20.0, "{:.1} m", rec.path_length);
+    // a gap L fits is crossed
+    let open = one_gap(0.62, 0.0, &GapWall::ACROSS);
+    assert_eq!(plan(&open).outcome, Outcome::Reached);
+}
+
+#[test]
+fn the_same_run_twice_gives_the_same_record() {
+    let sc = builtin::get("trap-cup").unwrap();
+    let (a, b) = (plan(&sc), plan(&sc));
+    assert_eq!(serde_json::to_string(&a).unwrap(), serde_json::to_string(&b).unwrap());
+}
