@@ -66,6 +66,10 @@ const DEAD_END_NEAR: f64 = 0.1;
 /// ... and facing within this of its heading, radians, comes back to it.
 const DEAD_END_HEADING: f64 = 0.35;
 
+/// A sub-goal of the route nearer than this, metres, is reached: the route is searched
+/// again rather than kept.
+const SUB_GOAL_NEAR: f64 = 0.3;
+
 /// Key of a virtual edge (a closed gap).
 const VIRTUAL_KEY: u64 = u64::MAX;
 
@@ -560,36 +564,71 @@ impl<'w> Planner<'w> {
         })
     }
 
-    /// The route: the point the attraction pulls toward now.
+    /// The route: the point the attraction pulls toward now. Straight at the route's goal
+    /// when the narrowest allowed configuration has a clear way there; else, between full
+    /// route searches, the sub-goal already chosen while it stays ahead and clear; else a
+    /// new search among the silhouette corners and open gap middles in view.
     fn choose_aim(&mut self, pos: Vec2) -> Vec2 {
-        let p = &self.params;
-        let r = self.narrowest() + p.safety_margin;
+        let r = self.narrowest() + self.params.safety_margin;
         let goal = self.route_goal();
         if self.segment_clear(pos, goal, r) {
             self.aim = None;
             self.side = 0.0;
             return goal;
         }
-        let to_goal = goal - pos;
-        // between full route searches, keep a sub-goal that is still ahead and clear
-        if self.route_age < p.route_period {
-            match self.aim {
-                Some(w) if w.dist(pos) > 0.3 && self.segment_clear(pos, w, r) => {
-                    self.route_age += 1;
-                    return w;
-                }
-                // the last search found no clear route: the field alone, until the next one
-                None => {
-                    self.route_age += 1;
-                    return goal;
-                }
-                _ => {}
-            }
+        if let Some(w) = self.aim_until_next_search(pos, goal, r) {
+            return w;
         }
         self.route_age = 1;
-        // silhouette corners of what the robot sees, offset away from their obstacle
+        let to_goal = goal - pos;
         self.tangents.clear();
-        let off = r + 0.15;
+        self.push_silhouette_corners(pos, to_goal, r + 0.15);
+        self.push_gap_middles(pos, to_goal);
+        let best_clear = self.shortest_clear_candidate(pos, r);
+        let aim = self.keep_or_switch(pos, r, best_clear);
+        self.aim = aim;
+        if let Some(w) = aim {
+            let side = to_goal.cross(w - pos).signum();
+            if side != 0.0 {
+                self.side = side;
+            }
+        }
+        aim.unwrap_or(goal)
+    }
+
+    /// Between full route searches (every `route_period` steps), the aim without a new
+    /// search: the sub-goal chosen last while it is still ahead (farther than
+    /// [`SUB_GOAL_NEAR`]) and clear by `r`, or `goal` itself when the last search found no
+    /// clear route (the field alone leads until the next one). `None`: search now.
+    fn aim_until_next_search(&mut self, pos: Vec2, goal: Vec2, r: f64) -> Option<Vec2> {
+        if self.route_age >= self.params.route_period {
+            return None;
+        }
+        let aim = match self.aim {
+            Some(w) if w.dist(pos) > SUB_GOAL_NEAR && self.segment_clear(pos, w, r) => w,
+            None => goal,
+            Some(_) => return None,
+        };
+        self.route_age += 1;
+        Some(aim)
+    }
+
+    /// The length of the route from `pos` through `w` to the goal, plus the penalty for
+    /// going round on the other side (of the way `to_goal`) than the robot has committed
+    /// to, so that it does not swing between two ways round one obstacle.
+    fn route_cost(&self, pos: Vec2, to_goal: Vec2, w: Vec2) -> f64 {
+        let mut cost = pos.dist(w) + self.rest_from(w);
+        if self.side != 0.0 && to_goal.cross(w - pos) * self.side < 0.0 {
+            cost += self.params.side_commitment;
+        }
+        cost
+    }
+
+    /// Adds to the route candidates the silhouette corners of what the robot sees from
+    /// `pos` (the ends of visible edges that the whole obstacle lies on one side of, as
+    /// seen from the robot), each moved `off` away from its obstacle: sideways off the
+    /// line of sight and beyond the corner, where a body can pass it.
+    fn push_silhouette_corners(&mut self, pos: Vec2, to_goal: Vec2, off: f64) {
         for v in &self.views {
             let es = &self.edges[v.start as usize..v.end as usize];
             for (k, e) in es.iter().enumerate() {
@@ -599,80 +638,52 @@ impl<'w> Planner<'w> {
                     if len < 1e-6 {
                         continue;
                     }
-                    // side of the ray the obstacle lies on, from every edge meeting this end
-                    let mut side = ray.cross(other - pos).signum();
-                    let mut silhouette = side != 0.0;
-                    for (m, f) in es.iter().enumerate() {
-                        if m == k {
-                            continue;
-                        }
-                        let o = if f.a == end {
-                            f.b
-                        } else if f.b == end {
-                            f.a
-                        } else {
-                            continue;
-                        };
-                        let s = ray.cross(o - pos).signum();
-                        if side == 0.0 {
-                            side = s;
-                            silhouette = s != 0.0;
-                        } else if s != 0.0 && s != side {
-                            silhouette = false;
-                        }
-                    }
-                    if !silhouette {
-                        continue;
-                    }
+                    let Some(side) = silhouette_side(pos, es, k, end, other) else { continue };
                     let u = ray * (1.0 / len);
                     let w = end + u.perp() * (-side * off) + u * off;
-                    let mut cost = pos.dist(w) + self.rest_from(w);
-                    if self.side != 0.0 && to_goal.cross(w - pos) * self.side < 0.0 {
-                        cost += p.side_commitment;
-                    }
+                    let cost = self.route_cost(pos, to_goal, w);
                     self.tangents.push((cost, w));
                 }
             }
         }
-        // the middles of the open gaps nearby (Corollary 1: pass through the centre)
+    }
+
+    /// Adds to the route candidates the middles of the open gaps nearby (Corollary 1: a
+    /// robot passes a gap through its centre).
+    fn push_gap_middles(&mut self, pos: Vec2, to_goal: Vec2) {
         for g in &self.gaps {
             if self.routable(g.width) {
                 let m = (g.p + g.q) * 0.5;
-                let mut cost = pos.dist(m) + self.rest_from(m);
-                if self.side != 0.0 && to_goal.cross(m - pos) * self.side < 0.0 {
-                    cost += p.side_commitment;
-                }
+                let cost = self.route_cost(pos, to_goal, m);
                 self.tangents.push((cost, m));
             }
         }
-        // only the shortest few are ever tested: select them, then sort those
-        let k = p.route_candidates.min(self.tangents.len());
+    }
+
+    /// The cheapest of the few cheapest route candidates (`route_candidates` of them: only
+    /// these are ever tested) that lies inside the arena by `r` and that the robot can
+    /// reach straight from `pos` with clearance `r`, with its cost.
+    fn shortest_clear_candidate(&mut self, pos: Vec2, r: f64) -> Option<(f64, Vec2)> {
+        let k = self.params.route_candidates.min(self.tangents.len());
         if k > 0 && k < self.tangents.len() {
             self.tangents.select_nth_unstable_by(k - 1, |a, b| a.0.total_cmp(&b.0));
         }
         self.tangents[..k]
             .sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.x.total_cmp(&b.1.x)).then(a.1.y.total_cmp(&b.1.y)));
-        // keep the current route unless another is clearly shorter
-        let best_clear = self
-            .tangents
-            .iter()
-            .take(k)
-            .copied()
-            .find(|&(_, w)| self.world.bounds.inflated(-r).contains(w) && self.segment_clear(pos, w, r));
+        let inside = self.world.bounds.inflated(-r);
+        self.tangents.iter().take(k).copied().find(|&(_, w)| inside.contains(w) && self.segment_clear(pos, w, r))
+    }
+
+    /// The sub-goal to follow: the current one while it is still ahead, clear by `r` and
+    /// not beaten by more than `route_hysteresis` by the best new candidate `best_clear`
+    /// (so that near ties do not make the robot swing between routes), else that candidate.
+    fn keep_or_switch(&self, pos: Vec2, r: f64, best_clear: Option<(f64, Vec2)>) -> Option<Vec2> {
         let kept = self.aim.filter(|&w| {
-            w.dist(pos) > 0.3
+            w.dist(pos) > SUB_GOAL_NEAR
                 && self.segment_clear(pos, w, r)
-                && best_clear.is_none_or(|(c, _)| pos.dist(w) + self.rest_from(w) <= c + p.route_hysteresis)
+                && best_clear.is_none_or(|(c, _)| pos.dist(w) + self.rest_from(w) <= c + self.params.route_hysteresis)
         });
-        let aim = kept.or(best_clear.map(|(_, w)| w));
-        self.aim = aim;
-        if let Some(w) = aim {
-            let side = to_goal.cross(w - pos).signum();
-            if side != 0.0 {
-                self.side = side;
-            }
-        }
-        aim.unwrap_or(goal)
+        kept.or(best_clear.map(|(_, w)| w))
     }
 
     /// The nearest gap the robot is in, or that the way toward `aim` crosses within `range`.
@@ -1167,6 +1178,36 @@ impl<'w> Planner<'w> {
         }
         StepResult { config, next: None, aim, visible: seen }
     }
+}
+
+/// Whether the end `end` of the edge `es[k]` (its other end `other`) is a silhouette
+/// corner of its obstacle seen from `pos`: every edge of the obstacle meeting there lies on
+/// one side of the line of sight through it, so a way past the obstacle can graze it.
+/// Returns that side (the sign of the cross product of the line of sight and the edges).
+fn silhouette_side(pos: Vec2, es: &[Edge], k: usize, end: Vec2, other: Vec2) -> Option<f64> {
+    let ray = end - pos;
+    let mut side = ray.cross(other - pos).signum();
+    let mut silhouette = side != 0.0;
+    for (m, f) in es.iter().enumerate() {
+        if m == k {
+            continue;
+        }
+        let o = if f.a == end {
+            f.b
+        } else if f.b == end {
+            f.a
+        } else {
+            continue;
+        };
+        let s = ray.cross(o - pos).signum();
+        if side == 0.0 {
+            side = s;
+            silhouette = s != 0.0;
+        } else if s != 0.0 && s != side {
+            silhouette = false;
+        }
+    }
+    silhouette.then_some(side)
 }
 
 /// Candidate closest pairs of two segments: each end with its projection on the other,
