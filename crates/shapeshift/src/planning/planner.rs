@@ -1042,15 +1042,41 @@ impl<'w> Planner<'w> {
         via: Option<Vec2>,
         sensed: Option<&[(u64, Vec2, Vec2)]>,
     ) -> StepResult {
+        let seen = self.perceive_for_step(pose, sensed);
+        self.select_step_views();
+        let aim = self.step_aim(pose.pos, via);
+        let want = self.choose_configuration(pose, config, aim);
+        // on a narrow gap's centre line, heading elsewhere: turn to it first (a long body
+        // can stand there, and enter, only lined up)
+        if let Some(turned) = self.turn_onto_line(pose, config, aim) {
+            return StepResult { config, next: Some(turned), aim, visible: seen };
+        }
+        match self.find_move(pose, config, want, aim) {
+            Some((c, next)) => StepResult { config: c, next: Some(next), aim, visible: seen },
+            None => StepResult { config, next: None, aim, visible: seen },
+        }
+    }
+
+    /// Perceives at `pose`, unless [`Planner::look`] already did there, and measures how far
+    /// the robot is from each closed gap's virtual edge. Returns how many real obstacles
+    /// (walls included) are in view.
+    fn perceive_for_step(&mut self, pose: &Pose, sensed: Option<&[(u64, Vec2, Vec2)]>) -> usize {
         if self.looked.take() != Some(*pose) {
             self.perceive(pose, sensed);
         }
-        let seen = self.views.iter().filter(|v| !v.virtual_).count();
-        // virtual edges' distances
         for v in self.views.iter_mut().filter(|v| v.virtual_) {
             let e = self.edges[v.start as usize];
             v.dist = distance2_point_segment(pose.pos, e.a, e.b).sqrt();
         }
+        self.views.iter().filter(|v| !v.virtual_).count()
+    }
+
+    /// Picks the views this step deals with: those a move of any configuration can touch
+    /// (within the longest step, the largest body's reach and the safety margin), which
+    /// the moves are checked against, and those near enough to repel a candidate pose
+    /// (within the repulsion cutoff of it), of which at most `repulsion_obstacles`, the
+    /// nearest, count in the penalty.
+    fn select_step_views(&mut self) {
         let max_step =
             self.configs.iter().map(|c| (c.speed * self.params.dt).min(self.params.max_step)).fold(0.0, f64::max);
         let reach = max_step + self.largest_reach() + self.params.safety_margin;
@@ -1072,36 +1098,57 @@ impl<'w> Planner<'w> {
             self.repel.select_nth_unstable_by(k - 1, |a, b| key(a).partial_cmp(&key(b)).unwrap());
             self.repel.truncate(k);
         }
-        // an escape's via-points lead elsewhere: no lining up with a gap on the way
-        let aim = match via {
+    }
+
+    /// The point this step heads for: an escape's via-point when given (it leads
+    /// elsewhere: no lining up with a gap on the way), else the route's aim, bent onto the
+    /// centre line of a narrow gap ahead when the robot moves real bodies.
+    fn step_aim(&mut self, pos: Vec2, via: Option<Vec2>) -> Vec2 {
+        match via {
             Some(v) => {
                 self.lineup = None;
                 v
             }
             None if self.bodies => {
-                let aim = self.choose_aim(pose.pos);
-                self.line_up(pose.pos, aim)
+                let aim = self.choose_aim(pos);
+                self.line_up(pos, aim)
             }
-            None => self.choose_aim(pose.pos),
-        };
-        let clearance = self.visible_clearance();
-        let p = &self.params;
-        let fits_here = |c: usize, extra: f64| clearance >= self.configs[c].half_width + p.safety_margin + extra;
+            None => self.choose_aim(pos),
+        }
+    }
 
-        // Table 1 at the gap ahead; widen back only where the wider configuration fits
-        // both here and along the way ahead
+    /// The configuration wanted from `pose` (now in `config`) on the way to `aim`: Table 1
+    /// at the gap ahead; wider again only where the wider configuration fits both here and
+    /// along the way ahead, and never wider than the robot has room for where it stands;
+    /// once lined up with a narrow gap, that gap's configuration.
+    fn choose_configuration(&self, pose: &Pose, config: usize, aim: Vec2) -> usize {
+        let clearance = self.visible_clearance();
         let width = |c: usize| self.configs[c].half_width;
         let gap_choice = self.gap_configuration(pose.pos, aim);
-        let mut want = gap_choice.unwrap_or(config);
-        let ahead = {
-            let d = aim - pose.pos;
-            let n = d.norm();
-            if n > 1e-9 {
-                pose.pos + d * (p.lookahead.min(n) / n)
-            } else {
-                pose.pos
-            }
-        };
+        let mut want = self.widen(pose.pos, aim, gap_choice.unwrap_or(config), gap_choice, clearance);
+        if width(want) > width(config) && !self.fits_here(clearance, want, 0.0) {
+            want = config;
+        }
+        if let Some(l) = self.lineup.filter(|l| width(l.config) < width(want) && self.lined_up(pose, *l, aim)) {
+            want = l.config;
+        }
+        want
+    }
+
+    /// Whether configuration `c` keeps its safety margin, and `extra` more, from what the
+    /// robot sees (`clearance` away) where it stands.
+    fn fits_here(&self, clearance: f64, c: usize, extra: f64) -> bool {
+        clearance >= self.configs[c].half_width + self.params.safety_margin + extra
+    }
+
+    /// The widest configuration wider than `want` (and no wider than `gap_choice`, Table 1
+    /// at the gap ahead) that fits here and along the way toward `aim` for `lookahead`
+    /// metres, both by `widen_margin` more than its safety margin: a robot widens only
+    /// where it will not have to narrow again at once. `want` when none does.
+    fn widen(&self, pos: Vec2, aim: Vec2, want: usize, gap_choice: Option<usize>, clearance: f64) -> usize {
+        let p = &self.params;
+        let width = |c: usize| self.configs[c].half_width;
+        let ahead = self.point_ahead(pos, aim);
         for &c in &self.by_width {
             if width(c) <= width(want) {
                 break;
@@ -1109,74 +1156,102 @@ impl<'w> Planner<'w> {
             if gap_choice.is_some_and(|g| width(c) > width(g)) {
                 continue;
             }
-            if fits_here(c, p.widen_margin)
-                && self.segment_clear(pose.pos, ahead, width(c) + p.safety_margin + p.widen_margin)
+            if self.fits_here(clearance, c, p.widen_margin)
+                && self.segment_clear(pos, ahead, width(c) + p.safety_margin + p.widen_margin)
             {
-                want = c;
-                break;
+                return c;
             }
         }
-        if width(want) > width(config) && !fits_here(want, 0.0) {
-            want = config;
+        want
+    }
+
+    /// The point `lookahead` metres from `pos` toward `aim` (`aim` itself when nearer).
+    fn point_ahead(&self, pos: Vec2, aim: Vec2) -> Vec2 {
+        let d = aim - pos;
+        let n = d.norm();
+        if n > 1e-9 {
+            pos + d * (self.params.lookahead.min(n) / n)
+        } else {
+            pos
         }
-        // lined up with a narrow gap: its configuration from here on
-        if let Some(l) = self.lineup.filter(|l| width(l.config) < width(want) && self.lined_up(pose, *l, aim)) {
-            want = l.config;
-        }
-        // on a narrow gap's centre line, heading elsewhere: turn to it first (a long body
-        // can stand there, and enter, only lined up)
-        if let Some(turned) = self.turn_onto_line(pose, config, aim) {
-            return StepResult { config, next: Some(turned), aim, visible: seen };
-        }
-        // the chosen configuration must have a move; else narrower ones are tried
+    }
+
+    /// The configurations a move is tried in, in order: `want` first, then the narrower
+    /// ones, widest first; and, with real bodies, last the present `config` when it is
+    /// wider than `want` (a narrower body may not fit where the robot stands, so it goes on
+    /// as it is).
+    fn config_order(&self, config: usize, want: usize) -> impl Iterator<Item = usize> + '_ {
         let want_w = self.configs[want].half_width;
-        let (configs, by_width) = (&self.configs, &self.by_width);
-        // and when a narrower body does not fit where the robot stands, it goes on as it is
-        let keep = (self.bodies && configs[config].half_width > want_w).then_some(config);
-        let order = || {
-            std::iter::once(want)
-                .chain(by_width.iter().copied().filter(move |&c| configs[c].half_width < want_w))
-                .chain(keep)
-        };
-        for c in order() {
-            if let Some((_, next)) = self.best_move(pose, c, aim, false) {
-                return StepResult { config: c, next: Some(next), aim, visible: seen };
-            }
+        let keep = (self.bodies && self.configs[config].half_width > want_w).then_some(config);
+        std::iter::once(want)
+            .chain(self.by_width.iter().copied().filter(move |&c| self.configs[c].half_width < want_w))
+            .chain(keep)
+    }
+
+    /// The first configuration of [`Planner::config_order`] that has a clear move toward
+    /// `aim` (backing up with `reverse`), and that move.
+    fn first_move(&self, pose: &Pose, config: usize, want: usize, aim: Vec2, reverse: bool) -> Option<(usize, Pose)> {
+        self.config_order(config, want).find_map(|c| self.best_move(pose, c, aim, reverse).map(|(_, next)| (c, next)))
+    }
+
+    /// The move of this step and its configuration: forward in the first configuration
+    /// that has one; else, with recovery on, a move that keeps only the clearance the
+    /// robot has now; else, with real bodies that may back up, a move backward.
+    fn find_move(&mut self, pose: &Pose, config: usize, want: usize, aim: Vec2) -> Option<(usize, Pose)> {
+        if let Some(found) = self.first_move(pose, config, want, aim, false) {
+            return Some(found);
         }
         if let Some(m) = self.recovery {
-            // closed gaps' virtual edges are for routing: a robot that finds itself among
-            // them may leave; real edges keep it at its present clearance
-            let views = &self.views;
-            self.close.retain(|&i| !views[i as usize].virtual_);
-            let here = self.visible_clearance();
-            for c in order() {
-                let hw = self.configs[c].half_width;
-                let r = (here - 0.01).min(hw + self.params.safety_margin).max(hw + m);
-                if let Some((_, next)) = self.best_move_r(pose, c, aim, r, false) {
-                    return StepResult { config: c, next: Some(next), aim, visible: seen };
-                }
+            if let Some(found) = self.recovery_move(pose, config, want, aim, m) {
+                return Some(found);
             }
         }
         if self.reverse && self.bodies {
-            // nowhere to go forward: a long body pressed against what it drove up to cannot
-            // turn where it stands. Back up, and remember not to come here again this way
-            // until the body has found room to turn
-            let back = order().find_map(|c| self.best_move(pose, c, aim, true).map(|(_, next)| (c, next)));
-            if let Some((c, next)) = back {
-                self.mark_dead_end(pose);
-                return StepResult { config: c, next: Some(next), aim, visible: seen };
-            }
-            if !self.dead_ends.is_empty() {
-                // it cannot back up either: the dead ends that keep it from going forward
-                // are moot here
-                self.dead_ends.clear();
-                let fwd = order().find_map(|c| self.best_move(pose, c, aim, false).map(|(_, next)| (c, next)));
-                if let Some((c, next)) = fwd {
-                    return StepResult { config: c, next: Some(next), aim, visible: seen };
-                }
+            return self.back_up(pose, config, want, aim);
+        }
+        None
+    }
+
+    /// A move for a robot that stands too close to what it sees for any move to keep the
+    /// full clearance: the closed gaps' virtual edges are for routing, so a robot that
+    /// finds itself among them may leave; real edges keep it at its present clearance
+    /// (less 1 cm), but never below `half_width + min_margin`.
+    fn recovery_move(
+        &mut self,
+        pose: &Pose,
+        config: usize,
+        want: usize,
+        aim: Vec2,
+        min_margin: f64,
+    ) -> Option<(usize, Pose)> {
+        let views = &self.views;
+        self.close.retain(|&i| !views[i as usize].virtual_);
+        let here = self.visible_clearance();
+        for c in self.config_order(config, want) {
+            let hw = self.configs[c].half_width;
+            let r = (here - 0.01).min(hw + self.params.safety_margin).max(hw + min_margin);
+            if let Some((_, next)) = self.best_move_r(pose, c, aim, r, false) {
+                return Some((c, next));
             }
         }
-        StepResult { config, next: None, aim, visible: seen }
+        None
+    }
+
+    /// Nowhere to go forward: a long body pressed against what it drove up to cannot turn
+    /// where it stands. It backs up, and remembers `pose` as a dead end so as not to come
+    /// back this way until the body has found room to turn. When it cannot back up either,
+    /// the dead ends that keep it from going forward are moot here: they are forgotten and
+    /// the forward moves tried again.
+    fn back_up(&mut self, pose: &Pose, config: usize, want: usize, aim: Vec2) -> Option<(usize, Pose)> {
+        if let Some(found) = self.first_move(pose, config, want, aim, true) {
+            self.mark_dead_end(pose);
+            return Some(found);
+        }
+        if self.dead_ends.is_empty() {
+            return None;
+        }
+        self.dead_ends.clear();
+        self.first_move(pose, config, want, aim, false)
     }
 }
 
