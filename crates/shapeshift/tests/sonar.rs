@@ -6,6 +6,7 @@
 mod common;
 
 use common::{builtin_with, median, one_gap, GapWall};
+use shapeshift::baselines::reference::{plan_reference, ReferenceOptions};
 use shapeshift::record::{Outcome, RunRecord};
 use shapeshift::run::oracle::RunOptions;
 use shapeshift::run::sonar::{run_sonar, run_sonar_with, SonarOptions};
@@ -329,12 +330,30 @@ fn looks_at_suspected_gaps() {
 }
 
 /// Safety beyond the runs above: five other seeds of every built-in scenario, each cut
-/// at 2000 steps, never touch anything (the auditor on the true poses).
+/// at 2000 steps, never touch anything (the auditor on the true poses). Each of them
+/// arrives or is cut by the step budget, never giving up, and drives a path the robot
+/// could: when it arrives, no shorter than the reference planner's shortest path of the
+/// same discs (a lower bound), and never faster than its fastest configuration.
 #[test]
 fn sonar_other_seeds_never_collide() {
     for n in builtin::names() {
-        let runs = sonar_runs(n, 20..25, Some(2000));
-        assert_eq!(runs.len(), 5, "{n}");
+        let sc = builtin::get(n).unwrap();
+        let shortest = plan_reference(&sc, &ReferenceOptions::default()).path_length;
+        let fastest = sc.allowed().iter().map(|c| c.speed).fold(0.0, f64::max);
+        for (seed, rec) in sonar_runs(n, 20..25, Some(2000)) {
+            let what = format!(
+                "{n} seed {seed}: {}, {:.2} m in {:.1} s",
+                rec.outcome.as_str(),
+                rec.path_length,
+                rec.travel_time
+            );
+            assert!(matches!(rec.outcome, Outcome::Reached | Outcome::Timeout), "{what}");
+            if rec.outcome == Outcome::Reached {
+                assert!(rec.path_length >= shortest - sc.goal_tolerance, "{what}, the shortest is {shortest:.2} m");
+            }
+            assert!(rec.path_length > 0.0, "{what}");
+            assert!(rec.path_length <= fastest * rec.travel_time + 1e-9, "{what}, at most {fastest} m/s");
+        }
     }
 }
 
