@@ -1330,30 +1330,102 @@ mod tests {
     use crate::geometry::{body_rect, distance_rect_segment};
     use crate::scenario::Scenario;
 
-    /// A wall at x = 10-10.6 with a 0.6 m gap at y = 4.7-5.3: by Table 1 only L fits it.
-    fn gap_wall() -> Scenario {
-        let text = "name = \"gap\"\nbounds = [0.0, 0.0, 20.0, 10.0]\nstart = [9.35, 5.0]\ngoal = [18.0, 5.0]\n\
-                    [[obstacles]]\npoints = [[10.0, 0.0], [10.6, 0.0], [10.6, 4.7], [10.0, 4.7]]\n\
-                    [[obstacles]]\npoints = [[10.0, 5.3], [10.6, 5.3], [10.6, 10.0], [10.0, 10.0]]\n";
-        Scenario::from_toml(text, "gap").unwrap()
+    /// A 20 x 10 m world, the robot at (`start_x`, 5) heading for (18, 5), and a wall
+    /// across it at x = 10-10.6 with one gap `width` wide centred on the line y = 5.
+    fn one_gap(width: f64, start_x: f64) -> Scenario {
+        let (lo, hi) = (5.0 - width / 2.0, 5.0 + width / 2.0);
+        let text = format!(
+            "name = \"gap\"\nbounds = [0.0, 0.0, 20.0, 10.0]\nstart = [{start_x:?}, 5.0]\ngoal = [18.0, 5.0]\n\
+             [[obstacles]]\npoints = [[10.0, 0.0], [10.6, 0.0], [10.6, {lo:?}], [10.0, {lo:?}]]\n\
+             [[obstacles]]\npoints = [[10.0, {hi:?}], [10.6, {hi:?}], [10.6, 10.0], [10.0, 10.0]]\n"
+        );
+        Scenario::from_toml(&text, "gap").unwrap()
     }
 
-    /// The distance of a body at `pose` to the scenario's obstacles.
+    /// The wall with a 0.6 m gap, the robot just before it: by Table 1 only L fits.
+    fn gap_wall() -> Scenario {
+        one_gap(0.6, 9.35)
+    }
+
+    /// The distance of a body at `pose` to the scenario's obstacles and walls.
     fn clearance(sc: &Scenario, cfg: &Configuration, pose: &Pose) -> f64 {
         let r = body_rect(pose.pos, pose.heading, cfg.half_length, cfg.half_width);
+        let walls = sc.world.walls();
         sc.world
             .obstacles
             .iter()
             .flat_map(|o| o.edges())
+            .chain(walls)
             .map(|(a, b)| distance_rect_segment(&r, a, b))
             .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The allowed configurations of `sc` and the index of the one named `name`.
+    fn allowed_and(sc: &Scenario, name: &str) -> (Vec<Configuration>, usize) {
+        let allowed: Vec<Configuration> = sc.allowed().into_iter().cloned().collect();
+        let i = allowed.iter().position(|c| c.name == name).unwrap();
+        (allowed, i)
+    }
+
+    #[test]
+    fn a_step_in_the_open_goes_straight_at_the_goal_one_step_long() {
+        // a box beside the way (its near side 1.2 m above the line) and nothing on it
+        let text = "name = \"open\"\nbounds = [0.0, 0.0, 20.0, 10.0]\nstart = [2.0, 5.0]\ngoal = [18.0, 5.0]\n\
+                    [[obstacles]]\npoints = [[6.0, 6.2], [7.0, 6.2], [7.0, 7.0], [6.0, 7.0]]\n";
+        let sc = Scenario::from_toml(text, "open").unwrap();
+        let allowed: Vec<Configuration> = sc.allowed().into_iter().cloned().collect();
+        let mut planner = Planner::new(&sc.world, &sc.params, &allowed, sc.goal);
+        let mut pose = Pose { pos: sc.start, heading: 0.0 };
+        let mut config = 0;
+        for k in 0..20 {
+            let r = planner.step(&pose, config);
+            let next = r.next.unwrap_or_else(|| panic!("step {k}: no move from {pose:?}"));
+            let cfg = &allowed[r.config];
+            let step = (cfg.speed * sc.params.dt).min(sc.params.max_step);
+            assert_eq!(r.aim, sc.goal, "step {k}: the way is clear, the route is the goal");
+            let moved = next.pos.dist(pose.pos);
+            assert!(moved <= step + 1e-9, "step {k}: {moved} m, the step is {step} m");
+            // the line to the goal is clear: each step lies on it, a whole step closer
+            let closer = pose.pos.dist(sc.goal) - next.pos.dist(sc.goal);
+            assert!((closer - step).abs() < 1e-9 && (next.pos.y - 5.0).abs() < 1e-9, "step {k}: {next:?}");
+            assert!(clearance(&sc, cfg, &next) > sc.params.safety_margin, "step {k}: {next:?} too close");
+            (pose, config) = (next, r.config);
+        }
+        assert!(pose.pos.x > 2.0 + 19.0 * 0.3, "{pose:?}");
+    }
+
+    #[test]
+    fn a_narrow_gap_ahead_takes_the_widest_configuration_that_fits_it_by_table1() {
+        let p = PlannerParams::default();
+        // (gap width, Table 1's choice): T fits a wide gap; d fits 0.95 m, T does not; only
+        // L fits 0.6 m
+        for (width, expect) in [(2.0, "T"), (0.95, "d"), (0.6, "L")] {
+            let sc = one_gap(width, 8.8);
+            let (allowed, want) = allowed_and(&sc, expect);
+            for c in &allowed {
+                let wider = c.half_width > allowed[want].half_width;
+                assert_eq!(fits_gap(width, c.half_width, &p), !wider, "gap {width}: {}", c.name);
+            }
+            // the real bodies line up with a gap they cannot turn in; the paper's discs go
+            // by the gap ahead alone
+            for bodies in [true, false] {
+                let mut planner = Planner::new(&sc.world, &sc.params, &allowed, sc.goal);
+                planner.set_bodies(bodies);
+                let pose = Pose { pos: sc.start, heading: 0.0 };
+                let r = planner.step(&pose, 0);
+                let what = format!("gap {width}, bodies {bodies}: {r:?}");
+                assert_eq!(allowed[r.config].name, expect, "{what}");
+                let next = r.next.expect("a move");
+                assert!(next.pos.x > pose.pos.x, "{what}");
+                assert!(clearance(&sc, &allowed[r.config], &next) > sc.params.safety_margin, "{what}");
+            }
+        }
     }
 
     #[test]
     fn a_transformation_into_a_longer_body_where_it_does_not_fit_is_refused() {
         let sc = gap_wall();
-        let allowed: Vec<Configuration> = sc.allowed().into_iter().cloned().collect();
-        let l = allowed.iter().position(|c| c.name == "L").unwrap();
+        let (allowed, l) = allowed_and(&sc, "L");
         // T stands before the wall, turned 0.5 rad off the gap: L standing here would put
         // its nose into the wall
         let pose = Pose { pos: sc.start, heading: 0.5 };
