@@ -216,3 +216,72 @@ impl RunRecord {
         out
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn step(t: f64, x: f64, y: f64, configuration: &str) -> Step {
+        Step { t, x, y, heading: 0.0, configuration: configuration.into() }
+    }
+
+    /// Three moves of 3, 4 and 0 m and back 5 m (a 3-4-5 triangle with a change of
+    /// configuration standing at its far corner), and the change back.
+    fn triangle() -> RunRecord {
+        let steps = vec![
+            step(0.0, 0.0, 0.0, "T"),
+            step(1.0, 3.0, 0.0, "T"),
+            step(2.0, 3.0, 4.0, "T"),
+            step(3.0, 3.0, 4.0, "L"),
+            step(4.5, 0.0, 0.0, "T"),
+        ];
+        RunRecord::from_steps("tri", "paper", vec!["T".into(), "L".into()], 7, Outcome::Reached, steps, vec![])
+    }
+
+    #[test]
+    fn from_steps_sums_the_segments_and_lists_the_changes() {
+        let rec = triangle();
+        assert!((rec.path_length - 12.0).abs() < 1e-12, "{}", rec.path_length);
+        assert_eq!(rec.travel_time, 4.5);
+        let changes: Vec<(usize, &str, &str)> =
+            rec.transformations.iter().map(|t| (t.step, t.from.as_str(), t.to.as_str())).collect();
+        assert_eq!(changes, [(3, "T", "L"), (4, "L", "T")]);
+        assert_eq!(rec.configurations_used(), ["T", "L"]);
+        // one pose: no path, no time, no change
+        let one =
+            RunRecord::from_steps("p", "paper", vec![], 0, Outcome::Stuck, vec![step(0.0, 1.0, 1.0, "d")], vec![]);
+        assert_eq!((one.path_length, one.travel_time, one.transformations.len()), (0.0, 0.0, 0));
+    }
+
+    #[test]
+    fn json_reads_back_to_the_same_record() {
+        let mut rec = triangle();
+        let text = rec.to_json();
+        assert!(text.contains("\"outcome\": \"reached\"") && text.ends_with('\n'), "{text}");
+        // absent optional parts are left out
+        assert!(!text.contains("perception") && !text.contains("sensing") && !text.contains("reason"));
+        assert_eq!(RunRecord::from_json(&text).unwrap(), rec);
+        // every part filled in
+        rec.escapes.push(Escape {
+            step: 2,
+            reason: "no progress".into(),
+            generations: 3,
+            evaluations: 60,
+            via_points: vec![[1.5, 2.25], [3.0, -0.1]],
+            best_fitness: vec![9.5, 4.0, 3.75],
+        });
+        rec.perception = Some("sonar".into());
+        rec.reason = Some("why".into());
+        let ray = SonarRay { t: 0.1, sensor: 3, x: 0.5, y: 0.25, heading: -1.0, range: Some(2.5) };
+        let silent = SonarRay { range: None, ..ray.clone() };
+        rec.sensing = Some(Sensing {
+            noise: "realistic".into(),
+            steps: vec![SensedStep { estimate: [0.1, 0.2, 0.3], sonar: vec![ray, silent] }],
+        });
+        let text = rec.to_json();
+        let back = RunRecord::from_json(&text).unwrap();
+        assert_eq!(back, rec);
+        assert_eq!(back.to_json(), text, "the same record gives the same bytes");
+        assert!(RunRecord::from_json("{\"scenario\": \"x\"}").is_err(), "a record lacking its fields");
+    }
+}
