@@ -1931,3 +1931,35 @@ impl<'a> SonarSim<'a> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn noise_presets_are_named_and_the_rangers_sit_on_the_disc() {
+        assert_eq!(noise_name(&SensorNoise::ideal()), "ideal");
+        assert_eq!(noise_name(&SensorNoise::realistic()), "realistic");
+        let mut noise = SensorNoise::realistic();
+        noise.sonar_dropout += 0.01;
+        assert_eq!(noise_name(&noise), "custom");
+        // L is long and narrow: on its collision disc the rangers stand half_width from the
+        // centre, on its body as they are
+        let l = Configuration::new("L", 0.18, 0.80, 0.4);
+        let on_disc = sensing_body(&l, &SonarOptions { mounts_on_disc: true, ..SonarOptions::default() });
+        assert_eq!((on_disc.half_length, on_disc.half_width, on_disc.speed), (0.18, 0.18, 0.4));
+        let on_body = sensing_body(&l, &SonarOptions { mounts_on_disc: false, ..SonarOptions::default() });
+        assert_eq!(on_body, l);
+    }
+
+    #[test]
+    fn options_out_of_range_are_each_a_problem() {
+        assert_eq!(SonarOptions::default().problems(), Vec::<String>::new());
+        let bad = SonarOptions { tick: 0.0, gap_allowance: 0.6, field: Some(f64::NAN), ..SonarOptions::default() };
+        let problems = bad.problems();
+        for key in ["tick", "gap_allowance", "field"] {
+            assert!(problems.iter().any(|m| m.starts_with(key)), "no problem with {key}: {problems:?}");
+        }
+        assert_eq!(problems.len(), 3, "{problems:?}");
+    }
+}
