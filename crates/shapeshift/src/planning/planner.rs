@@ -66,6 +66,10 @@ const DEAD_END_NEAR: f64 = 0.1;
 /// ... and facing within this of its heading, radians, comes back to it.
 const DEAD_END_HEADING: f64 = 0.35;
 
+/// A sub-goal of the route nearer than this, metres, is reached: the route is searched
+/// again rather than kept.
+const SUB_GOAL_NEAR: f64 = 0.3;
+
 /// Key of a virtual edge (a closed gap).
 const VIRTUAL_KEY: u64 = u64::MAX;
 
@@ -560,36 +564,71 @@ impl<'w> Planner<'w> {
         })
     }
 
-    /// The route: the point the attraction pulls toward now.
+    /// The route: the point the attraction pulls toward now. Straight at the route's goal
+    /// when the narrowest allowed configuration has a clear way there; else, between full
+    /// route searches, the sub-goal already chosen while it stays ahead and clear; else a
+    /// new search among the silhouette corners and open gap middles in view.
     fn choose_aim(&mut self, pos: Vec2) -> Vec2 {
-        let p = &self.params;
-        let r = self.narrowest() + p.safety_margin;
+        let r = self.narrowest() + self.params.safety_margin;
         let goal = self.route_goal();
         if self.segment_clear(pos, goal, r) {
             self.aim = None;
             self.side = 0.0;
             return goal;
         }
-        let to_goal = goal - pos;
-        // between full route searches, keep a sub-goal that is still ahead and clear
-        if self.route_age < p.route_period {
-            match self.aim {
-                Some(w) if w.dist(pos) > 0.3 && self.segment_clear(pos, w, r) => {
-                    self.route_age += 1;
-                    return w;
-                }
-                // the last search found no clear route: the field alone, until the next one
-                None => {
-                    self.route_age += 1;
-                    return goal;
-                }
-                _ => {}
-            }
+        if let Some(w) = self.aim_until_next_search(pos, goal, r) {
+            return w;
         }
         self.route_age = 1;
-        // silhouette corners of what the robot sees, offset away from their obstacle
+        let to_goal = goal - pos;
         self.tangents.clear();
-        let off = r + 0.15;
+        self.push_silhouette_corners(pos, to_goal, r + 0.15);
+        self.push_gap_middles(pos, to_goal);
+        let best_clear = self.shortest_clear_candidate(pos, r);
+        let aim = self.keep_or_switch(pos, r, best_clear);
+        self.aim = aim;
+        if let Some(w) = aim {
+            let side = to_goal.cross(w - pos).signum();
+            if side != 0.0 {
+                self.side = side;
+            }
+        }
+        aim.unwrap_or(goal)
+    }
+
+    /// Between full route searches (every `route_period` steps), the aim without a new
+    /// search: the sub-goal chosen last while it is still ahead (farther than
+    /// [`SUB_GOAL_NEAR`]) and clear by `r`, or `goal` itself when the last search found no
+    /// clear route (the field alone leads until the next one). `None`: search now.
+    fn aim_until_next_search(&mut self, pos: Vec2, goal: Vec2, r: f64) -> Option<Vec2> {
+        if self.route_age >= self.params.route_period {
+            return None;
+        }
+        let aim = match self.aim {
+            Some(w) if w.dist(pos) > SUB_GOAL_NEAR && self.segment_clear(pos, w, r) => w,
+            None => goal,
+            Some(_) => return None,
+        };
+        self.route_age += 1;
+        Some(aim)
+    }
+
+    /// The length of the route from `pos` through `w` to the goal, plus the penalty for
+    /// going round on the other side (of the way `to_goal`) than the robot has committed
+    /// to, so that it does not swing between two ways round one obstacle.
+    fn route_cost(&self, pos: Vec2, to_goal: Vec2, w: Vec2) -> f64 {
+        let mut cost = pos.dist(w) + self.rest_from(w);
+        if self.side != 0.0 && to_goal.cross(w - pos) * self.side < 0.0 {
+            cost += self.params.side_commitment;
+        }
+        cost
+    }
+
+    /// Adds to the route candidates the silhouette corners of what the robot sees from
+    /// `pos` (the ends of visible edges that the whole obstacle lies on one side of, as
+    /// seen from the robot), each moved `off` away from its obstacle: sideways off the
+    /// line of sight and beyond the corner, where a body can pass it.
+    fn push_silhouette_corners(&mut self, pos: Vec2, to_goal: Vec2, off: f64) {
         for v in &self.views {
             let es = &self.edges[v.start as usize..v.end as usize];
             for (k, e) in es.iter().enumerate() {
@@ -599,80 +638,52 @@ impl<'w> Planner<'w> {
                     if len < 1e-6 {
                         continue;
                     }
-                    // side of the ray the obstacle lies on, from every edge meeting this end
-                    let mut side = ray.cross(other - pos).signum();
-                    let mut silhouette = side != 0.0;
-                    for (m, f) in es.iter().enumerate() {
-                        if m == k {
-                            continue;
-                        }
-                        let o = if f.a == end {
-                            f.b
-                        } else if f.b == end {
-                            f.a
-                        } else {
-                            continue;
-                        };
-                        let s = ray.cross(o - pos).signum();
-                        if side == 0.0 {
-                            side = s;
-                            silhouette = s != 0.0;
-                        } else if s != 0.0 && s != side {
-                            silhouette = false;
-                        }
-                    }
-                    if !silhouette {
-                        continue;
-                    }
+                    let Some(side) = silhouette_side(pos, es, k, end, other) else { continue };
                     let u = ray * (1.0 / len);
                     let w = end + u.perp() * (-side * off) + u * off;
-                    let mut cost = pos.dist(w) + self.rest_from(w);
-                    if self.side != 0.0 && to_goal.cross(w - pos) * self.side < 0.0 {
-                        cost += p.side_commitment;
-                    }
+                    let cost = self.route_cost(pos, to_goal, w);
                     self.tangents.push((cost, w));
                 }
             }
         }
-        // the middles of the open gaps nearby (Corollary 1: pass through the centre)
+    }
+
+    /// Adds to the route candidates the middles of the open gaps nearby (Corollary 1: a
+    /// robot passes a gap through its centre).
+    fn push_gap_middles(&mut self, pos: Vec2, to_goal: Vec2) {
         for g in &self.gaps {
             if self.routable(g.width) {
                 let m = (g.p + g.q) * 0.5;
-                let mut cost = pos.dist(m) + self.rest_from(m);
-                if self.side != 0.0 && to_goal.cross(m - pos) * self.side < 0.0 {
-                    cost += p.side_commitment;
-                }
+                let cost = self.route_cost(pos, to_goal, m);
                 self.tangents.push((cost, m));
             }
         }
-        // only the shortest few are ever tested: select them, then sort those
-        let k = p.route_candidates.min(self.tangents.len());
+    }
+
+    /// The cheapest of the few cheapest route candidates (`route_candidates` of them: only
+    /// these are ever tested) that lies inside the arena by `r` and that the robot can
+    /// reach straight from `pos` with clearance `r`, with its cost.
+    fn shortest_clear_candidate(&mut self, pos: Vec2, r: f64) -> Option<(f64, Vec2)> {
+        let k = self.params.route_candidates.min(self.tangents.len());
         if k > 0 && k < self.tangents.len() {
             self.tangents.select_nth_unstable_by(k - 1, |a, b| a.0.total_cmp(&b.0));
         }
         self.tangents[..k]
             .sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.x.total_cmp(&b.1.x)).then(a.1.y.total_cmp(&b.1.y)));
-        // keep the current route unless another is clearly shorter
-        let best_clear = self
-            .tangents
-            .iter()
-            .take(k)
-            .copied()
-            .find(|&(_, w)| self.world.bounds.inflated(-r).contains(w) && self.segment_clear(pos, w, r));
+        let inside = self.world.bounds.inflated(-r);
+        self.tangents.iter().take(k).copied().find(|&(_, w)| inside.contains(w) && self.segment_clear(pos, w, r))
+    }
+
+    /// The sub-goal to follow: the current one while it is still ahead, clear by `r` and
+    /// not beaten by more than `route_hysteresis` by the best new candidate `best_clear`
+    /// (so that near ties do not make the robot swing between routes), else that candidate.
+    fn keep_or_switch(&self, pos: Vec2, r: f64, best_clear: Option<(f64, Vec2)>) -> Option<Vec2> {
         let kept = self.aim.filter(|&w| {
-            w.dist(pos) > 0.3
+            w.dist(pos) > SUB_GOAL_NEAR
                 && self.segment_clear(pos, w, r)
-                && best_clear.is_none_or(|(c, _)| pos.dist(w) + self.rest_from(w) <= c + p.route_hysteresis)
+                && best_clear.is_none_or(|(c, _)| pos.dist(w) + self.rest_from(w) <= c + self.params.route_hysteresis)
         });
-        let aim = kept.or(best_clear.map(|(_, w)| w));
-        self.aim = aim;
-        if let Some(w) = aim {
-            let side = to_goal.cross(w - pos).signum();
-            if side != 0.0 {
-                self.side = side;
-            }
-        }
-        aim.unwrap_or(goal)
+        kept.or(best_clear.map(|(_, w)| w))
     }
 
     /// The nearest gap the robot is in, or that the way toward `aim` crosses within `range`.
@@ -1031,15 +1042,41 @@ impl<'w> Planner<'w> {
         via: Option<Vec2>,
         sensed: Option<&[(u64, Vec2, Vec2)]>,
     ) -> StepResult {
+        let seen = self.perceive_for_step(pose, sensed);
+        self.select_step_views();
+        let aim = self.step_aim(pose.pos, via);
+        let want = self.choose_configuration(pose, config, aim);
+        // on a narrow gap's centre line, heading elsewhere: turn to it first (a long body
+        // can stand there, and enter, only lined up)
+        if let Some(turned) = self.turn_onto_line(pose, config, aim) {
+            return StepResult { config, next: Some(turned), aim, visible: seen };
+        }
+        match self.find_move(pose, config, want, aim) {
+            Some((c, next)) => StepResult { config: c, next: Some(next), aim, visible: seen },
+            None => StepResult { config, next: None, aim, visible: seen },
+        }
+    }
+
+    /// Perceives at `pose`, unless [`Planner::look`] already did there, and measures how far
+    /// the robot is from each closed gap's virtual edge. Returns how many real obstacles
+    /// (walls included) are in view.
+    fn perceive_for_step(&mut self, pose: &Pose, sensed: Option<&[(u64, Vec2, Vec2)]>) -> usize {
         if self.looked.take() != Some(*pose) {
             self.perceive(pose, sensed);
         }
-        let seen = self.views.iter().filter(|v| !v.virtual_).count();
-        // virtual edges' distances
         for v in self.views.iter_mut().filter(|v| v.virtual_) {
             let e = self.edges[v.start as usize];
             v.dist = distance2_point_segment(pose.pos, e.a, e.b).sqrt();
         }
+        self.views.iter().filter(|v| !v.virtual_).count()
+    }
+
+    /// Picks the views this step deals with: those a move of any configuration can touch
+    /// (within the longest step, the largest body's reach and the safety margin), which
+    /// the moves are checked against, and those near enough to repel a candidate pose
+    /// (within the repulsion cutoff of it), of which at most `repulsion_obstacles`, the
+    /// nearest, count in the penalty.
+    fn select_step_views(&mut self) {
         let max_step =
             self.configs.iter().map(|c| (c.speed * self.params.dt).min(self.params.max_step)).fold(0.0, f64::max);
         let reach = max_step + self.largest_reach() + self.params.safety_margin;
@@ -1061,36 +1098,57 @@ impl<'w> Planner<'w> {
             self.repel.select_nth_unstable_by(k - 1, |a, b| key(a).partial_cmp(&key(b)).unwrap());
             self.repel.truncate(k);
         }
-        // an escape's via-points lead elsewhere: no lining up with a gap on the way
-        let aim = match via {
+    }
+
+    /// The point this step heads for: an escape's via-point when given (it leads
+    /// elsewhere: no lining up with a gap on the way), else the route's aim, bent onto the
+    /// centre line of a narrow gap ahead when the robot moves real bodies.
+    fn step_aim(&mut self, pos: Vec2, via: Option<Vec2>) -> Vec2 {
+        match via {
             Some(v) => {
                 self.lineup = None;
                 v
             }
             None if self.bodies => {
-                let aim = self.choose_aim(pose.pos);
-                self.line_up(pose.pos, aim)
+                let aim = self.choose_aim(pos);
+                self.line_up(pos, aim)
             }
-            None => self.choose_aim(pose.pos),
-        };
-        let clearance = self.visible_clearance();
-        let p = &self.params;
-        let fits_here = |c: usize, extra: f64| clearance >= self.configs[c].half_width + p.safety_margin + extra;
+            None => self.choose_aim(pos),
+        }
+    }
 
-        // Table 1 at the gap ahead; widen back only where the wider configuration fits
-        // both here and along the way ahead
+    /// The configuration wanted from `pose` (now in `config`) on the way to `aim`: Table 1
+    /// at the gap ahead; wider again only where the wider configuration fits both here and
+    /// along the way ahead, and never wider than the robot has room for where it stands;
+    /// once lined up with a narrow gap, that gap's configuration.
+    fn choose_configuration(&self, pose: &Pose, config: usize, aim: Vec2) -> usize {
+        let clearance = self.visible_clearance();
         let width = |c: usize| self.configs[c].half_width;
         let gap_choice = self.gap_configuration(pose.pos, aim);
-        let mut want = gap_choice.unwrap_or(config);
-        let ahead = {
-            let d = aim - pose.pos;
-            let n = d.norm();
-            if n > 1e-9 {
-                pose.pos + d * (p.lookahead.min(n) / n)
-            } else {
-                pose.pos
-            }
-        };
+        let mut want = self.widen(pose.pos, aim, gap_choice.unwrap_or(config), gap_choice, clearance);
+        if width(want) > width(config) && !self.fits_here(clearance, want, 0.0) {
+            want = config;
+        }
+        if let Some(l) = self.lineup.filter(|l| width(l.config) < width(want) && self.lined_up(pose, *l, aim)) {
+            want = l.config;
+        }
+        want
+    }
+
+    /// Whether configuration `c` keeps its safety margin, and `extra` more, from what the
+    /// robot sees (`clearance` away) where it stands.
+    fn fits_here(&self, clearance: f64, c: usize, extra: f64) -> bool {
+        clearance >= self.configs[c].half_width + self.params.safety_margin + extra
+    }
+
+    /// The widest configuration wider than `want` (and no wider than `gap_choice`, Table 1
+    /// at the gap ahead) that fits here and along the way toward `aim` for `lookahead`
+    /// metres, both by `widen_margin` more than its safety margin: a robot widens only
+    /// where it will not have to narrow again at once. `want` when none does.
+    fn widen(&self, pos: Vec2, aim: Vec2, want: usize, gap_choice: Option<usize>, clearance: f64) -> usize {
+        let p = &self.params;
+        let width = |c: usize| self.configs[c].half_width;
+        let ahead = self.point_ahead(pos, aim);
         for &c in &self.by_width {
             if width(c) <= width(want) {
                 break;
@@ -1098,75 +1156,133 @@ impl<'w> Planner<'w> {
             if gap_choice.is_some_and(|g| width(c) > width(g)) {
                 continue;
             }
-            if fits_here(c, p.widen_margin)
-                && self.segment_clear(pose.pos, ahead, width(c) + p.safety_margin + p.widen_margin)
+            if self.fits_here(clearance, c, p.widen_margin)
+                && self.segment_clear(pos, ahead, width(c) + p.safety_margin + p.widen_margin)
             {
-                want = c;
-                break;
+                return c;
             }
         }
-        if width(want) > width(config) && !fits_here(want, 0.0) {
-            want = config;
+        want
+    }
+
+    /// The point `lookahead` metres from `pos` toward `aim` (`aim` itself when nearer).
+    fn point_ahead(&self, pos: Vec2, aim: Vec2) -> Vec2 {
+        let d = aim - pos;
+        let n = d.norm();
+        if n > 1e-9 {
+            pos + d * (self.params.lookahead.min(n) / n)
+        } else {
+            pos
         }
-        // lined up with a narrow gap: its configuration from here on
-        if let Some(l) = self.lineup.filter(|l| width(l.config) < width(want) && self.lined_up(pose, *l, aim)) {
-            want = l.config;
-        }
-        // on a narrow gap's centre line, heading elsewhere: turn to it first (a long body
-        // can stand there, and enter, only lined up)
-        if let Some(turned) = self.turn_onto_line(pose, config, aim) {
-            return StepResult { config, next: Some(turned), aim, visible: seen };
-        }
-        // the chosen configuration must have a move; else narrower ones are tried
+    }
+
+    /// The configurations a move is tried in, in order: `want` first, then the narrower
+    /// ones, widest first; and, with real bodies, last the present `config` when it is
+    /// wider than `want` (a narrower body may not fit where the robot stands, so it goes on
+    /// as it is).
+    fn config_order(&self, config: usize, want: usize) -> impl Iterator<Item = usize> + '_ {
         let want_w = self.configs[want].half_width;
-        let (configs, by_width) = (&self.configs, &self.by_width);
-        // and when a narrower body does not fit where the robot stands, it goes on as it is
-        let keep = (self.bodies && configs[config].half_width > want_w).then_some(config);
-        let order = || {
-            std::iter::once(want)
-                .chain(by_width.iter().copied().filter(move |&c| configs[c].half_width < want_w))
-                .chain(keep)
-        };
-        for c in order() {
-            if let Some((_, next)) = self.best_move(pose, c, aim, false) {
-                return StepResult { config: c, next: Some(next), aim, visible: seen };
-            }
+        let keep = (self.bodies && self.configs[config].half_width > want_w).then_some(config);
+        std::iter::once(want)
+            .chain(self.by_width.iter().copied().filter(move |&c| self.configs[c].half_width < want_w))
+            .chain(keep)
+    }
+
+    /// The first configuration of [`Planner::config_order`] that has a clear move toward
+    /// `aim` (backing up with `reverse`), and that move.
+    fn first_move(&self, pose: &Pose, config: usize, want: usize, aim: Vec2, reverse: bool) -> Option<(usize, Pose)> {
+        self.config_order(config, want).find_map(|c| self.best_move(pose, c, aim, reverse).map(|(_, next)| (c, next)))
+    }
+
+    /// The move of this step and its configuration: forward in the first configuration
+    /// that has one; else, with recovery on, a move that keeps only the clearance the
+    /// robot has now; else, with real bodies that may back up, a move backward.
+    fn find_move(&mut self, pose: &Pose, config: usize, want: usize, aim: Vec2) -> Option<(usize, Pose)> {
+        if let Some(found) = self.first_move(pose, config, want, aim, false) {
+            return Some(found);
         }
         if let Some(m) = self.recovery {
-            // closed gaps' virtual edges are for routing: a robot that finds itself among
-            // them may leave; real edges keep it at its present clearance
-            let views = &self.views;
-            self.close.retain(|&i| !views[i as usize].virtual_);
-            let here = self.visible_clearance();
-            for c in order() {
-                let hw = self.configs[c].half_width;
-                let r = (here - 0.01).min(hw + self.params.safety_margin).max(hw + m);
-                if let Some((_, next)) = self.best_move_r(pose, c, aim, r, false) {
-                    return StepResult { config: c, next: Some(next), aim, visible: seen };
-                }
+            if let Some(found) = self.recovery_move(pose, config, want, aim, m) {
+                return Some(found);
             }
         }
         if self.reverse && self.bodies {
-            // nowhere to go forward: a long body pressed against what it drove up to cannot
-            // turn where it stands. Back up, and remember not to come here again this way
-            // until the body has found room to turn
-            let back = order().find_map(|c| self.best_move(pose, c, aim, true).map(|(_, next)| (c, next)));
-            if let Some((c, next)) = back {
-                self.mark_dead_end(pose);
-                return StepResult { config: c, next: Some(next), aim, visible: seen };
-            }
-            if !self.dead_ends.is_empty() {
-                // it cannot back up either: the dead ends that keep it from going forward
-                // are moot here
-                self.dead_ends.clear();
-                let fwd = order().find_map(|c| self.best_move(pose, c, aim, false).map(|(_, next)| (c, next)));
-                if let Some((c, next)) = fwd {
-                    return StepResult { config: c, next: Some(next), aim, visible: seen };
-                }
+            return self.back_up(pose, config, want, aim);
+        }
+        None
+    }
+
+    /// A move for a robot that stands too close to what it sees for any move to keep the
+    /// full clearance: the closed gaps' virtual edges are for routing, so a robot that
+    /// finds itself among them may leave; real edges keep it at its present clearance
+    /// (less 1 cm), but never below `half_width + min_margin`.
+    fn recovery_move(
+        &mut self,
+        pose: &Pose,
+        config: usize,
+        want: usize,
+        aim: Vec2,
+        min_margin: f64,
+    ) -> Option<(usize, Pose)> {
+        let views = &self.views;
+        self.close.retain(|&i| !views[i as usize].virtual_);
+        let here = self.visible_clearance();
+        for c in self.config_order(config, want) {
+            let hw = self.configs[c].half_width;
+            let r = (here - 0.01).min(hw + self.params.safety_margin).max(hw + min_margin);
+            if let Some((_, next)) = self.best_move_r(pose, c, aim, r, false) {
+                return Some((c, next));
             }
         }
-        StepResult { config, next: None, aim, visible: seen }
+        None
     }
+
+    /// Nowhere to go forward: a long body pressed against what it drove up to cannot turn
+    /// where it stands. It backs up, and remembers `pose` as a dead end so as not to come
+    /// back this way until the body has found room to turn. When it cannot back up either,
+    /// the dead ends that keep it from going forward are moot here: they are forgotten and
+    /// the forward moves tried again.
+    fn back_up(&mut self, pose: &Pose, config: usize, want: usize, aim: Vec2) -> Option<(usize, Pose)> {
+        if let Some(found) = self.first_move(pose, config, want, aim, true) {
+            self.mark_dead_end(pose);
+            return Some(found);
+        }
+        if self.dead_ends.is_empty() {
+            return None;
+        }
+        self.dead_ends.clear();
+        self.first_move(pose, config, want, aim, false)
+    }
+}
+
+/// Whether the end `end` of the edge `es[k]` (its other end `other`) is a silhouette
+/// corner of its obstacle seen from `pos`: every edge of the obstacle meeting there lies on
+/// one side of the line of sight through it, so a way past the obstacle can graze it.
+/// Returns that side (the sign of the cross product of the line of sight and the edges).
+fn silhouette_side(pos: Vec2, es: &[Edge], k: usize, end: Vec2, other: Vec2) -> Option<f64> {
+    let ray = end - pos;
+    let mut side = ray.cross(other - pos).signum();
+    let mut silhouette = side != 0.0;
+    for (m, f) in es.iter().enumerate() {
+        if m == k {
+            continue;
+        }
+        let o = if f.a == end {
+            f.b
+        } else if f.b == end {
+            f.a
+        } else {
+            continue;
+        };
+        let s = ray.cross(o - pos).signum();
+        if side == 0.0 {
+            side = s;
+            silhouette = s != 0.0;
+        } else if s != 0.0 && s != side {
+            silhouette = false;
+        }
+    }
+    silhouette.then_some(side)
 }
 
 /// Candidate closest pairs of two segments: each end with its projection on the other,
@@ -1214,30 +1330,102 @@ mod tests {
     use crate::geometry::{body_rect, distance_rect_segment};
     use crate::scenario::Scenario;
 
-    /// A wall at x = 10-10.6 with a 0.6 m gap at y = 4.7-5.3: by Table 1 only L fits it.
-    fn gap_wall() -> Scenario {
-        let text = "name = \"gap\"\nbounds = [0.0, 0.0, 20.0, 10.0]\nstart = [9.35, 5.0]\ngoal = [18.0, 5.0]\n\
-                    [[obstacles]]\npoints = [[10.0, 0.0], [10.6, 0.0], [10.6, 4.7], [10.0, 4.7]]\n\
-                    [[obstacles]]\npoints = [[10.0, 5.3], [10.6, 5.3], [10.6, 10.0], [10.0, 10.0]]\n";
-        Scenario::from_toml(text, "gap").unwrap()
+    /// A 20 x 10 m world, the robot at (`start_x`, 5) heading for (18, 5), and a wall
+    /// across it at x = 10-10.6 with one gap `width` wide centred on the line y = 5.
+    fn one_gap(width: f64, start_x: f64) -> Scenario {
+        let (lo, hi) = (5.0 - width / 2.0, 5.0 + width / 2.0);
+        let text = format!(
+            "name = \"gap\"\nbounds = [0.0, 0.0, 20.0, 10.0]\nstart = [{start_x:?}, 5.0]\ngoal = [18.0, 5.0]\n\
+             [[obstacles]]\npoints = [[10.0, 0.0], [10.6, 0.0], [10.6, {lo:?}], [10.0, {lo:?}]]\n\
+             [[obstacles]]\npoints = [[10.0, {hi:?}], [10.6, {hi:?}], [10.6, 10.0], [10.0, 10.0]]\n"
+        );
+        Scenario::from_toml(&text, "gap").unwrap()
     }
 
-    /// The distance of a body at `pose` to the scenario's obstacles.
+    /// The wall with a 0.6 m gap, the robot just before it: by Table 1 only L fits.
+    fn gap_wall() -> Scenario {
+        one_gap(0.6, 9.35)
+    }
+
+    /// The distance of a body at `pose` to the scenario's obstacles and walls.
     fn clearance(sc: &Scenario, cfg: &Configuration, pose: &Pose) -> f64 {
         let r = body_rect(pose.pos, pose.heading, cfg.half_length, cfg.half_width);
+        let walls = sc.world.walls();
         sc.world
             .obstacles
             .iter()
             .flat_map(|o| o.edges())
+            .chain(walls)
             .map(|(a, b)| distance_rect_segment(&r, a, b))
             .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The allowed configurations of `sc` and the index of the one named `name`.
+    fn allowed_and(sc: &Scenario, name: &str) -> (Vec<Configuration>, usize) {
+        let allowed: Vec<Configuration> = sc.allowed().into_iter().cloned().collect();
+        let i = allowed.iter().position(|c| c.name == name).unwrap();
+        (allowed, i)
+    }
+
+    #[test]
+    fn a_step_in_the_open_goes_straight_at_the_goal_one_step_long() {
+        // a box beside the way (its near side 1.2 m above the line) and nothing on it
+        let text = "name = \"open\"\nbounds = [0.0, 0.0, 20.0, 10.0]\nstart = [2.0, 5.0]\ngoal = [18.0, 5.0]\n\
+                    [[obstacles]]\npoints = [[6.0, 6.2], [7.0, 6.2], [7.0, 7.0], [6.0, 7.0]]\n";
+        let sc = Scenario::from_toml(text, "open").unwrap();
+        let allowed: Vec<Configuration> = sc.allowed().into_iter().cloned().collect();
+        let mut planner = Planner::new(&sc.world, &sc.params, &allowed, sc.goal);
+        let mut pose = Pose { pos: sc.start, heading: 0.0 };
+        let mut config = 0;
+        for k in 0..20 {
+            let r = planner.step(&pose, config);
+            let next = r.next.unwrap_or_else(|| panic!("step {k}: no move from {pose:?}"));
+            let cfg = &allowed[r.config];
+            let step = (cfg.speed * sc.params.dt).min(sc.params.max_step);
+            assert_eq!(r.aim, sc.goal, "step {k}: the way is clear, the route is the goal");
+            let moved = next.pos.dist(pose.pos);
+            assert!(moved <= step + 1e-9, "step {k}: {moved} m, the step is {step} m");
+            // the line to the goal is clear: each step lies on it, a whole step closer
+            let closer = pose.pos.dist(sc.goal) - next.pos.dist(sc.goal);
+            assert!((closer - step).abs() < 1e-9 && (next.pos.y - 5.0).abs() < 1e-9, "step {k}: {next:?}");
+            assert!(clearance(&sc, cfg, &next) > sc.params.safety_margin, "step {k}: {next:?} too close");
+            (pose, config) = (next, r.config);
+        }
+        assert!(pose.pos.x > 2.0 + 19.0 * 0.3, "{pose:?}");
+    }
+
+    #[test]
+    fn a_narrow_gap_ahead_takes_the_widest_configuration_that_fits_it_by_table1() {
+        let p = PlannerParams::default();
+        // (gap width, Table 1's choice): T fits a wide gap; d fits 0.95 m, T does not; only
+        // L fits 0.6 m
+        for (width, expect) in [(2.0, "T"), (0.95, "d"), (0.6, "L")] {
+            let sc = one_gap(width, 8.8);
+            let (allowed, want) = allowed_and(&sc, expect);
+            for c in &allowed {
+                let wider = c.half_width > allowed[want].half_width;
+                assert_eq!(fits_gap(width, c.half_width, &p), !wider, "gap {width}: {}", c.name);
+            }
+            // the real bodies line up with a gap they cannot turn in; the paper's discs go
+            // by the gap ahead alone
+            for bodies in [true, false] {
+                let mut planner = Planner::new(&sc.world, &sc.params, &allowed, sc.goal);
+                planner.set_bodies(bodies);
+                let pose = Pose { pos: sc.start, heading: 0.0 };
+                let r = planner.step(&pose, 0);
+                let what = format!("gap {width}, bodies {bodies}: {r:?}");
+                assert_eq!(allowed[r.config].name, expect, "{what}");
+                let next = r.next.expect("a move");
+                assert!(next.pos.x > pose.pos.x, "{what}");
+                assert!(clearance(&sc, &allowed[r.config], &next) > sc.params.safety_margin, "{what}");
+            }
+        }
     }
 
     #[test]
     fn a_transformation_into_a_longer_body_where_it_does_not_fit_is_refused() {
         let sc = gap_wall();
-        let allowed: Vec<Configuration> = sc.allowed().into_iter().cloned().collect();
-        let l = allowed.iter().position(|c| c.name == "L").unwrap();
+        let (allowed, l) = allowed_and(&sc, "L");
         // T stands before the wall, turned 0.5 rad off the gap: L standing here would put
         // its nose into the wall
         let pose = Pose { pos: sc.start, heading: 0.5 };
