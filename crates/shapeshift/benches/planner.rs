@@ -57,6 +57,21 @@ fn whole_runs(c: &mut Criterion) {
     g.finish();
 }
 
+/// Whole runs on the body route over memory (each replan a lattice search).
+fn body_route_runs(c: &mut Criterion) {
+    let mut g = c.benchmark_group("body_route");
+    g.sample_size(10);
+    let opts = shapeshift::run::oracle::RunOptions {
+        route: Some(shapeshift::planning::route::RouteMode::Body),
+        ..Default::default()
+    };
+    for name in ["paper-fig5", "paper-fig2", "trap-cup", "clutter"] {
+        let sc = shapeshift::scenario::builtin::get(name).unwrap();
+        g.bench_function(name, |b| b.iter(|| black_box(shapeshift::run::oracle::run(&sc, &opts))));
+    }
+    g.finish();
+}
+
 /// One escape: the cost-to-go over memory plus the GA, at the first trap of each trap scenario.
 fn escapes(c: &mut Criterion) {
     let mut g = c.benchmark_group("escape");
@@ -144,5 +159,5 @@ fn sonar(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, per_step, whole_runs, escapes, sonar);
+criterion_group!(benches, per_step, whole_runs, body_route_runs, escapes, sonar);
 criterion_main!(benches);

@@ -11,8 +11,8 @@
 //! path pose by pose; a newly sensed edge within the margin of the bodies along the rest
 //! of it makes it plan again from where it stands. An edge elsewhere cannot lengthen the
 //! path, so it stays the shortest over memory. When the search goes through every state
-//! the memory leaves open without reaching the target, no allowed body can get there
-//! through what was sensed (up to the lattice's resolution).
+//! the memory leaves open without reaching the target, and again on a lattice of half the
+//! spacing, no allowed body can get there through what was sensed (up to that resolution).
 
 use crate::baselines::body_reference::{search, BodyReferenceOptions, BodyTask, NoBodyPath};
 use crate::geometry::{distance2_point_segment, distance2_rect_segment, drive_rect, Aabb, Pose, Vec2};
@@ -142,7 +142,13 @@ impl BodyRoute {
         self.along.clear();
         self.next = 0;
         self.conflict = None;
-        let path = search(&task, &self.opts);
+        let mut path = search(&task, &self.opts);
+        if matches!(path, Err(NoBodyPath::Unreachable { .. })) {
+            // a lattice anchored at an awkward pose may miss a tight way out (say, between
+            // discs the robot squeezed in among): look again on a lattice of half the spacing
+            let fine = BodyReferenceOptions { spacing: self.opts.spacing / 2.0, ..self.opts.clone() };
+            path = search(&task, &fine);
+        }
         if let Ok(p) = &path {
             self.expanded += p.expanded;
         }
