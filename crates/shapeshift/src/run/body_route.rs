@@ -175,3 +175,78 @@ impl BodyRoute {
         p
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::robot::Robot;
+
+    fn bodies() -> Vec<Configuration> {
+        let robot = Robot::default();
+        ["T", "d", "L"].iter().map(|n| robot.get(n).unwrap().clone()).collect()
+    }
+
+    fn goal<'a>(cfgs: &'a [Configuration], steps: &'a [f64]) -> BodyGoal<'a> {
+        BodyGoal {
+            goal: Vec2::new(18.0, 5.0),
+            tolerance: 0.05,
+            configurations: cfgs,
+            margin: 0.02,
+            narrow_cost: 0.001,
+            step_lengths: steps,
+        }
+    }
+
+    #[test]
+    fn a_path_in_the_open_is_straight_and_an_edge_across_it_blocks_it() {
+        let bounds = Aabb { min: Vec2::new(0.0, 0.0), max: Vec2::new(20.0, 10.0) };
+        let (cfgs, steps) = (bodies(), [0.3, 0.25, 0.2]);
+        let mut route = BodyRoute::new(bounds, BodyReferenceOptions { reverse_cost: Some(2.0), ..Default::default() });
+        let start = Pose { pos: Vec2::new(2.0, 5.0), heading: 0.0 };
+        route.plan(&[], &start, 0, &goal(&cfgs, &steps)).unwrap();
+        assert_eq!(route.builds(), 1);
+        // straight along x in T, in steps of at most T's 0.3 m
+        let mut last = start.pos;
+        let mut n = 0;
+        while let Some((p, c)) = route.advance() {
+            assert_eq!(c, 0);
+            assert!((p.pos.y - 5.0).abs() < 1e-9 && p.pos.dist(last) <= 0.3 + 1e-9);
+            last = p.pos;
+            n += 1;
+        }
+        assert!(last.dist(Vec2::new(18.0, 5.0)) < 1e-9 && n >= 54, "{n}");
+        // planned again: an edge across the way 1 m ahead blocks it, one beside it does not
+        route.plan(&[], &start, 0, &goal(&cfgs, &steps)).unwrap();
+        route.advance();
+        let beside = [(Vec2::new(3.0, 6.0), Vec2::new(5.0, 6.0))];
+        assert_eq!(route.blocked_ahead(&beside, &cfgs, 0.02), None);
+        let across = [(Vec2::new(3.5, 4.0), Vec2::new(3.5, 6.0))];
+        let ahead = route.blocked_ahead(&across, &cfgs, 0.02).unwrap();
+        // the body's front (0.4 m) meets the edge 1.5 m ahead of the start: the first
+        // blocked pose is about 1.1 m along, 0.8 m beyond where the robot stands
+        assert!(ahead > 0.5 && ahead < 1.2, "{ahead}");
+    }
+
+    #[test]
+    fn a_wall_with_a_slit_no_body_fits_is_unreachable_and_a_wider_gap_takes_a_narrow_body() {
+        let bounds = Aabb { min: Vec2::new(0.0, 0.0), max: Vec2::new(20.0, 10.0) };
+        let (cfgs, steps) = (bodies(), [0.3, 0.25, 0.2]);
+        let wall = |lo: f64, hi: f64| {
+            vec![(Vec2::new(10.0, 0.0), Vec2::new(10.0, lo)), (Vec2::new(10.0, hi), Vec2::new(10.0, 10.0))]
+        };
+        let start = Pose { pos: Vec2::new(2.0, 5.0), heading: 0.0 };
+        let mut route = BodyRoute::new(bounds, BodyReferenceOptions { reverse_cost: Some(2.0), ..Default::default() });
+        let err = route.plan(&wall(4.85, 5.15), &start, 0, &goal(&cfgs, &steps)).unwrap_err();
+        assert!(matches!(err, NoBodyPath::Unreachable { .. }), "{err}");
+        assert!(!route.has_next());
+        // 0.5 m: L (0.36 m wide) passes, d (0.6 m) and T do not
+        route.plan(&wall(4.75, 5.25), &start, 0, &goal(&cfgs, &steps)).unwrap();
+        let mut used = Vec::new();
+        while let Some((p, c)) = route.advance() {
+            if (p.pos.x - 10.0).abs() < 0.5 {
+                used.push(c);
+            }
+        }
+        assert!(!used.is_empty() && used.iter().all(|&c| c == 2), "{used:?}");
+    }
+}
