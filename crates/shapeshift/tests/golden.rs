@@ -1,14 +1,16 @@
 //! Golden records: the run record JSON of every built-in scenario, byte for byte, as
-//! `shapeshift plan NAME` (the oracle run, default options), `shapeshift plan NAME
-//! --perception sonar` (default sonar options) and `shapeshift plan NAME --planner
-//! reference` write it, hashed (FNV-1a, 64 bits) and compared with
-//! `tests/fixtures/records.txt` (`name mode hash` lines).
+//! `shapeshift plan NAME --route local` (the oracle run of the paper's method as
+//! published, default options otherwise), `shapeshift plan NAME --perception sonar`
+//! (default sonar options) and `shapeshift plan NAME --planner reference` write it,
+//! hashed (FNV-1a, 64 bits) and compared with `tests/fixtures/records.txt` (`name mode
+//! hash` lines).
 //!
 //! A change that alters any record fails here. When the change is meant to alter the
 //! runs, regenerate the fixture with `SHAPESHIFT_BLESS=1 cargo test -p shapeshift --test
 //! golden` and commit it with the change that explains why.
 
 use shapeshift::baselines::reference::{plan_reference, ReferenceOptions};
+use shapeshift::planning::route::RouteMode;
 use shapeshift::run::oracle::RunOptions;
 use shapeshift::run::sonar::{run_sonar_with, SonarOptions};
 use shapeshift::scenario::builtin;
@@ -27,9 +29,13 @@ fn fnv1a64(bytes: &[u8]) -> u64 {
 fn record_json(name: &str, mode: &str) -> String {
     let sc = builtin::get(name).expect("a built-in");
     let rec = match mode {
-        // `plan NAME`: the paper's planner, oracle perception
-        "oracle" => shapeshift::run::oracle::run(&sc, &RunOptions::default()),
-        // `plan NAME --perception sonar`
+        // `plan NAME --route local`: the paper's planner as published (its local route, not
+        // the default body route), oracle perception
+        "oracle" => {
+            shapeshift::run::oracle::run(&sc, &RunOptions { route: Some(RouteMode::Local), ..RunOptions::default() })
+        }
+        // `plan NAME --perception sonar` (the sonar run reads no route mode: the default
+        // route does not reach it)
         "sonar" => run_sonar_with(&sc, &RunOptions::default(), &SonarOptions::default()).record,
         // `plan NAME --planner reference`: the step budget of the planners it is compared with
         "reference" => {

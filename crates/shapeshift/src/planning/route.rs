@@ -52,11 +52,12 @@ pub enum RouteMode {
     /// The shortest route over everything sensed so far ([`RouteGrid`]); the field aims at
     /// its next corner.
     Memory,
-    /// The paper's local choice (Figure 2) among the gaps and corners in view only.
-    #[default]
+    /// The paper's local choice (Figure 2) among the gaps and corners in view only: the
+    /// paper's method as published.
     Local,
     /// The shortest path of the real bodies over everything sensed so far, followed pose
-    /// by pose (`run::body_route`); the field and the escape stand aside.
+    /// by pose (`run::body_route`); the field and the escape stand aside. The default.
+    #[default]
     Body,
 }
 
@@ -64,7 +65,8 @@ pub enum RouteMode {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RouteParams {
-    /// `memory` or `local` (see [`RouteMode`]). Default `local`.
+    /// `body`, `memory` or `local` (see [`RouteMode`]). Default `body`; `local` is the
+    /// paper's method as published.
     pub mode: RouteMode,
     /// Side of the route grid's square cells, metres. Default 0.2.
     pub cell: f64,
@@ -93,7 +95,7 @@ pub struct RouteParams {
 impl Default for RouteParams {
     fn default() -> Self {
         RouteParams {
-            mode: RouteMode::Local,
+            mode: RouteMode::Body,
             cell: 0.2,
             max_cells: 1_000_000,
             aim_ahead: 8.0,

@@ -1,15 +1,21 @@
 //! The navigator: the paper's planner with its trap detection and GA escape, as one object
-//! that a robot's control loop drives once per control period.
+//! that a robot's control loop drives once per control period. Its route
+//! ([`RouteMode`]) is the real bodies' shortest path over what was sensed unless the
+//! scenario or [`RunOptions::route`] says otherwise; [`RouteMode::Local`] is the paper's
+//! method as published, which the example below runs (its escapes are the paper's).
 //!
 //! ```
 //! use shapeshift::scenario::builtin;
 //! use shapeshift::run::navigator::Navigator;
 //! use shapeshift::geometry::Pose;
+//! use shapeshift::planning::route::RouteMode;
 //! use shapeshift::record::Outcome;
 //! use shapeshift::run::oracle::{run, RunOptions};
 //!
 //! let trap = builtin::get("trap-bay-wall").unwrap();
-//! let mut nav = Navigator::new(&trap, &RunOptions::default()).unwrap();
+//! // the paper's method as published: the local route and its GA escapes
+//! let paper = RunOptions { route: Some(RouteMode::Local), ..RunOptions::default() };
+//! let mut nav = Navigator::new(&trap, &paper).unwrap();
 //! // the robot's own loop: where it is, what it is in; the navigator says what to do
 //! let (mut pose, mut config) = (Pose { pos: trap.start, heading: trap.start_heading }, 0);
 //! let mut length = 0.0;
@@ -28,8 +34,8 @@
 //! };
 //! assert_eq!(outcome, Outcome::Reached);
 //! assert!(nav.escapes().len() >= 1); // it got out of the bay
-//! // the same run as `shapeshift plan trap-bay-wall`
-//! let record = run(&trap, &RunOptions::default());
+//! // the same run as `shapeshift plan trap-bay-wall --route local`
+//! let record = run(&trap, &paper);
 //! assert!((record.path_length - length).abs() < 1e-9);
 //! ```
 
