@@ -17,6 +17,7 @@ use shapeshift::baselines::grid::{run_grid, GridOptions};
 use shapeshift::baselines::randworld::{generate, RandomSpec};
 use shapeshift::baselines::reference::{plan_reference, shortest_path, Objective, ReferenceOptions};
 use shapeshift::planning::aga::GaMode;
+use shapeshift::planning::route::RouteMode;
 use shapeshift::record::{Outcome, RunRecord};
 use shapeshift::run::oracle::RunOptions;
 use shapeshift::scenario::Scenario;
@@ -25,9 +26,12 @@ use std::fmt::Write as _;
 /// The planners the project can run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum PlannerKind {
-    /// The paper's method (visibility field, gaps, Table 1 switching, GA escape).
+    /// The paper's method as published (visibility field, gaps, Table 1 switching, GA
+    /// escape): the local route, not the navigator's default body route, unless
+    /// [`PlanOptions::route`] says otherwise.
     Paper,
-    /// The paper's method with configuration switching off: the first configuration only.
+    /// The paper's method with configuration switching off: the first configuration only
+    /// (the local route, as [`PlannerKind::Paper`]).
     Fixed,
     /// The paper's method routed over everything it has sensed ([`shapeshift::planning::route`],
     /// `[planner.route] mode = "memory"`); its records say planner `paper-memory`.
@@ -123,8 +127,9 @@ pub struct PlanOptions {
     pub objective: Objective,
     /// A wall-clock bound on each run (paper, fixed): see `RunOptions::time_limit`.
     pub time_limit: Option<std::time::Duration>,
-    /// Override of the route mode (paper, fixed): see `RunOptions::route`.
-    pub route: Option<shapeshift::planning::route::RouteMode>,
+    /// Override of the route mode (paper, fixed; `None`: the paper's local route): see
+    /// `RunOptions::route`.
+    pub route: Option<RouteMode>,
 }
 
 impl Default for PlanOptions {
@@ -153,20 +158,23 @@ pub fn run_planner(kind: PlannerKind, scenario: &Scenario, o: &PlanOptions) -> R
         time_limit: o.time_limit,
         route: o.route,
     };
+    // paper and fixed are the paper's method as published: its local route unless told
+    // otherwise, whatever the navigator's default route is
+    let paper_opts =
+        |planner: &str| RunOptions { route: Some(o.route.unwrap_or(RouteMode::Local)), ..sim_opts(planner) };
     match kind {
-        PlannerKind::Paper => shapeshift::run::oracle::run(scenario, &sim_opts("paper")),
+        PlannerKind::Paper => shapeshift::run::oracle::run(scenario, &paper_opts("paper")),
         PlannerKind::PaperMemory => shapeshift::run::oracle::run(
             scenario,
-            &RunOptions { route: Some(shapeshift::planning::route::RouteMode::Memory), ..sim_opts("paper-memory") },
+            &RunOptions { route: Some(RouteMode::Memory), ..sim_opts("paper-memory") },
         ),
-        PlannerKind::Body => shapeshift::run::oracle::run(
-            scenario,
-            &RunOptions { route: Some(shapeshift::planning::route::RouteMode::Body), ..sim_opts("body") },
-        ),
+        PlannerKind::Body => {
+            shapeshift::run::oracle::run(scenario, &RunOptions { route: Some(RouteMode::Body), ..sim_opts("body") })
+        }
         PlannerKind::Fixed => {
             let mut one = scenario.clone();
             one.configurations.truncate(1);
-            let mut rec = shapeshift::run::oracle::run(&one, &sim_opts("fixed"));
+            let mut rec = shapeshift::run::oracle::run(&one, &paper_opts("fixed"));
             rec.configurations = scenario.configurations.clone();
             rec
         }

@@ -5,6 +5,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use shapeshift::planning::aga::test_functions::{compare_on_seeded, rastrigin, schaffer_f6, CompareRow};
 use shapeshift::planning::aga::{self, GaMode, GaParams};
+use shapeshift::planning::route::RouteMode;
 use shapeshift::run::oracle::{run_collecting, RunOptions};
 
 /// The trap scenarios whose first escape problem is compared.
@@ -31,17 +32,20 @@ fn compare<F: Fn(&[f64]) -> f64>(
 
 /// The whole comparison: one row per (problem, mode).
 ///
-/// The escape problems are the first trap of each trap scenario (default planner and run
-/// options). Their optimum is unknown, so the target is the best fitness any mode found
-/// with ten times the budget (three random streams each), less 3% (at least 1 m of cost). The test functions' targets
-/// are near their known optimum 0: Rastrigin-2D -0.05, Schaffer F6 -0.005 (below the first
-/// ring of local minima at 0.0097).
+/// The escape problems are the first trap of each trap scenario (the paper's method as
+/// published: the local route, default planner and run options otherwise). Their optimum
+/// is unknown, so the target is the best fitness any mode found with ten times the budget
+/// (three random streams each), less 3% (at least 1 m of cost). The test functions'
+/// targets are near their known optimum 0: Rastrigin-2D -0.05, Schaffer F6 -0.005 (below
+/// the first ring of local minima at 0.0097).
 pub fn ga_compare(runs: usize, seed: u64) -> Vec<CompareRow> {
     let mut rows = Vec::new();
     for name in TRAP_SCENARIOS {
         let sc = shapeshift::scenario::builtin::get(name).expect("built-in");
         let mut snaps = Vec::new();
-        run_collecting(&sc, &RunOptions::default(), Some(&mut snaps));
+        // the paper's local route: the body route stands the escape aside
+        let opts = RunOptions { route: Some(RouteMode::Local), ..RunOptions::default() };
+        run_collecting(&sc, &opts, Some(&mut snaps));
         let Some(snap) = snaps.first() else { continue };
         let problem = snap.problem(&sc);
         let bounds = problem.bounds();

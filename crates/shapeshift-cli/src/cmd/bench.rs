@@ -40,11 +40,13 @@ pub struct Args {
     /// With --scen: how far the traced outlines may be straightened, cells (default 0.2).
     #[arg(long, value_name = "CELLS")]
     simplify: Option<f64>,
-    /// The planners, comma-separated, in the order of the tables: paper, fixed, classic,
+    /// The planners, comma-separated, in the order of the tables: body (the navigator's
+    /// default route: the real bodies' shortest path over what was sensed, replanned),
+    /// paper and fixed (the paper's method as published, its local route), classic,
     /// reference, reference-body (the body-aware reference: a lattice search, not in the
     /// default) and paper-sonar (the paper's method on its own sonar memory, realistic
     /// noise; slow, so not in the default).
-    #[arg(long, default_value = "paper,fixed,classic,reference")]
+    #[arg(long, default_value = "body,paper,fixed,classic,reference")]
     planners: String,
     /// A configuration set (e.g. T,d,L) to use on every world instead of the suite's own;
     /// repeat the flag for several sets.

@@ -36,13 +36,15 @@ pub struct Args {
     /// The bare field: no local-minimum escape.
     #[arg(long)]
     no_escape: bool,
-    /// How the paper's planner chooses its way: local (the paper's Figure 2 choice among
-    /// the gaps in view), memory (the shortest route over everything sensed so far) or body
-    /// (the real bodies' shortest path over everything sensed so far, followed pose by pose).
-    /// Default: the scenario's `[planner.route] mode`, local unless set.
+    /// How the paper's planner chooses its way: body (the real bodies' shortest path over
+    /// everything sensed so far, followed pose by pose), local (the paper's Figure 2 choice
+    /// among the gaps in view: the paper's method as published) or memory (the shortest
+    /// route over everything sensed so far). Default: the scenario's `[planner.route]
+    /// mode`, body unless set.
     #[arg(long, value_enum)]
     route: Option<RouteArg>,
-    /// Which planner: paper (the paper's method), fixed (the same without configuration
+    /// Which planner: paper (the paper's method on the route `--route` chooses; with
+    /// `--route local`, as published), fixed (the same without configuration
     /// switching: the first configuration only), classic (Khatib's potential field), grid
     /// (a navigation stack's grid replanner on what it sensed, unknown space free),
     /// reference (optimal, with full knowledge of the world, the bodies as discs: a lower
@@ -200,11 +202,14 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             _ => shapeshift::baselines::reference::Objective::Length,
         },
         time_limit,
-        route: a.route.map(|r| match r {
+        // the scenario's route unless told (the body route unless it sets one): the
+        // benchmark's planners paper and fixed, which this runs, take the local route
+        // when given none
+        route: Some(a.route.map_or(sc.params.route.mode, |r| match r {
             RouteArg::Local => shapeshift::planning::route::RouteMode::Local,
             RouteArg::Memory => shapeshift::planning::route::RouteMode::Memory,
             RouteArg::Body => shapeshift::planning::route::RouteMode::Body,
-        }),
+        })),
     };
     let sonar = a.perception == PerceptionArg::Sonar;
     if !sonar && (a.noise.is_some() || a.record_sensors || a.sonar.is_some()) {
