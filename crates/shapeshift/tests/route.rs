@@ -17,6 +17,11 @@ fn memory() -> RunOptions {
     RunOptions { route: Some(RouteMode::Memory), ..RunOptions::default() }
 }
 
+/// The paper's local route, which the route over memory is compared with.
+fn local_route() -> RunOptions {
+    RunOptions { route: Some(RouteMode::Local), ..RunOptions::default() }
+}
+
 /// A wall across the arena whose three gaps (0.3 m) are too narrow for every configuration.
 fn closed_wall() -> Scenario {
     let mut toml = String::from(
@@ -38,7 +43,7 @@ fn a_wall_whose_every_gap_is_too_narrow_is_proved_unreachable_soon() {
     assert!(rec.path_length < 40.0, "{} m before giving up", rec.path_length);
     assert!(rec.escapes.is_empty());
     // the paper's local route escapes again and again before it gives up
-    let local = audited(&sc, &RunOptions::default());
+    let local = audited(&sc, &local_route());
     assert_ne!(local.outcome, Outcome::Reached);
     assert!(local.path_length > 5.0 * rec.path_length, "local {} m", local.path_length);
 }
@@ -50,7 +55,7 @@ fn routed_over_memory_every_trap_is_left_and_the_way_is_shorter() {
         let sc = builtin::get(name).unwrap();
         let r = audited(&sc, &memory());
         assert_eq!(r.outcome, Outcome::Reached, "{name}");
-        let l = audited(&sc, &RunOptions::default());
+        let l = audited(&sc, &local_route());
         routed += r.path_length;
         local += l.path_length;
     }

@@ -3,6 +3,7 @@
 mod common;
 
 use common::{audited, builtin_with, one_gap, shared, with, GapWall};
+use shapeshift::planning::route::RouteMode;
 use shapeshift::record::{Outcome, RunRecord};
 use shapeshift::run::oracle::{run, RunOptions};
 use shapeshift::scenario::builtin;
@@ -11,6 +12,12 @@ use shapeshift::scenario::Scenario;
 /// A run with the default options, audited.
 fn plan(sc: &Scenario) -> RunRecord {
     audited(sc, &RunOptions::default())
+}
+
+/// A run of the paper's method as published (the local route: Table 1 chooses the gaps
+/// the field passes), audited.
+fn plan_paper(sc: &Scenario) -> RunRecord {
+    audited(sc, &RunOptions { route: Some(RouteMode::Local), ..RunOptions::default() })
 }
 
 /// Every run arrives, and each path is shorter than the one before it.
@@ -35,9 +42,10 @@ fn every_builtin_scenario_reaches_its_target_and_passes_the_auditor() {
 
 #[test]
 fn paper_fig2_more_configurations_take_nearer_routes() {
-    let t = plan(&builtin_with("paper-fig2", &["T"]));
-    let td = plan(&builtin_with("paper-fig2", &["T", "d"]));
-    let tdl = plan(&builtin_with("paper-fig2", &["T", "d", "L"]));
+    // the paper's Figure 2: Table 1 closes the gaps a configuration does not fit
+    let t = plan_paper(&builtin_with("paper-fig2", &["T"]));
+    let td = plan_paper(&builtin_with("paper-fig2", &["T", "d"]));
+    let tdl = plan_paper(&builtin_with("paper-fig2", &["T", "d", "L"]));
     assert_reached_and_shorter(&[("T", &t), ("T,d", &td), ("T,d,L", &tdl)]);
     // where each crosses the barrier (x = 9..11): l3 above 15.6, l2 in 11.6..12.6, l1 in 8.6..9.3
     let cross_y = |r: &RunRecord| {
@@ -155,12 +163,13 @@ fn random_worlds_never_collide() {
 }
 
 /// At each of five gaps of known width the robot is in the widest configuration that Table 1
-/// fits to that width, and back in T between them.
+/// fits to that width, and back in T between them (the paper's method: the local route).
 #[test]
 fn gap_ladder_uses_the_widest_configuration_that_fits_each_gap() {
     use shapeshift::planning::field::fits_gap;
     let sc = builtin::get("gap-ladder").unwrap();
-    let rec = plan(&sc);
+    // Table 1's choice, as the paper's method makes it
+    let rec = plan_paper(&sc);
     assert_eq!(rec.outcome, Outcome::Reached);
     let widths = [(10.3, 1.6), (20.3, 0.9), (30.3, 0.65), (40.3, 1.2), (50.3, 0.85)];
     for (x, w) in widths {

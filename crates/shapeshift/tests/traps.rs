@@ -1,13 +1,21 @@
-//! Local minima: every trap is real (the bare field fails) and the escape gets out.
+//! Local minima: every trap is real (the bare field fails) and the escape gets out. The
+//! paper's method as published throughout: the local route (the default body route plans
+//! round the traps and needs no escape; `tests/body_route.rs` runs it on them).
 
 mod common;
 
 use common::audited;
 use shapeshift::planning::aga::GaMode;
+use shapeshift::planning::route::RouteMode;
 use shapeshift::record::Outcome;
 use shapeshift::run::oracle::{run, RunOptions};
 use shapeshift::scenario::builtin;
 use shapeshift::scenario::Scenario;
+
+/// The paper's method as published: the local route and its GA escapes.
+fn paper() -> RunOptions {
+    RunOptions { route: Some(RouteMode::Local), ..RunOptions::default() }
+}
 
 const TRAPS: [&str; 5] = ["trap-cup", "trap-bay-wall", "trap-dead-end", "trap-close-pair", "trap-maze"];
 
@@ -15,10 +23,10 @@ const TRAPS: [&str; 5] = ["trap-cup", "trap-bay-wall", "trap-dead-end", "trap-cl
 fn every_trap_is_real_and_the_escape_gets_out() {
     for n in TRAPS {
         let sc = builtin::get(n).unwrap();
-        let bare = audited(&sc, &RunOptions { escape: Some(false), ..Default::default() });
+        let bare = audited(&sc, &RunOptions { escape: Some(false), ..paper() });
         assert_ne!(bare.outcome, Outcome::Reached, "{n}: the bare field should be trapped");
         assert!(bare.escapes.is_empty());
-        let rec = audited(&sc, &RunOptions::default());
+        let rec = audited(&sc, &paper());
         assert_eq!(rec.outcome, Outcome::Reached, "{n}: the escape should get out");
         assert!(!rec.escapes.is_empty(), "{n}: reached by escaping");
         for e in &rec.escapes {
@@ -33,13 +41,13 @@ fn every_trap_is_real_and_the_escape_gets_out() {
 fn every_ga_mode_escapes_and_same_seed_gives_the_same_bytes() {
     let sc = builtin::get("trap-cup").unwrap();
     for mode in [GaMode::Adaptive, GaMode::Printed, GaMode::Simple] {
-        let o = RunOptions { seed: 3, ga: Some(mode), ..Default::default() };
+        let o = RunOptions { seed: 3, ga: Some(mode), ..paper() };
         let a = audited(&sc, &o);
         assert_eq!(a.outcome, Outcome::Reached, "{mode:?}");
         assert_eq!(a.to_json(), run(&sc, &o).to_json(), "{mode:?} reproducible");
     }
-    let a = run(&sc, &RunOptions { seed: 1, ..Default::default() });
-    let b = run(&sc, &RunOptions { seed: 2, ..Default::default() });
+    let a = run(&sc, &RunOptions { seed: 1, ..paper() });
+    let b = run(&sc, &RunOptions { seed: 2, ..paper() });
     assert_ne!(a.escapes, b.escapes, "the seed matters");
 }
 
@@ -47,8 +55,8 @@ fn every_ga_mode_escapes_and_same_seed_gives_the_same_bytes() {
 fn escape_leaves_the_paper_scenarios_alone() {
     for n in ["paper-fig2", "paper-fig3", "paper-fig4", "paper-fig5"] {
         let sc = builtin::get(n).unwrap();
-        let a = audited(&sc, &RunOptions::default());
-        let b = audited(&sc, &RunOptions { escape: Some(false), ..Default::default() });
+        let a = audited(&sc, &paper());
+        let b = audited(&sc, &RunOptions { escape: Some(false), ..paper() });
         assert!(a.escapes.is_empty(), "{n}");
         assert_eq!(a.steps, b.steps, "{n}");
     }
@@ -93,7 +101,7 @@ fn trap_variants_of_other_sizes_are_escaped() {
     for text in worlds {
         let sc = Scenario::from_toml(&text, "variant").unwrap();
         for seed in [0, 1] {
-            let rec = audited(&sc, &RunOptions { seed, ..Default::default() });
+            let rec = audited(&sc, &RunOptions { seed, ..paper() });
             assert_eq!(rec.outcome, Outcome::Reached, "{} seed {seed}", sc.name);
         }
     }
