@@ -145,7 +145,7 @@ fn bench_gives_the_same_results_with_one_or_two_threads() {
     );
     let rows: Vec<Vec<&str>> = a.lines().skip(1).map(|l| l.split(',').collect()).collect();
     for suite in ["paper", "traps", "random"] {
-        for planner in ["paper", "fixed", "classic", "reference"] {
+        for planner in ["body", "paper", "fixed", "classic", "reference"] {
             assert!(rows.iter().any(|r| r[0] == suite && r.contains(&planner)), "{suite} {planner}");
         }
     }
@@ -179,7 +179,8 @@ fn bench_gives_the_same_results_with_one_or_two_threads() {
     assert!(logs.iter().any(|p| p.file_name().unwrap() == "random-d10.T-d.log"));
     let log = std::fs::read_to_string(d1.join("ompl/paper-fig5.T-d-L.log")).unwrap();
     assert!(log.starts_with("shapeshift version ") && log.contains("\nExperiment paper-fig5.T,d,L\n"));
-    assert!(log.contains("\n4 planners\npaper\n"));
+    // the default planners (body, paper, fixed, classic, reference), the first first
+    assert!(log.contains("\n5 planners\nbody\n"), "{log}");
     let world = d1.join("worlds/random-d05-s0.T-d-L.toml");
     let v = run(&["check", world.to_str().unwrap()]);
     assert_eq!(v.status.code(), Some(0), "{}", text(&v));

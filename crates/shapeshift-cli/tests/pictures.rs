@@ -49,7 +49,9 @@ fn plan_writes_the_same_picture_as_svg_and_png() {
 fn render_draws_a_saved_record_and_names_a_bad_one() {
     let (json, png) = (tmp("pics-render", "run.json"), tmp("pics-render", "run.png"));
     let svg = tmp("pics-render", "run.svg");
-    let o = run(&["plan", "trap-cup", "--out", json.to_str().unwrap()]);
+    // the paper's method as published, which escapes the cup (the default body route needs
+    // no escape)
+    let o = run(&["plan", "trap-cup", "--route", "local", "--out", json.to_str().unwrap()]);
     assert!(o.status.success(), "{}", text(&o));
     let o = run(&[
         "render",
