@@ -48,11 +48,21 @@ fn per_step(c: &mut Criterion) {
     g.finish();
 }
 
+/// The paper's method as published: the local route (the default is the body route).
+fn paper() -> shapeshift::run::oracle::RunOptions {
+    shapeshift::run::oracle::RunOptions {
+        route: Some(shapeshift::planning::route::RouteMode::Local),
+        ..Default::default()
+    }
+}
+
+/// Whole runs of the paper's method (the local route).
 fn whole_runs(c: &mut Criterion) {
     let mut g = c.benchmark_group("run");
+    let opts = paper();
     for name in ["paper-fig5", "paper-fig3", "paper-fig2"] {
         let sc = shapeshift::scenario::builtin::get(name).unwrap();
-        g.bench_function(name, |b| b.iter(|| black_box(shapeshift::run::oracle::run(&sc, &Default::default()))));
+        g.bench_function(name, |b| b.iter(|| black_box(shapeshift::run::oracle::run(&sc, &opts))));
     }
     g.finish();
 }
@@ -72,13 +82,14 @@ fn body_route_runs(c: &mut Criterion) {
     g.finish();
 }
 
-/// One escape: the cost-to-go over memory plus the GA, at the first trap of each trap scenario.
+/// One escape: the cost-to-go over memory plus the GA, at the first trap of each trap scenario
+/// (on the local route: the body route makes no escapes).
 fn escapes(c: &mut Criterion) {
     let mut g = c.benchmark_group("escape");
     for name in shapeshift::scenario::builtin::TRAP_SCENARIOS {
         let sc = shapeshift::scenario::builtin::get(name).unwrap();
         let mut snaps = Vec::new();
-        shapeshift::run::oracle::run_collecting(&sc, &Default::default(), Some(&mut snaps));
+        shapeshift::run::oracle::run_collecting(&sc, &paper(), Some(&mut snaps));
         let snap = snaps.into_iter().next().expect("a trap");
         g.bench_function(name, |b| {
             b.iter(|| {
