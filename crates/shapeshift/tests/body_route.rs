@@ -92,3 +92,63 @@ fn the_same_run_twice_gives_the_same_record() {
     let (a, b) = (plan(&sc), plan(&sc));
     assert_eq!(serde_json::to_string(&a).unwrap(), serde_json::to_string(&b).unwrap());
 }
+
+#[test]
+fn a_users_own_perception_drives_the_navigator_to_the_target() {
+    use shapeshift::geometry::Pose;
+    use shapeshift::perception::sensed::SensedObstacle;
+    use shapeshift::record::Step;
+    use shapeshift::run::navigator::{Navigator, SenseError};
+    // a perception of its own: every obstacle whose box comes within 5 m, whole, no
+    // occlusion, by its index in the world
+    let sc = builtin::get("trap-bay-wall").unwrap();
+    let sense = |p: Pose| -> Vec<SensedObstacle> {
+        sc.world
+            .obstacles
+            .iter()
+            .enumerate()
+            .filter(|(_, o)| o.aabb.inflated(5.0).contains(p.pos))
+            .map(|(k, o)| SensedObstacle { id: k as u64, segments: o.edges().collect() })
+            .collect()
+    };
+    let mut nav = Navigator::new(&sc, &body()).unwrap();
+    let names: Vec<String> = nav.configurations().iter().map(|c| c.name.clone()).collect();
+    let (mut pose, mut config) = (Pose { pos: sc.start, heading: sc.start_heading }, 0);
+    let step = |p: &Pose, c: usize| Step {
+        t: 0.0,
+        x: p.pos.x,
+        y: p.pos.y,
+        heading: p.heading,
+        configuration: names[c].clone(),
+    };
+    let mut steps = vec![step(&pose, config)];
+    let outcome = loop {
+        let cmd = nav.step_sensed(&pose, config, &sense(pose)).unwrap();
+        if let Some(c) = cmd.transform {
+            config = c;
+            steps.push(step(&pose, config));
+        }
+        if let Some(next) = cmd.next {
+            pose = next;
+            steps.push(step(&pose, config));
+        }
+        if let Some(o) = cmd.outcome {
+            break o;
+        }
+    };
+    assert_eq!(outcome, Outcome::Reached);
+    let rec = RunRecord::from_steps(&sc.name, "user", sc.configurations.clone(), 0, outcome, steps, Vec::new());
+    let v = shapeshift::run::verify::verify(&sc, &rec);
+    assert!(v.is_empty(), "{v:?}");
+    let opt = shortest_path(&sc, &ReferenceOptions::default()).unwrap().length;
+    assert!(rec.path_length < 2.0 * opt, "{:.1} m against {opt:.1} m", rec.path_length);
+    // what it refuses: a NaN in what was sensed, a pose off the map of numbers, another route
+    let nan = [SensedObstacle { id: 1, segments: vec![(sc.start, shapeshift::Vec2::new(f64::NAN, 0.0))] }];
+    assert!(matches!(nav.step_sensed(&pose, 0, &nan), Err(SenseError::NotFinite(_))));
+    let bad = Pose { pos: shapeshift::Vec2::new(f64::INFINITY, 0.0), heading: 0.0 };
+    assert!(matches!(nav.step_sensed(&bad, 0, &[]), Err(SenseError::Pose { .. })));
+    assert!(matches!(nav.step_sensed(&pose, 9, &[]), Err(SenseError::Configuration(9, 3))));
+    let local = RunOptions { route: Some(shapeshift::planning::route::RouteMode::Local), ..RunOptions::default() };
+    let mut other = Navigator::new(&sc, &local).unwrap();
+    assert!(matches!(other.step_sensed(&pose, 0, &[]), Err(SenseError::NeedsBodyRoute(_))));
+}

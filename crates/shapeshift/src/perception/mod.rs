@@ -1,4 +1,7 @@
-//! Sonar perception: the robot's own obstacle memory, built from its rangers' returns.
+//! Perception: the sonar robot's own obstacle memory, built from its rangers' returns (this
+//! module), and obstacles as any perception reports them ([`sensed`]).
+//!
+//! Sonar perception:
 //!
 //! An ultrasonic ranger reports the distance `r` to the nearest echoing point inside its
 //! 30-degree cone, not where in the cone that point lies. The memory keeps what such a
@@ -36,6 +39,8 @@
 //! is walked into chains (nearest unused neighbour), which are
 //! simplified (every hit within [`MemoryParams::simplify`] of a segment) into segments. A lone hit is
 //! a segment of length zero.
+
+pub mod sensed;
 
 use crate::geometry::{Aabb, OrientedRect, Vec2};
 use serde::{Deserialize, Serialize};

@@ -41,6 +41,7 @@
 
 use crate::baselines::body_reference::{BodyReferenceOptions, NoBodyPath};
 use crate::geometry::{Pose, Vec2};
+use crate::perception::sensed::{NotFinite, ObstacleMemory, SensedObstacle};
 use crate::planning::escape::{
     DistanceField, EscapeFollow, EscapeParams, EscapeProblem, FollowStep, Memory, TrapDetector,
 };
@@ -73,6 +74,31 @@ pub struct Command {
     pub next: Option<Pose>,
     /// The run has ended (after `next`, if any).
     pub outcome: Option<Outcome>,
+}
+
+/// Why [`Navigator::step_sensed`] refused what it was given.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SenseError {
+    /// Only the body route plans on what the caller senses; the others sense the
+    /// scenario's world themselves.
+    #[error("step_sensed plans on the body route only (planner.route.mode = \"body\", the default); this run's route is {0:?}")]
+    NeedsBodyRoute(RouteMode),
+    /// A sensed segment is not finite.
+    #[error(transparent)]
+    NotFinite(#[from] NotFinite),
+    /// The pose is not finite.
+    #[error("the pose ({x}, {y}, heading {heading}) is not finite")]
+    Pose {
+        /// x, metres.
+        x: f64,
+        /// y, metres.
+        y: f64,
+        /// Heading, radians.
+        heading: f64,
+    },
+    /// The configuration index is not one of the allowed ones.
+    #[error("configuration {0} is not one of the {1} allowed")]
+    Configuration(usize, usize),
 }
 
 /// The paper's planner, trap detection and GA escape for one run (see the module docs).
@@ -108,6 +134,8 @@ pub struct Navigator<'s> {
     reason: Option<String>,
     /// The real bodies' path over memory ([`RouteMode::Body`]).
     body: Option<BodyRoute>,
+    /// What was sensed so far, for the body route.
+    sensed: ObstacleMemory,
     /// The longest step of each allowed configuration, metres.
     step_lengths: Vec<f64>,
     /// The route's corner aimed at last, and the way on from it.
@@ -161,6 +189,7 @@ impl<'s> Navigator<'s> {
                     },
                 )
             }),
+            sensed: ObstacleMemory::default(),
             step_lengths: allowed.iter().map(|c| (c.speed * params.dt).min(params.max_step)).collect(),
             fresh: Vec::new(),
             reason: None,
@@ -213,6 +242,17 @@ impl<'s> Navigator<'s> {
     /// what the last command said).
     pub fn step(&mut self, pose: &Pose, config: usize) -> Command {
         let sc = self.scenario;
+        if self.body.is_some() {
+            if let Some(end) = self.ended(pose) {
+                return end;
+            }
+            self.planner.look(pose, None);
+            self.fresh.clear();
+            for (key, a, b) in self.planner.seen_edges() {
+                self.sensed.observe_segment(key, a, b, &mut self.fresh);
+            }
+            return self.step_body(pose, config);
+        }
         if pose.pos.dist(sc.goal) <= sc.goal_tolerance {
             let last = self.planner.final_step(pose, config);
             if let Some(l) = last {
@@ -222,9 +262,6 @@ impl<'s> Navigator<'s> {
         }
         if self.trail.len() > self.max_steps || self.deadline.is_some_and(|d| std::time::Instant::now() >= d) {
             return Command { transform: None, next: None, outcome: Some(Outcome::Timeout) };
-        }
-        if self.body.is_some() {
-            return self.step_body(pose, config);
         }
         if self.route.is_some() && !self.update_route(pose) {
             self.reason = Some(UNREACHABLE.into());
@@ -260,19 +297,98 @@ impl<'s> Navigator<'s> {
         Command { transform, next, outcome }
     }
 
-    /// One control period on the body route: perceive, remember, plan again when what is
-    /// new comes near the path (or none is left), and go to the path's next pose.
+    /// One control period on what the robot's own perception reports (`sensed`: each
+    /// obstacle by a stable id with the parts of its outline seen, world coordinates; the
+    /// arena's bounds come from the scenario), instead of the scenario's world: the robot
+    /// stands at `pose` in configuration `config`. The body route only (the default).
+    ///
+    /// ```
+    /// use shapeshift::geometry::Pose;
+    /// use shapeshift::record::Outcome;
+    /// use shapeshift::run::navigator::Navigator;
+    /// use shapeshift::run::oracle::{run, RunOptions};
+    /// use shapeshift::scenario::builtin;
+    ///
+    /// let trap = builtin::get("trap-cup").unwrap();
+    /// let mut nav = Navigator::new(&trap, &RunOptions::default()).unwrap();
+    /// let (mut pose, mut config, mut length) = (Pose { pos: trap.start, heading: trap.start_heading }, 0, 0.0);
+    /// let outcome = loop {
+    ///     // the robot's perception; here the oracle's visibility field, as `plan` senses
+    ///     let seen = nav.perceive(&pose);
+    ///     let cmd = nav.step_sensed(&pose, config, &seen).unwrap();
+    ///     if let Some(c) = cmd.transform {
+    ///         config = c;
+    ///     }
+    ///     if let Some(next) = cmd.next {
+    ///         length += next.pos.dist(pose.pos);
+    ///         pose = next;
+    ///     }
+    ///     if let Some(o) = cmd.outcome {
+    ///         break o;
+    ///     }
+    /// };
+    /// assert_eq!(outcome, Outcome::Reached);
+    /// // the same run as `shapeshift plan trap-cup`
+    /// assert!((run(&trap, &RunOptions::default()).path_length - length).abs() < 1e-9);
+    /// ```
+    pub fn step_sensed(
+        &mut self,
+        pose: &Pose,
+        config: usize,
+        sensed: &[SensedObstacle],
+    ) -> Result<Command, SenseError> {
+        if self.body.is_none() {
+            return Err(SenseError::NeedsBodyRoute(self.params.route.mode));
+        }
+        if !(pose.pos.is_finite() && pose.heading.is_finite()) {
+            return Err(SenseError::Pose { x: pose.pos.x, y: pose.pos.y, heading: pose.heading });
+        }
+        if config >= self.allowed.len() {
+            return Err(SenseError::Configuration(config, self.allowed.len()));
+        }
+        self.fresh.clear();
+        self.sensed.observe(sensed, &mut self.fresh)?;
+        if let Some(end) = self.ended(pose) {
+            return Ok(end);
+        }
+        Ok(self.step_body(pose, config))
+    }
+
+    /// What the oracle's visibility field sees from `pose` (one obstacle per world edge in
+    /// view, its id the edge's key), for a loop that drives [`Navigator::step_sensed`] as
+    /// `plan` senses.
+    pub fn perceive(&mut self, pose: &Pose) -> Vec<SensedObstacle> {
+        self.planner.look(pose, None);
+        self.planner.seen_edges().map(|(id, a, b)| SensedObstacle { id, segments: vec![(a, b)] }).collect()
+    }
+
+    /// The end of a body-route run at `pose`: reached within the tolerance once the path
+    /// is driven to its end (on the target, or where it stops within the tolerance when
+    /// it cannot drive on), out of steps or time.
+    fn ended(&self, pose: &Pose) -> Option<Command> {
+        let sc = self.scenario;
+        let end = |o: Outcome| Some(Command { transform: None, next: None, outcome: Some(o) });
+        let on_path = self.body.as_ref().is_some_and(|r| r.has_next());
+        if pose.pos.dist(sc.goal) <= sc.goal_tolerance && !on_path {
+            return end(Outcome::Reached);
+        }
+        if self.trail.len() > self.max_steps || self.deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+            return end(Outcome::Timeout);
+        }
+        None
+    }
+
+    /// One control period on the body route, after what was sensed is remembered: plan
+    /// again when what is new blocks the path near ahead (or none is left), and go to the
+    /// path's next pose.
     fn step_body(&mut self, pose: &Pose, config: usize) -> Command {
         let sc = self.scenario;
-        self.planner.look(pose, None);
-        self.fresh.clear();
-        self.memory.observe_new(&sc.world, self.planner.seen_edges(), &mut self.fresh);
         let margin = self.params.safety_margin;
         let Some(route) = self.body.as_mut() else { return Command { transform: None, next: None, outcome: None } };
         let ahead = route.blocked_ahead(&self.fresh, &self.allowed, margin);
         if !route.has_next() || ahead.is_some_and(|d| d <= self.params.route.replan_ahead) {
             self.segments.clear();
-            self.memory.segments_near(&sc.world, pose.pos, f64::INFINITY, &mut self.segments);
+            self.sensed.segments(&mut self.segments);
             let goal = BodyGoal {
                 goal: sc.goal,
                 tolerance: sc.goal_tolerance,
