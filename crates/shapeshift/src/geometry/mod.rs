@@ -1,9 +1,11 @@
 //! Plane geometry kernels: vectors, poses, segments, polygons, boxes and the oriented rectangle.
 //!
 //! Small free functions named for what they compute, in the manner of parry. They are
-//! the per-step kernels of the planner and are written for speed: no allocation.
+//! the per-step kernels of the planner and are written for speed: no allocation. With
+//! them, [`search`]: the best-first graph search every grid and graph search uses.
 
 mod body;
+pub mod search;
 
 pub use body::{body_rect, distance2_rect_segment, distance_rect_segment, drive_rect, turn_clears, TURN_GUARD};
 
