@@ -53,8 +53,9 @@
 //! lazily during the search, only for an edge that would improve its end's cost.
 //!
 //! **Layers and transformations.** The search runs over (node, configuration) with A*
-//! (Euclidean heuristic, a binary heap, no allocation in the loop but the heap). Within a
-//! layer an edge costs its length over the configuration's speed ([`Objective::Time`]);
+//! (Euclidean heuristic; [`crate::geometry::search`]'s kernel: a binary heap, no allocation
+//! in the loop but the heap). Within a layer an edge costs its length over the
+//! configuration's speed ([`Objective::Time`]);
 //! a transformation, made standing at a point clear for both configurations, costs
 //! [`ReferenceOptions::transform_time`]. The robot starts in the first allowed
 //! configuration.
@@ -98,13 +99,12 @@
 //! configuration sequence reaches the goal the record's outcome is
 //! [`Outcome::Unreachable`] and its only step is the start.
 
+use crate::geometry::search::BestFirst;
 use crate::geometry::{distance2_point_segment, distance2_segment_segment, point_in_polygon, signed_area2, Aabb, Vec2};
 use crate::record::{Outcome, RunRecord, Step};
 use crate::scenario::Scenario;
 use crate::world::World;
 use serde::{Deserialize, Serialize};
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 
 /// What the reference planner minimises.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -849,75 +849,49 @@ fn finish_graph(g: &mut Graph, layers: &mut [Layer], pending: &[Vec<Pending>], n
 /// A* over the layered graph; the node chain from the start to a goal node.
 fn search(pb: &Problem, goal: Vec2) -> Option<Vec<u32>> {
     let g = &pb.g;
-    let n = g.pos.len();
-    let mut dist = vec![f64::INFINITY; n];
-    let mut parent = vec![NONE; n];
-    let mut closed = vec![false; n];
-    let mut heap: BinaryHeap<Reverse<(u64, u32)>> = BinaryHeap::new();
-    let h = |v: usize| g.pos[v].dist(goal) * pb.hw;
-    let s = pb.start_node as usize;
-    dist[s] = 0.0;
-    heap.push(Reverse((h(s).to_bits(), s as u32)));
-    while let Some(Reverse((_, u))) = heap.pop() {
-        let u = u as usize;
-        if closed[u] {
-            continue;
-        }
-        closed[u] = true;
-        if g.goal[u] {
-            let mut chain = Vec::new();
-            let mut x = u as u32;
-            while x != NONE {
-                chain.push(x);
-                x = parent[x as usize];
+    let mut search = BestFirst::with_parents(g.pos.len());
+    let h = |v: u32| g.pos[v as usize].dist(goal) * pb.hw;
+    search.push(pb.start_node, 0.0, h(pb.start_node));
+    let found = search.run(
+        h,
+        |u, du, e| {
+            let u = u as usize;
+            let layer = &pb.layers[g.layer[u] as usize];
+            let pu = g.pos[u];
+            // an edge in the layer, checked (the costly test) only when it would improve its end
+            let mut relax = |v: u32| {
+                let pv = g.pos[v as usize];
+                let c = du + pu.dist(pv) * layer.weight;
+                if e.improves(v, c) {
+                    let thr = layer.thr.min(g.cap[u]).min(g.cap[v as usize]) - pb.tiny;
+                    if pb.env.visible(pu, pv, thr) {
+                        e.set(v, c);
+                    }
+                }
+            };
+            for &v in &g.adj[g.adj_off[u] as usize..g.adj_off[u + 1] as usize] {
+                relax(v);
             }
-            chain.reverse();
-            return Some(chain);
-        }
-        let layer = &pb.layers[g.layer[u] as usize];
-        let (du, pu) = (dist[u], g.pos[u]);
-        macro_rules! relax {
-            ($v:expr) => {{
-                let v = $v as usize;
-                if !closed[v] {
-                    let pv = g.pos[v];
-                    let c = du + pu.dist(pv) * layer.weight;
-                    if c < dist[v] {
-                        let thr = layer.thr.min(g.cap[u]).min(g.cap[v]) - pb.tiny;
-                        if pb.env.visible(pu, pv, thr) {
-                            dist[v] = c;
-                            parent[v] = u as u32;
-                            heap.push(Reverse(((c + h(v)).to_bits(), v as u32)));
+            if !g.corner[u] {
+                for &v in &layer.free {
+                    if v as usize != u {
+                        relax(v);
+                    }
+                }
+                let gi = g.group[u];
+                if gi != NONE {
+                    let gi = gi as usize;
+                    for &v in &g.group_nodes[g.group_off[gi] as usize..g.group_off[gi + 1] as usize] {
+                        if v as usize != u {
+                            e.relax(v, du + pb.tcost);
                         }
                     }
                 }
-            }};
-        }
-        for &v in &g.adj[g.adj_off[u] as usize..g.adj_off[u + 1] as usize] {
-            relax!(v);
-        }
-        if !g.corner[u] {
-            for &v in &layer.free {
-                if v as usize != u {
-                    relax!(v);
-                }
             }
-            let gi = g.group[u];
-            if gi != NONE {
-                let gi = gi as usize;
-                for &v in &g.group_nodes[g.group_off[gi] as usize..g.group_off[gi + 1] as usize] {
-                    let v = v as usize;
-                    let c = du + pb.tcost;
-                    if v != u && !closed[v] && c < dist[v] {
-                        dist[v] = c;
-                        parent[v] = u as u32;
-                        heap.push(Reverse(((c + h(v)).to_bits(), v as u32)));
-                    }
-                }
-            }
-        }
-    }
-    None
+        },
+        |u| g.goal[u as usize],
+    )?;
+    Some(search.path(found))
 }
 
 /// Length objective: the path (found for the narrowest configuration) is travelled in the

@@ -13,9 +13,9 @@
 //! - `collision_penalty` (plus the depth) for every escape segment that comes closer to a
 //!   remembered obstacle than the narrowest allowed configuration's half-width.
 
+use crate::geometry::search::BestFirst;
 use crate::geometry::{Aabb, SweptSegment, Vec2};
 use crate::planning::aga::{self, GaParams, GaResult};
-use crate::planning::route::Cost;
 use crate::world::World;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -326,8 +326,6 @@ impl DistanceField {
         max_cells: usize,
         trail: &[Vec2],
     ) -> Self {
-        use std::cmp::Reverse;
-        use std::collections::BinaryHeap;
         let b = world.bounds;
         let (w, h) = (b.max.x - b.min.x, b.max.y - b.min.y);
         let cell = (w.max(h) / max_cells as f64).max(0.25);
@@ -367,36 +365,31 @@ impl DistanceField {
                 }
             }
         }
-        let mut dist = vec![f64::INFINITY; nx * ny];
         let gi = (((goal.x - b.min.x) / cell) as usize).min(nx - 1);
         let gj = (((goal.y - b.min.y) / cell) as usize).min(ny - 1);
-        let mut heap = BinaryHeap::new();
-        dist[gj * nx + gi] = goal.dist(centre(gi, gj));
-        heap.push(Reverse((ordered(dist[gj * nx + gi]), gj * nx + gi)));
+        let mut search = BestFirst::new(nx * ny);
+        search.push((gj * nx + gi) as u32, goal.dist(centre(gi, gj)), 0.0);
         let diag = cell * std::f64::consts::SQRT_2;
-        while let Some(Reverse((d, k))) = heap.pop() {
-            let d = d.0;
-            if d > dist[k] {
-                continue;
-            }
-            let (i, j) = ((k % nx) as i64, (k / nx) as i64);
-            for (di, dj) in [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1)] {
-                let (a, c) = (i + di, j + dj);
-                if a < 0 || c < 0 || a >= nx as i64 || c >= ny as i64 {
-                    continue;
+        search.run(
+            |_| 0.0,
+            |k, d, e| {
+                let (i, j) = ((k as usize % nx) as i64, (k as usize / nx) as i64);
+                for (di, dj) in [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1)] {
+                    let (a, c) = (i + di, j + dj);
+                    if a < 0 || c < 0 || a >= nx as i64 || c >= ny as i64 {
+                        continue;
+                    }
+                    let m = c as usize * nx + a as usize;
+                    if blocked[m] {
+                        continue;
+                    }
+                    let step = if di != 0 && dj != 0 { diag } else { cell };
+                    e.relax(m as u32, d + step);
                 }
-                let m = c as usize * nx + a as usize;
-                if blocked[m] {
-                    continue;
-                }
-                let step = if di != 0 && dj != 0 { diag } else { cell };
-                let nd = d + step;
-                if nd < dist[m] {
-                    dist[m] = nd;
-                    heap.push(Reverse((ordered(nd), m)));
-                }
-            }
-        }
+            },
+            |_| false,
+        );
+        let dist = search.into_costs();
         DistanceField { origin: b.min, cell, nx, ny, dist }
     }
 
@@ -485,10 +478,6 @@ pub fn segments_off_path(segments: &[(Vec2, Vec2)], path: &[Vec2], radii: &[f64]
         })
         .copied()
         .collect()
-}
-
-fn ordered(x: f64) -> Cost {
-    Cost(x)
 }
 
 /// The escape problem posed to the GA at one trap.
