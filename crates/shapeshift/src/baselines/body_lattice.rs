@@ -1,10 +1,9 @@
 //! The pose lattice of the body-aware reference planner: its directions, its free-space
 //! distance, and the distance to the goal of a disc on it (the search's heuristic).
 
+use crate::geometry::search::BestFirst;
 use crate::geometry::{distance2_point_segment, point_in_polygon, Aabb, Vec2};
 use crate::world::{Stamp, World};
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 use std::f64::consts::PI;
 
 /// The lattice's directions: `axes` over [0, pi) (each with its opposite), their angles
@@ -96,9 +95,8 @@ pub(crate) struct DiscDistance<'a> {
     nx: usize,
     ny: usize,
     state: Vec<u8>,
-    dist: Vec<u64>,
-    settled: Vec<bool>,
-    heap: BinaryHeap<Reverse<(u64, u32)>>,
+    /// The backward search: its cost is the table, its closed nodes the settled points.
+    search: BestFirst<u64>,
     /// Cost of each direction's step (both ends of every axis), with its offsets.
     steps: Vec<((i32, i32), u64)>,
 }
@@ -148,9 +146,7 @@ impl<'a> DiscDistance<'a> {
             nx,
             ny,
             state: vec![UNKNOWN; nx * ny],
-            dist: vec![NO_PATH; nx * ny],
-            settled: vec![false; nx * ny],
-            heap: BinaryHeap::new(),
+            search: BestFirst::new(nx * ny),
             steps,
         };
         // the seeds: lattice points within the tolerance, priced by the straight line on
@@ -163,11 +159,7 @@ impl<'a> DiscDistance<'a> {
                 let Some(k) = d.index(i, j) else { continue };
                 let p = d.point(i, j);
                 if p.dist(goal) <= tol && d.free(k, p) {
-                    let c = step_cost(p.dist(goal));
-                    if c < d.dist[k] {
-                        d.dist[k] = c;
-                        d.heap.push(Reverse((c, k as u32)));
-                    }
+                    d.search.push(k as u32, step_cost(p.dist(goal)), 0);
                 }
             }
         }
@@ -209,26 +201,32 @@ impl<'a> DiscDistance<'a> {
     /// origin): [`NO_PATH`] when it has none or the point is off the table.
     pub fn get(&mut self, i: i32, j: i32) -> u64 {
         let Some(k) = self.index(i as i64, j as i64) else { return NO_PATH };
-        while !self.settled[k] {
-            let Some(Reverse((c, u))) = self.heap.pop() else { return NO_PATH };
-            let u = u as usize;
-            if self.settled[u] || c > self.dist[u] {
-                continue;
-            }
-            self.settled[u] = true;
-            let (ui, uj) = ((u % self.nx) as i64 + self.i0, (u / self.nx) as i64 + self.j0);
-            for s in 0..self.steps.len() {
-                let ((di, dj), w) = self.steps[s];
-                let (vi, vj) = (ui + di as i64, uj + dj as i64);
-                let Some(v) = self.index(vi, vj) else { continue };
-                let nc = c.saturating_add(w);
-                if nc < self.dist[v] && !self.settled[v] && self.free(v, self.point(vi, vj)) {
-                    self.dist[v] = nc;
-                    self.heap.push(Reverse((nc, v as u32)));
-                }
-            }
+        let k = k as u32;
+        if self.search.is_closed(k) {
+            return self.search.cost(k);
         }
-        self.dist[k]
+        // resumed: settle points until `k` is, the search out of `self` while it runs
+        let mut search = std::mem::take(&mut self.search);
+        let mut zero = |_| 0;
+        while !search.is_closed(k) {
+            let Some(u) = search.pop() else { break };
+            search.expand(u, &mut zero, |u, c, e| {
+                let u = u as usize;
+                let (ui, uj) = ((u % self.nx) as i64 + self.i0, (u / self.nx) as i64 + self.j0);
+                for s in 0..self.steps.len() {
+                    let ((di, dj), w) = self.steps[s];
+                    let (vi, vj) = (ui + di as i64, uj + dj as i64);
+                    let Some(v) = self.index(vi, vj) else { continue };
+                    let nc = c.saturating_add(w);
+                    if e.improves(v as u32, nc) && self.free(v, self.point(vi, vj)) {
+                        e.set(v as u32, nc);
+                    }
+                }
+            });
+        }
+        let found = if search.is_closed(k) { search.cost(k) } else { NO_PATH };
+        self.search = search;
+        found
     }
 }
 

@@ -39,11 +39,10 @@
 //! assert!(aim.0.y > 7.5 && aim.0.x > 9.0 && aim.0.x < 11.0, "{:?}", aim);
 //! ```
 
+use crate::geometry::search::BestFirst;
 use crate::geometry::{distance2_point_segment, Aabb, Vec2};
 use crate::validate::require_positive;
 use serde::{Deserialize, Serialize};
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 
 /// How the robot chooses its way between the obstacles.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -134,21 +133,6 @@ impl RouteParams {
     }
 }
 
-/// A cost ordered by `total_cmp`, for the heaps of the grid searches.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Cost(pub(crate) f64);
-impl Eq for Cost {}
-impl PartialOrd for Cost {
-    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for Cost {
-    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
-        self.0.total_cmp(&o.0)
-    }
-}
-
 /// The moves between cells: the 8 neighbours and the 8 knight's moves, which bring the
 /// grid's distances within 3 % of straight ones (8 neighbours alone overestimate by up to
 /// 8 %, and their ties send the route along the grid's axes).
@@ -193,12 +177,11 @@ pub struct RouteGrid {
     ny: usize,
     /// Distance from each cell's centre to the nearest segment or wall, capped.
     clear: Vec<f32>,
-    /// Cost-to-go from each cell's centre.
-    dist: Vec<f64>,
+    /// The search from the target: the cost-to-go from each cell's centre.
+    search: BestFirst<f64>,
     /// Cells whose clearance is at least this are open.
     open_at: f32,
     goal: Vec2,
-    heap: BinaryHeap<Reverse<(Cost, u32)>>,
     path: Vec<Vec2>,
     builds: usize,
 }
@@ -268,36 +251,36 @@ impl RouteGrid {
 
     /// Dijkstra from the target's cell over the open cells.
     fn flood(&mut self) {
-        let (nx, ny) = (self.nx, self.ny);
-        self.dist.clear();
-        self.dist.resize(nx * ny, f64::INFINITY);
-        self.heap.clear();
+        let nx = self.nx;
+        let mut search = std::mem::take(&mut self.search);
+        search.reset(nx * self.ny);
         let (gi, gj) = self.index_of(self.goal);
-        let g = gj * nx + gi;
-        self.dist[g] = self.goal.dist(self.centre(gi, gj));
-        self.heap.push(Reverse((Cost(self.dist[g]), g as u32)));
+        search.push((gj * nx + gi) as u32, self.goal.dist(self.centre(gi, gj)), 0.0);
         let step: [f64; 16] = std::array::from_fn(|n| {
             let (di, dj) = NEIGHBOURS[n];
             self.cell * ((di * di + dj * dj) as f64).sqrt()
         });
-        while let Some(Reverse((Cost(d), k))) = self.heap.pop() {
-            let k = k as usize;
-            if d > self.dist[k] {
-                continue;
-            }
-            let (i, j) = ((k % nx) as i64, (k / nx) as i64);
-            for (n, (di, dj)) in NEIGHBOURS.into_iter().enumerate() {
-                if !self.move_open(i, j, di, dj) {
-                    continue;
+        search.run(
+            |_| 0.0,
+            |k, d, e| {
+                let (i, j) = ((k as usize % nx) as i64, (k as usize / nx) as i64);
+                for (n, (di, dj)) in NEIGHBOURS.into_iter().enumerate() {
+                    if !self.move_open(i, j, di, dj) {
+                        continue;
+                    }
+                    let m = (j + dj) as usize * nx + (i + di) as usize;
+                    e.relax(m as u32, d + step[n]);
                 }
-                let m = (j + dj) as usize * nx + (i + di) as usize;
-                let nd = d + step[n];
-                if nd < self.dist[m] {
-                    self.dist[m] = nd;
-                    self.heap.push(Reverse((Cost(nd), m as u32)));
-                }
-            }
-        }
+            },
+            |_| false,
+        );
+        self.search = search;
+    }
+
+    /// The cost-to-go from each cell's centre.
+    #[inline]
+    fn dist(&self) -> &[f64] {
+        self.search.costs()
     }
 
     /// Whether the move `(di, dj)` from cell `(i, j)` stays inside the grid on open cells.
@@ -340,8 +323,8 @@ impl RouteGrid {
         }
         let (i, j) = self.index_of(p);
         let k = j * self.nx + i;
-        if self.dist[k].is_finite() && self.clear[k] >= self.open_at {
-            return Some((k, self.dist[k] + p.dist(self.centre(i, j))));
+        if self.dist()[k].is_finite() && self.clear[k] >= self.open_at {
+            return Some((k, self.dist()[k] + p.dist(self.centre(i, j))));
         }
         let mut best: Option<(usize, f64)> = None;
         for dj in -2i64..=2 {
@@ -351,7 +334,7 @@ impl RouteGrid {
                     continue;
                 }
                 let m = c as usize * self.nx + a as usize;
-                let v = self.dist[m] + p.dist(self.centre(a as usize, c as usize));
+                let v = self.dist()[m] + p.dist(self.centre(a as usize, c as usize));
                 if v.is_finite() && best.is_none_or(|(_, b)| v < b) {
                     best = Some((m, v));
                 }
@@ -381,14 +364,14 @@ impl RouteGrid {
             if walked >= length {
                 break;
             }
-            let mut best = (self.dist[k], k);
+            let mut best = (self.dist()[k], k);
             for (di, dj) in NEIGHBOURS {
                 if !self.move_open(i, j, di, dj) {
                     continue;
                 }
                 let m = ((j + dj) * nx + i + di) as usize;
-                if self.dist[m] < best.0 {
-                    best = (self.dist[m], m);
+                if self.dist()[m] < best.0 {
+                    best = (self.dist()[m], m);
                 }
             }
             if best.1 == k {
