@@ -131,7 +131,10 @@ fn bench(dir: &str, jobs: &str, extra: &[&str]) -> (Output, PathBuf) {
 
 #[test]
 fn bench_gives_the_same_results_with_one_or_two_threads() {
-    let extra = ["--suite", "all", "--seeds", "1", "--quiet"];
+    // the traps: every default planner, several worlds, quick in a debug build (the random
+    // suites draw their worlds with the body-aware reference's check, slow without
+    // optimisation; their drawing is tested in the library)
+    let extra = ["--suite", "traps", "--seeds", "2", "--quiet"];
     let (o1, d1) = bench("j1", "1", &extra);
     let (_, d2) = bench("j2", "2", &extra);
     let a = std::fs::read_to_string(d1.join("results.csv")).unwrap();
@@ -144,7 +147,7 @@ fn bench_gives_the_same_results_with_one_or_two_threads() {
         "suite,world,configs,planner,seed,outcome,path_length,optimal_length,ratio,ratio_body,steps,transformations,escapes,violations,time_us"
     );
     let rows: Vec<Vec<&str>> = a.lines().skip(1).map(|l| l.split(',').collect()).collect();
-    for suite in ["paper", "traps", "random"] {
+    for suite in ["traps"] {
         for planner in ["body", "paper", "fixed", "classic", "reference"] {
             assert!(rows.iter().any(|r| r[0] == suite && r.contains(&planner)), "{suite} {planner}");
         }
@@ -160,9 +163,9 @@ fn bench_gives_the_same_results_with_one_or_two_threads() {
         "| suite | planner | runs | success | median ratio | p90 ratio | median ratio (body) | median planning time |"
     ));
     assert!(
-        s.contains("| paper | paper |") && s.contains("| traps | classic |") && s.contains("| random | reference |")
+        s.contains("| traps | paper |") && s.contains("| traps | classic |") && s.contains("| traps | reference |")
     );
-    assert!(text(&o1).contains("| random | fixed |"));
+    assert!(text(&o1).contains("| traps | fixed |"));
     // the summaries agree but for the timing column and the command line
     let strip = |s: &str| -> String {
         s.lines()
@@ -173,17 +176,13 @@ fn bench_gives_the_same_results_with_one_or_two_threads() {
     };
     let s2 = std::fs::read_to_string(d2.join("summary.md")).unwrap();
     assert_eq!(strip(&s), strip(&s2));
-    // one OMPL log per experiment; the random worlds written out
+    // one OMPL log per experiment
     let logs: Vec<_> = std::fs::read_dir(d1.join("ompl")).unwrap().map(|e| e.unwrap().path()).collect();
-    assert!(logs.iter().any(|p| p.file_name().unwrap() == "paper-fig2.T-d-L.log"));
-    assert!(logs.iter().any(|p| p.file_name().unwrap() == "random-d10.T-d.log"));
-    let log = std::fs::read_to_string(d1.join("ompl/paper-fig5.T-d-L.log")).unwrap();
-    assert!(log.starts_with("shapeshift version ") && log.contains("\nExperiment paper-fig5.T,d,L\n"));
+    assert!(logs.iter().any(|p| p.file_name().unwrap() == "trap-maze.T-d-L.log"));
+    let log = std::fs::read_to_string(d1.join("ompl/trap-cup.T-d-L.log")).unwrap();
+    assert!(log.starts_with("shapeshift version ") && log.contains("\nExperiment trap-cup.T,d,L\n"));
     // the default planners (body, paper, fixed, classic, reference), the first first
     assert!(log.contains("\n5 planners\nbody\n"), "{log}");
-    let world = d1.join("worlds/random-d05-s0.T-d-L.toml");
-    let v = run(&["check", world.to_str().unwrap()]);
-    assert_eq!(v.status.code(), Some(0), "{}", text(&v));
 }
 
 #[test]
