@@ -238,6 +238,13 @@ impl<'w> Planner<'w> {
         self.looked = Some(*pose);
     }
 
+    /// Senses the obstacles in the visibility field at `pose` and nothing more (no gaps,
+    /// no recent memory): what [`Planner::seen_edges`] then gives, for a route that plans
+    /// on its own.
+    pub fn see(&mut self, pose: &Pose) {
+        self.sense(pose, None);
+    }
+
     fn perceive(&mut self, pose: &Pose, sensed: Option<&[(u64, Vec2, Vec2)]>) {
         self.sense(pose, sensed);
         if self.bodies {

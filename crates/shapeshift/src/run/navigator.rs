@@ -246,7 +246,7 @@ impl<'s> Navigator<'s> {
             if let Some(end) = self.ended(pose) {
                 return end;
             }
-            self.planner.look(pose, None);
+            self.planner.see(pose);
             self.fresh.clear();
             for (key, a, b) in self.planner.seen_edges() {
                 self.sensed.observe_segment(key, a, b, &mut self.fresh);
@@ -260,7 +260,7 @@ impl<'s> Navigator<'s> {
             }
             return Command { transform: None, next: last, outcome: Some(Outcome::Reached) };
         }
-        if self.trail.len() > self.max_steps || self.deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+        if self.out_of_budget() {
             return Command { transform: None, next: None, outcome: Some(Outcome::Timeout) };
         }
         if self.route.is_some() && !self.update_route(pose) {
@@ -358,7 +358,7 @@ impl<'s> Navigator<'s> {
     /// view, its id the edge's key), for a loop that drives [`Navigator::step_sensed`] as
     /// `plan` senses.
     pub fn perceive(&mut self, pose: &Pose) -> Vec<SensedObstacle> {
-        self.planner.look(pose, None);
+        self.planner.see(pose);
         self.planner.seen_edges().map(|(id, a, b)| SensedObstacle { id, segments: vec![(a, b)] }).collect()
     }
 
@@ -372,10 +372,15 @@ impl<'s> Navigator<'s> {
         if pose.pos.dist(sc.goal) <= sc.goal_tolerance && !on_path {
             return end(Outcome::Reached);
         }
-        if self.trail.len() > self.max_steps || self.deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+        if self.out_of_budget() {
             return end(Outcome::Timeout);
         }
         None
+    }
+
+    /// Whether the run has used up its steps or its time.
+    fn out_of_budget(&self) -> bool {
+        self.trail.len() > self.max_steps || self.deadline.is_some_and(|d| std::time::Instant::now() >= d)
     }
 
     /// One control period on the body route, after what was sensed is remembered: plan
