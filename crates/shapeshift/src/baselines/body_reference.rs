@@ -34,7 +34,7 @@
 //! and drive straight onto it, when that is clear, or else stop where it is (cost as if
 //! it drove on, plus two turns, so an exact finish is preferred).
 //!
-//! **Search.** A* ([`pathfinding::directed::astar::astar`]) on integer costs
+//! **Search.** A* (in the order of the `pathfinding` crate's `astar`) on integer costs
 //! (micrometres or microseconds). The heuristic is the lattice's own free-space distance
 //! (the gauge of the polygon of its unit directions, never below the Euclidean distance),
 //! less what the last straight move onto the goal can save, over the fastest speed for
@@ -53,8 +53,9 @@
 //! [`body_path`] gives the same steps with the search's figures, or why it failed.
 
 use super::body_lattice::{DiscDistance, Lattice, NO_PATH};
+use super::body_search::Astar;
 use crate::baselines::reference::Objective;
-use crate::geometry::{drive_rect, wrap_angle, Pose, Vec2};
+use crate::geometry::{drive_rect, wrap_angle, Aabb, Pose, Vec2};
 use crate::record::{Outcome, RunRecord, Step};
 use crate::scenario::Scenario;
 use crate::world::robot::Configuration;
@@ -337,6 +338,27 @@ impl Geo<'_> {
         } else {
             half_turn(to - h)
         }
+    }
+
+    /// The search over the lattice points inside `bounds`.
+    fn astar(&self, bounds: Aabb) -> Astar<Node> {
+        let lo = |v: f64, o: f64| ((v - o) / self.spacing).ceil() as i64;
+        let hi = |v: f64, o: f64| ((v - o) / self.spacing).floor() as i64;
+        let (i0, i1) = (lo(bounds.min.x, self.start.x), hi(bounds.max.x, self.start.x));
+        let (j0, j1) = (lo(bounds.min.y, self.start.y), hi(bounds.max.y, self.start.y));
+        Astar::new(i0.min(0), i1.max(0), j0.min(0), j1.max(0), self.slots())
+    }
+
+    /// States per lattice point: every axis and the three special values, per configuration.
+    fn slots(&self) -> usize {
+        (self.axes() + 3) * self.cfgs.len()
+    }
+
+    /// A state's lattice point and slot there.
+    fn locate(&self, n: &Node) -> (i32, i32, usize) {
+        let k = self.axes();
+        let a = if (n.axis as usize) < k { n.axis as usize } else { k + (u8::MAX - n.axis) as usize };
+        (n.i, n.j, n.cfg as usize * (k + 3) + a)
     }
 
     /// The cost of driving `len` metres in configuration `cfg`.
@@ -689,9 +711,11 @@ pub fn search(task: &BodyTask, opts: &BodyReferenceOptions) -> Result<BodyPath, 
     }
     let start = Node { i: 0, j: 0, axis: START, cfg: g.cfg0 as u8 };
     let weight = if opts.heuristic_weight.is_finite() { opts.heuristic_weight.clamp(1.0, 10.0) } else { 1.0 };
-    let found = pathfinding::directed::astar::astar(
-        &start,
-        |n| mv.successors(&g, n),
+    let mut astar = g.astar(task.world.bounds);
+    let found = astar.run(
+        start,
+        |n| g.locate(n),
+        |n, out| out.extend(mv.successors(&g, n)),
         |n| weigh(g.heuristic(n), weight),
         |n| n.axis == GOAL_DRIVE || n.axis == GOAL_STOP,
     );

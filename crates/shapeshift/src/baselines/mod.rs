@@ -4,6 +4,7 @@
 
 mod body_lattice;
 pub mod body_reference;
+mod body_search;
 pub mod classic;
 pub mod grid;
 pub mod randworld;
