@@ -8,6 +8,7 @@ use std::f64::consts::PI;
 
 /// The lattice's directions: `axes` over [0, pi) (each with its opposite), their angles
 /// and lengths in lattice units, and the facets of the polygon of unit directions.
+#[derive(Clone, Debug)]
 pub(crate) struct Lattice {
     /// The integer steps along each axis, counter-clockwise from (1, 0).
     pub axes: Vec<(i32, i32)>,
@@ -15,8 +16,9 @@ pub(crate) struct Lattice {
     pub angle: Vec<f64>,
     /// The length of each axis's step, lattice units.
     pub len: Vec<f64>,
-    /// Facet normals `n` of the polygon of unit directions (`n . u = 1` on its vertices).
-    facets: Vec<Vec2>,
+    /// Facet normals `n` of the polygon of unit directions (`n . u = 1` on its vertices)
+    /// between 0 and pi/4: the polygon is symmetric about both axes and the diagonal.
+    octant: Vec<Vec2>,
     /// The largest ratio of lattice to Euclidean distance.
     pub ratio: f64,
 }
@@ -42,7 +44,8 @@ impl Lattice {
             })
             .collect();
         let ratio = facets.iter().map(|n| n.norm()).fold(1.0, f64::max);
-        Lattice { axes, angle, len, facets, ratio }
+        let octant = facets.into_iter().filter(|n| n.x > 0.0 && n.y >= 0.0 && n.y <= n.x * (1.0 + 1e-12)).collect();
+        Lattice { axes, angle, len, octant, ratio }
     }
 
     /// The neighbouring axis of `a` counter-clockwise (`up`) or clockwise, and the signed
@@ -64,7 +67,9 @@ impl Lattice {
     /// sum of multiples (integer or not) of its directions making `v`, the gauge of the
     /// polygon of unit directions; never less than `|v|`, at most `ratio` times it.
     pub fn norm(&self, v: Vec2) -> f64 {
-        self.facets.iter().map(|n| n.dot(v)).fold(v.norm(), f64::max)
+        let (x, y) = (v.x.abs(), v.y.abs());
+        let folded = if y > x { Vec2::new(y, x) } else { Vec2::new(x, y) };
+        self.octant.iter().map(|n| n.dot(folded)).fold(v.norm(), f64::max)
     }
 }
 
@@ -79,9 +84,9 @@ const BLOCKED: u8 = 2;
 /// The cost to the goal of a disc of radius `radius` driving the lattice's straight moves
 /// between lattice points whose clearance is at least that radius, finishing by a
 /// straight line from a lattice point within the tolerance: a relaxation of every body
-/// that contains the disc. A backward Dijkstra from the goal, resumed on demand (Silver's
-/// reverse resumable A*, without the heuristic): a query runs it until the point asked
-/// for is settled. Costs are integer units, each move's rounded as the body search rounds
+/// that contains the disc. A backward A* from the goal toward the table's origin (the
+/// body search's start), resumed on demand (Silver's reverse resumable A*): a query runs
+/// it until the point asked for is settled. Costs are integer units, each move's rounded as the body search rounds
 /// it, so the table is a consistent heuristic of that search.
 pub(crate) struct DiscDistance<'a> {
     world: &'a World,
@@ -99,6 +104,11 @@ pub(crate) struct DiscDistance<'a> {
     search: BestFirst<u64>,
     /// Cost of each direction's step (both ends of every axis), with its offsets.
     steps: Vec<((i32, i32), u64)>,
+    /// The lattice, for the distance back to the origin (out while a query runs).
+    lat: Option<Lattice>,
+    /// Cost units per metre of that distance, a little less than a move's so that the
+    /// estimate stays consistent through the moves' rounding.
+    per_metre: f64,
 }
 
 /// No path: the table's value for a point the disc cannot reach the goal from.
@@ -148,6 +158,8 @@ impl<'a> DiscDistance<'a> {
             state: vec![UNKNOWN; nx * ny],
             search: BestFirst::new(nx * ny),
             steps,
+            lat: Some(lat.clone()),
+            per_metre: step_cost(1.0) as f64 * (1.0 - 2e-5),
         };
         // the seeds: lattice points within the tolerance, priced by the straight line on
         let reach = |v: f64, o: f64, r: f64| (((v - o) / spacing).floor() - r, ((v - o) / spacing).ceil() + r);
@@ -159,7 +171,8 @@ impl<'a> DiscDistance<'a> {
                 let Some(k) = d.index(i, j) else { continue };
                 let p = d.point(i, j);
                 if p.dist(goal) <= tol && d.free(k, p) {
-                    d.search.push(k as u32, step_cost(p.dist(goal)), 0);
+                    let back = d.frame().back(lat, k as u32);
+                    d.search.push(k as u32, step_cost(p.dist(goal)), back);
                 }
             }
         }
@@ -205,12 +218,16 @@ impl<'a> DiscDistance<'a> {
         if self.search.is_closed(k) {
             return self.search.cost(k);
         }
-        // resumed: settle points until `k` is, the search out of `self` while it runs
+        // resumed: settle points until `k` is, the search out of `self` while it runs; it
+        // heads for the forward search's start (Silver's reverse resumable A*), so it
+        // settles the points between the goal and the start before the rest
         let mut search = std::mem::take(&mut self.search);
-        let mut zero = |_| 0;
+        let Some(lat) = self.lat.take() else { return NO_PATH };
+        let frame = self.frame();
+        let mut back = |v: u32| frame.back(&lat, v);
         while !search.is_closed(k) {
             let Some(u) = search.pop() else { break };
-            search.expand(u, &mut zero, |u, c, e| {
+            search.expand(u, &mut back, |u, c, e| {
                 let u = u as usize;
                 let (ui, uj) = ((u % self.nx) as i64 + self.i0, (u / self.nx) as i64 + self.j0);
                 for s in 0..self.steps.len() {
@@ -226,7 +243,38 @@ impl<'a> DiscDistance<'a> {
         }
         let found = if search.is_closed(k) { search.cost(k) } else { NO_PATH };
         self.search = search;
+        self.lat = Some(lat);
         found
+    }
+
+    fn frame(&self) -> Frame {
+        Frame { i0: self.i0, j0: self.j0, nx: self.nx, spacing: self.spacing, per_metre: self.per_metre }
+    }
+}
+
+/// Where the table's points lie, for the estimate of the way back to the origin.
+#[derive(Clone, Copy)]
+struct Frame {
+    i0: i64,
+    j0: i64,
+    nx: usize,
+    spacing: f64,
+    per_metre: f64,
+}
+
+impl Frame {
+    /// A lower bound on the cost from table point `k` back to the origin (the forward
+    /// search's start): the lattice's free-space distance, in cost units rounded down and
+    /// shrunk by 2e-5, so that it never exceeds a move's cost plus the bound at its end.
+    fn back(&self, lat: &Lattice, k: u32) -> u64 {
+        let k = k as usize;
+        let (i, j) = ((k % self.nx) as i64 + self.i0, (k / self.nx) as i64 + self.j0);
+        let x = lat.norm(Vec2::new(i as f64, j as f64) * self.spacing) * self.per_metre;
+        if x.is_finite() && x > 0.0 {
+            x.floor().min(1e18) as u64
+        } else {
+            0
+        }
     }
 }
 
@@ -256,6 +304,24 @@ mod tests {
                 let v = Vec2::from_angle(k as f64 * PI / 180.0) * 2.5;
                 let n = lat.norm(v);
                 assert!(n >= v.norm() - 1e-12 && n <= lat.ratio * v.norm() + 1e-12);
+            }
+        }
+        // the octant's facets give the gauge of the whole polygon
+        for headings in [8, 16, 32] {
+            let lat = Lattice::new(headings);
+            let unit = |(x, y): (i32, i32)| Vec2::new(x as f64, y as f64).normalized();
+            let dirs: Vec<Vec2> =
+                lat.axes.iter().map(|&d| unit(d)).chain(lat.axes.iter().map(|&d| unit(d) * -1.0)).collect();
+            let all: Vec<Vec2> = (0..dirs.len())
+                .map(|k| {
+                    let (u, v) = (dirs[k], dirs[(k + 1) % dirs.len()]);
+                    (u + v) * (1.0 / (1.0 + u.dot(v)))
+                })
+                .collect();
+            for k in 0..720 {
+                let v = Vec2::from_angle(k as f64 * PI / 360.0 + 0.001) * (1.0 + k as f64 / 100.0);
+                let full = all.iter().map(|n| n.dot(v)).fold(v.norm(), f64::max);
+                assert!((lat.norm(v) - full).abs() < 1e-9 * full, "{headings} {k}");
             }
         }
         // (1,0) then (2,1): 26.57 degrees apart
