@@ -9,6 +9,14 @@ pub fn decode_png(bytes: &[u8], file: &str) -> Result<Image, MapError> {
     dec.set_transformations(png::Transformations::normalize_to_color8());
     let mut reader = dec.read_info().map_err(bad)?;
     let (w, h) = (reader.info().width as usize, reader.info().height as usize);
+    // a palette of a length that is not a whole number of RGB entries panics the png
+    // crate's palette expansion (0.17): refused here, before any pixel is decoded
+    if let Some(p) = reader.info().palette.as_ref().filter(|p| p.len() % 3 != 0 || p.len() > 768) {
+        return Err(MapError::invalid(
+            file,
+            format!("bad PNG: the PLTE chunk has {} bytes, not 3 bytes for each of at most 256 colours", p.len()),
+        ));
+    }
     Image::check_size(w, h, file)?;
     let mut buf = vec![0u8; reader.output_buffer_size()];
     let frame = reader.next_frame(&mut buf).map_err(bad)?;
