@@ -1,7 +1,7 @@
-//! The fuzz targets' entry points (`shapeshift::fuzz`) on stable: every seed input, every
-//! kept regression input and a few thousand mutations of the seeds (byte flips,
-//! truncations, insertions, from a seeded RNG) must give `Ok` or `Err`, never a panic,
-//! each within a bounded time.
+//! The fuzz targets' entry points (`shapeshift::fuzz`) on stable: every seed input (with
+//! `fuzz/seeds/TARGET/`), every kept regression input and a few thousand mutations of the
+//! seeds (byte flips, truncations, insertions, from a seeded RNG) must give `Ok` or `Err`,
+//! never a panic, each within a bounded time.
 //!
 //! `SHAPESHIFT_FUZZ_TARGET=NAME SHAPESHIFT_FUZZ_SECONDS=S cargo test --test fuzz_smoke --
 //! --ignored fuzz_for_a_while` mutates for that long (what `fuzz/run.sh` runs without a
@@ -99,6 +99,9 @@ fn seeds(name: &str) -> Vec<Vec<u8>> {
         }
         _ => panic!("no seeds for {name}"),
     };
+    // the fuzz crate's hand-made seeds (fuzz/seeds/NAME: palette, 16-bit and interlaced
+    // PNGs, CRLF maps, ...) and every input that once crashed a target
+    out.extend(files_in(&manifest().join("../../fuzz/seeds").join(name), &[]));
     out.extend(files_in(&manifest().join("tests/fuzz_regressions").join(name), &[]));
     out
 }
