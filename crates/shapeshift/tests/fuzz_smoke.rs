@@ -219,3 +219,11 @@ fn fuzz_for_a_while() {
         println!("{t}: {runs} executions in {secs} s (seed {seed}), no panic");
     }
 }
+
+#[test]
+fn a_palette_not_a_whole_number_of_colours_is_refused_with_an_error() {
+    // found by fuzzing png: a PLTE chunk of 28 bytes panicked in the png crate
+    let bytes = std::fs::read(manifest().join("tests/fuzz_regressions/png/plte-not-multiple-of-3.png")).unwrap();
+    let e = shapeshift::world::maps::decode_png(&bytes, "crash.png").unwrap_err().to_string();
+    assert!(e.contains("crash.png") && e.contains("PLTE chunk has 28 bytes"), "{e}");
+}
