@@ -152,3 +152,16 @@ fn a_users_own_perception_drives_the_navigator_to_the_target() {
     let mut other = Navigator::new(&sc, &local).unwrap();
     assert!(matches!(other.step_sensed(&pose, 0, &[]), Err(SenseError::NeedsBodyRoute(_))));
 }
+
+#[test]
+fn an_edge_seen_again_clipped_elsewhere_does_not_block_the_path() {
+    // a clutter world (the bench's clutter-d15, seed 1, T,d,L) where each sighting of an
+    // edge the path hugs came out longer by a rounding error: the sliver counted as new,
+    // blocked the path at every step, and the robot drove back and forth to a timeout
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/clutter-d15-s1.toml");
+    let sc = Scenario::from_file(std::path::Path::new(file)).unwrap();
+    let rec = plan(&sc);
+    assert_eq!(rec.outcome, Outcome::Reached, "{:?}", rec.reason);
+    let opt = shortest_path(&sc, &ReferenceOptions::default()).unwrap().length;
+    assert!(rec.path_length <= 1.10 * opt, "{:.2} m against {:.2} m", rec.path_length, opt);
+}

@@ -74,6 +74,11 @@ impl ObstacleMemory {
         let known = self.by_id.entry(id).or_default();
         for (p, q) in known.iter_mut() {
             if let Some((lo, hi)) = continuation(*p, *q, a, b) {
+                // a part beyond an end counts only when longer than the line's tolerance:
+                // the same edge seen again, clipped elsewhere, must not grow by rounding
+                // (a sliver at the end of a known edge would block a path that hugs it)
+                let slack = ON_LINE / p.dist(*q).max(ON_LINE);
+                let (lo, hi) = (if lo < -slack { lo } else { 0.0 }, if hi > 1.0 + slack { hi } else { 1.0 });
                 let at = |t: f64| *p + (*q - *p) * t;
                 let (start, end) = (at(lo), at(hi));
                 if lo < 0.0 {
@@ -138,6 +143,12 @@ mod tests {
         // inside what is known: nothing new
         m.observe_segment(1, v(0.2, 0.2), v(0.5, 0.5), &mut fresh);
         assert_eq!(fresh.len(), 1);
+        // the same edge again up to rounding at its ends: nothing new, and it does not grow
+        m.observe_segment(1, v(-1e-15, -1e-15), v(1.0 + 1e-13, 1.0 + 1e-13), &mut fresh);
+        assert_eq!(fresh.len(), 1);
+        let mut known = Vec::new();
+        m.segments(&mut known);
+        assert_eq!(known, vec![(v(0.0, 0.0), v(1.0, 1.0))]);
         // beyond both ends, reversed
         m.observe_segment(1, v(2.0, 2.0), v(-1.0, -1.0), &mut fresh);
         assert_eq!(m.len(), 1);
