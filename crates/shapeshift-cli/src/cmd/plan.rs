@@ -244,7 +244,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             ga: a.ga.map(Into::into),
             ..Default::default()
         };
-        model = if so.bodies { BodyModel::Rectangle } else { BodyModel::Disc };
+        model = if so.plans_bodies(&sc, &ro) { BodyModel::Rectangle } else { BodyModel::Disc };
         let run = shapeshift::run::sonar::run_sonar_with(&sc, &ro, &so);
         let rec = run.record.clone();
         sonar_run = Some((run, shapeshift::run::sonar::noise_name(&so.sensors.noise)));

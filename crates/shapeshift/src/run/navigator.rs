@@ -99,6 +99,9 @@ pub enum SenseError {
     /// The configuration index is not one of the allowed ones.
     #[error("configuration {0} is not one of the {1} allowed")]
     Configuration(usize, usize),
+    /// A segment of a whole-memory snapshot ([`Navigator::step_memory`]) is not finite.
+    #[error("memory segment {0} has a coordinate that is not a finite number")]
+    MemoryNotFinite(usize),
 }
 
 /// The paper's planner, trap detection and GA escape for one run (see the module docs).
@@ -142,6 +145,15 @@ pub struct Navigator<'s> {
     aim: Option<(Vec2, f64)>,
     /// Where the robot last turned to look along its route, and which way.
     looked: Option<(Vec2, f64)>,
+    /// The caller's whole memory at the last [`Navigator::step_memory`]: its segments, and
+    /// their endpoints' bit patterns (what is new at the next call is what is not among
+    /// them). `None` until that entry is used; then the body route plans on it alone.
+    snapshot: Option<(Vec<(Vec2, Vec2)>, std::collections::HashSet<[u64; 4]>)>,
+    /// Plan the body route afresh at the next step ([`Navigator::replan`]).
+    replan: bool,
+    /// The margin what is new must come within of the path to block it
+    /// ([`Navigator::set_check_margin`]; `None`: the planning margin).
+    check_margin: Option<f64>,
 }
 
 impl<'s> Navigator<'s> {
@@ -195,6 +207,9 @@ impl<'s> Navigator<'s> {
             reason: None,
             looked: None,
             aim: None,
+            snapshot: None,
+            replan: false,
+            check_margin: None,
             allowed,
             params,
             esc,
@@ -354,6 +369,117 @@ impl<'s> Navigator<'s> {
         Ok(self.step_body(pose, config))
     }
 
+    /// One control period on the caller's *whole current memory* of obstacles, `memory`
+    /// (segments in world coordinates; the arena's bounds come from the scenario), for a
+    /// robot that keeps its own map: one that is re-derived from cells, say, whose
+    /// segments move a little from one period to the next and may disappear when cells are
+    /// cleared. Unlike [`Navigator::step_sensed`], nothing is accumulated: `memory`
+    /// replaces the last call's, and the body route plans on it alone. What is new (and so
+    /// may block the path ahead) is every segment not in the last call's memory, compared
+    /// by the exact bit patterns of its endpoints; a segment that is gone can only shorten
+    /// the way and does not make the navigator plan again. Validated as `step_sensed`
+    /// validates (the pose, the configuration, every coordinate finite). The body route
+    /// only; the start of each search must keep the margin ([`Navigator::set_margin`])
+    /// from `memory`, or the run ends [`Outcome::Stuck`] (a caller can leave out what lies
+    /// within the margin of the body where it stands).
+    ///
+    /// ```
+    /// use shapeshift::geometry::{Pose, Vec2};
+    /// use shapeshift::record::Outcome;
+    /// use shapeshift::run::navigator::Navigator;
+    /// use shapeshift::run::oracle::RunOptions;
+    /// use shapeshift::scenario::builtin;
+    ///
+    /// let sc = builtin::get("two-gaps").unwrap();
+    /// let mut nav = Navigator::new(&sc, &RunOptions::default()).unwrap();
+    /// let (mut pose, mut config) = (Pose { pos: sc.start, heading: sc.start_heading }, 0);
+    /// // the robot's own map: here every obstacle's outline, known from the start
+    /// let map: Vec<(Vec2, Vec2)> = sc.world.obstacles.iter().flat_map(|o| o.edges()).collect();
+    /// let outcome = loop {
+    ///     let cmd = nav.step_memory(&pose, config, &map).unwrap();
+    ///     if let Some(c) = cmd.transform {
+    ///         config = c;
+    ///     }
+    ///     if let Some(next) = cmd.next {
+    ///         pose = next;
+    ///     }
+    ///     if let Some(o) = cmd.outcome {
+    ///         break o;
+    ///     }
+    /// };
+    /// assert_eq!(outcome, Outcome::Reached);
+    /// assert_eq!(nav.replans(), 1); // nothing new came up after the first plan
+    /// ```
+    pub fn step_memory(&mut self, pose: &Pose, config: usize, memory: &[(Vec2, Vec2)]) -> Result<Command, SenseError> {
+        if self.body.is_none() {
+            return Err(SenseError::NeedsBodyRoute(self.params.route.mode));
+        }
+        if !(pose.pos.is_finite() && pose.heading.is_finite()) {
+            return Err(SenseError::Pose { x: pose.pos.x, y: pose.pos.y, heading: pose.heading });
+        }
+        if config >= self.allowed.len() {
+            return Err(SenseError::Configuration(config, self.allowed.len()));
+        }
+        if let Some(k) = memory.iter().position(|(a, b)| !(a.is_finite() && b.is_finite())) {
+            return Err(SenseError::MemoryNotFinite(k));
+        }
+        let key = |&(a, b): &(Vec2, Vec2)| [a.x.to_bits(), a.y.to_bits(), b.x.to_bits(), b.y.to_bits()];
+        let (segments, keys) = self.snapshot.get_or_insert_with(Default::default);
+        self.fresh.clear();
+        self.fresh.extend(memory.iter().filter(|s| !keys.contains(&key(s))).copied());
+        keys.clear();
+        keys.extend(memory.iter().map(key));
+        segments.clear();
+        segments.extend_from_slice(memory);
+        if let Some(end) = self.ended(pose) {
+            return Ok(end);
+        }
+        Ok(self.step_body(pose, config))
+    }
+
+    /// The clearance the body route keeps from what was sensed, metres (the scenario's
+    /// `safety_margin` unless [`Navigator::set_margin`] changed it).
+    pub fn margin(&self) -> f64 {
+        self.params.safety_margin
+    }
+
+    /// Keeps `margin` (metres, at least 0) instead of the scenario's `safety_margin` in the
+    /// body route's searches and in its checks of what is new against the path, from the
+    /// next step on (a path planned before stays until something blocks it, or
+    /// [`Navigator::replan`]). For a robot whose map or pose is less certain than the
+    /// oracle's.
+    pub fn set_margin(&mut self, margin: f64) {
+        self.params.safety_margin = margin.max(0.0);
+    }
+
+    /// Counts something new as blocking the body route's path only when it comes within
+    /// `margin` (metres) of the bodies along it (`None`, the default: the planning margin,
+    /// [`Navigator::margin`]). Below the planning margin, a map whose obstacles move by a
+    /// few centimetres from one period to the next does not make the navigator plan again
+    /// at every step, and a plan still keeps the full margin.
+    pub fn set_check_margin(&mut self, margin: Option<f64>) {
+        self.check_margin = margin.map(|m| m.max(0.0));
+    }
+
+    /// Searches the body route with `opts` from the next plan on (its `reverse_cost` stays
+    /// the scenario's `[planner.route] reverse_cost`): say, a budget of expansions
+    /// (`max_expansions`, outcome [`Outcome::Stuck`] when it runs out) or a heuristic
+    /// weight above 1 for a robot that plans often on a map with many small gaps. No
+    /// effect on another route.
+    pub fn set_body_search(&mut self, opts: BodyReferenceOptions) {
+        if self.body.is_some() {
+            let opts = BodyReferenceOptions { reverse_cost: Some(self.params.route.reverse_cost), ..opts };
+            self.body = Some(BodyRoute::new(self.scenario.world.bounds, opts));
+        }
+    }
+
+    /// Plans the body route afresh at the next step, from where the robot then stands (say,
+    /// after [`Navigator::set_margin`], or when the caller's map changed in a way the check
+    /// of what is new does not see).
+    pub fn replan(&mut self) {
+        self.replan = true;
+    }
+
     /// What the oracle's visibility field sees from `pose` (one obstacle per world edge in
     /// view, its id the edge's key), for a loop that drives [`Navigator::step_sensed`] as
     /// `plan` senses.
@@ -390,10 +516,17 @@ impl<'s> Navigator<'s> {
         let sc = self.scenario;
         let margin = self.params.safety_margin;
         let Some(route) = self.body.as_mut() else { return Command { transform: None, next: None, outcome: None } };
-        let ahead = route.blocked_ahead(&self.fresh, &self.allowed, margin);
-        if !route.has_next() || ahead.is_some_and(|d| d <= self.params.route.replan_ahead) {
+        let check = self.check_margin.map_or(margin, |m| m.min(margin));
+        let ahead = route.blocked_ahead(&self.fresh, &self.allowed, check);
+        if std::mem::take(&mut self.replan)
+            || !route.has_next()
+            || ahead.is_some_and(|d| d <= self.params.route.replan_ahead)
+        {
             self.segments.clear();
-            self.sensed.segments(&mut self.segments);
+            match &self.snapshot {
+                Some((memory, _)) => self.segments.extend_from_slice(memory),
+                None => self.sensed.segments(&mut self.segments),
+            }
             let goal = BodyGoal {
                 goal: sc.goal,
                 tolerance: sc.goal_tolerance,

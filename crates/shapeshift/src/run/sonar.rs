@@ -69,6 +69,24 @@
 //! the robot also points each front ranger at what blocks the way and looks (off by
 //! default).
 //!
+//! # On the body route
+//!
+//! With [`SonarOptions::body_route`] on and the run's route mode body, the module drives
+//! the oracle mode's [`Navigator`] instead of the field step, through
+//! [`Navigator::step_memory`]: at each plan it hands the navigator the whole memory's
+//! obstacles (recalled over `recall_lifetime`, in the estimate's frame, less what lies
+//! within the recovery margin of the body where it stands and what the body's trail went
+//! through), and carries out the command it gets back: a change of configuration standing,
+//! a turn in place (and a look, when it is larger than [`SonarOptions::look_turn_deg`]), or
+//! a drive straight to the next pose with [`track_to`] (backing up where the path does). A
+//! command is carried out to its end before the navigator is asked again, unless what the
+//! memory holds now lies across the rest of a drive (then the robot stops and the route is
+//! planned again). The route keeps [`SonarOptions::route_margin`]; where the robot stands
+//! closer, it keeps what there is, down to the recovery margin. When the navigator finds
+//! no path, the module tries the memory's recent hits only (for 2 m of travel: a way
+//! closed by spill seen long ago), then the recovery margin (2 m too), then looks around
+//! and plans again, and gives up after six plans in a row without a path.
+//!
 //! # Safety
 //!
 //! The memory is partial and the pose is an estimate, so sonar mode keeps a larger
@@ -87,12 +105,15 @@
 //! final pose. With [`SonarOptions::record_sensors`] the record also carries, per step,
 //! the pose estimate and the sonar returns up to the next step.
 
+use crate::baselines::body_reference::BodyReferenceOptions;
 use crate::geometry::{body_rect, distance2_rect_segment, turn_clears, wrap_angle, Aabb, OrientedRect, Pose, Vec2};
 use crate::perception::{MemoryParams, SonarMemory};
 use crate::planning::escape::{DistanceField, EscapeFollow, EscapeProblem, FollowStep, Memory, TrapDetector};
 use crate::planning::params::PlannerParams;
 use crate::planning::planner::{self, Planner};
+use crate::planning::route::RouteMode;
 use crate::record::{Escape, Outcome, RunRecord, SensedStep, Sensing, SonarRay, Step};
+use crate::run::navigator::{Command, Navigator};
 use crate::run::oracle::RunOptions;
 use crate::scenario::Scenario;
 use crate::sensing::can::{decode, encode, BusParams, CanBus, CanFrame, Message, SimBus};
@@ -266,6 +287,23 @@ pub struct SonarOptions {
     /// bodies the memory's spill and holes pin long bodies too often (see
     /// docs/experiments.md).
     pub bodies: bool,
+    /// Drive the navigator's body route ([`crate::run::navigator::Navigator::step_memory`])
+    /// on the sonar memory when the run's route mode is [`RouteMode::Body`] (the
+    /// scenario's `[planner.route] mode`, body by default): the real bodies' shortest
+    /// lattice path over the whole memory (unknown space free), followed pose by pose and
+    /// planned again when what the rangers report blocks it near ahead, instead of the
+    /// paper's field step on discs. Plans, turns and footprints are the bodies' (as with
+    /// [`SonarOptions::bodies`]), the rangers are mounted on the real body whatever
+    /// [`SonarOptions::mounts_on_disc`] says, and the run is audited with the bodies.
+    /// Default false (see
+    /// docs/experiments.md, "Sonar mode on the body route").
+    pub body_route: bool,
+    /// The clearance the body route keeps from the memory's obstacles, metres: the
+    /// memory's spill beside surfaces and the estimate's drift come out of it, the true
+    /// clearance is what the auditor checks. Where the robot stands closer, or no path
+    /// keeps it, the route keeps down to [`SonarOptions::recovery_margin`] for a while.
+    /// Default 0.09.
+    pub route_margin: f64,
     /// At each plan the robot's own disc, less this margin, is marked free in the memory
     /// ([`SonarMemory::clear_disc`]; `None`: not). Default `Some(0.05)`.
     pub footprint_margin: Option<f64>,
@@ -304,6 +342,8 @@ impl Default for SonarOptions {
             max_time: None,
             no_echo_free: true,
             bodies: false,
+            body_route: false,
+            route_margin: 0.09,
             footprint_margin: Some(0.05),
             record_sensors: false,
             log_frames: false,
@@ -384,6 +424,18 @@ impl SonarOptions {
         )]
     }
 
+    /// Whether a run on `scenario` with the run options `opts` drives the body route
+    /// ([`SonarOptions::body_route`] and the run's route mode body).
+    pub fn uses_body_route(&self, scenario: &Scenario, opts: &RunOptions) -> bool {
+        self.body_route && opts.route.unwrap_or(scenario.params.route.mode) == RouteMode::Body
+    }
+
+    /// Whether a run on `scenario` with `opts` plans with the real bodies (so its record is
+    /// audited with them): [`SonarOptions::bodies`] or the body route.
+    pub fn plans_bodies(&self, scenario: &Scenario, opts: &RunOptions) -> bool {
+        self.bodies || self.uses_body_route(scenario, opts)
+    }
+
     /// Problems with the values, one message each (empty when all is well).
     pub fn problems(&self) -> Vec<String> {
         let mut out = self.sensors.problems();
@@ -408,6 +460,7 @@ impl SonarOptions {
             "",
             &[
                 ("safety_margin", self.safety_margin),
+                ("route_margin", self.route_margin),
                 ("recovery_margin", self.recovery_margin),
                 ("gap_allowance", self.gap_allowance),
                 ("widen_margin", self.widen_margin),
@@ -425,6 +478,7 @@ impl SonarOptions {
             "",
             &[
                 ("safety_margin", self.safety_margin, 1.0, " m"),
+                ("route_margin", self.route_margin, 1.0, " m"),
                 ("recovery_margin", self.recovery_margin, 1.0, " m"),
                 ("gap_allowance", self.gap_allowance, 0.5, " m"),
                 ("widen_margin", self.widen_margin, 2.0, " m"),
@@ -489,10 +543,12 @@ pub fn noise_name(noise: &SensorNoise) -> &'static str {
     }
 }
 
-/// The body the rangers are mounted on (see [`SonarOptions::mounts_on_disc`]).
+/// The body the rangers are mounted on (see [`SonarOptions::mounts_on_disc`]; with
+/// [`SonarOptions::body_route`] on, the real body: the route drives the long bodies' ends
+/// where no ranger on the disc looks).
 pub fn sensing_body(config: &Configuration, so: &SonarOptions) -> Configuration {
     let mut c = config.clone();
-    if so.mounts_on_disc {
+    if so.mounts_on_disc && !so.body_route {
         c.half_length = c.half_length.min(c.half_width);
     }
     c
@@ -649,7 +705,55 @@ pub struct MainControl<'w> {
     outcome: Option<Outcome>,
     /// Ticks spent per activity (see [`MainControl::activity`]).
     ticks: [u64; ACTIVITIES],
+    /// The body route ([`SonarOptions::body_route`]), when the run drives it.
+    body: Option<BodyDrive<'w>>,
 }
+
+/// The body route's part of the main control module: the navigator and what it said.
+struct BodyDrive<'w> {
+    nav: Navigator<'w>,
+    /// See [`SonarOptions::route_margin`].
+    margin: f64,
+    /// The navigator's command being carried out (it hands each out once).
+    pursuit: Option<Pursuit>,
+    /// The last pose the navigator handed out (estimate's frame).
+    last: Option<Pose>,
+    /// Until the robot has travelled this far, the route plans on the memory's recent
+    /// hits only (a way it found closed by what it saw earlier), metres.
+    short_memory_until: f64,
+    /// Until the robot has travelled this far, the route keeps only the recovery margin
+    /// (no path kept the full one), metres.
+    low_margin_until: f64,
+    /// Plans in a row that found no path (each episode looks around once).
+    failures: usize,
+    /// Scratch: the memory's obstacles handed to the navigator.
+    segments: Vec<(Vec2, Vec2)>,
+}
+
+/// A command of the navigator being carried out.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Pursuit {
+    /// Change to this configuration, standing.
+    Transform(usize),
+    /// Turn in place to this heading (local frame), then look (`look`: the turn was more
+    /// than [`SonarOptions::look_turn_deg`]; the rangers face a new way).
+    Turn { heading: f64, look: bool },
+    /// Drive straight from `from` to `to` (local frame), arriving with `heading`.
+    Drive { from: Vec2, to: Vec2, heading: f64 },
+}
+
+/// The body route's search gives up after this many states (a plan on the sonar memory's
+/// many small openings can otherwise take seconds).
+const BODY_EXPANSIONS: usize = 400_000;
+/// The body route's heuristic weight (weighted A*: paths at most this much longer than
+/// the lattice's shortest, found expanding far fewer states).
+const BODY_HEURISTIC_WEIGHT: f64 = 1.0;
+
+/// After this many plans in a row without a path, the body route gives up.
+const BODY_FAILURES: usize = 6;
+/// How far the robot travels on a fallback (recent hits only, the recovery margin) before
+/// the route plans on the whole memory with its full margin again, metres.
+const FALLBACK_TRAVEL: f64 = 2.0;
 
 /// Number of activities counted by [`MainControl::activity`].
 pub const ACTIVITIES: usize = 7;
@@ -684,7 +788,7 @@ impl<'w> MainControl<'w> {
         let world = &scenario.world;
         let mut planner = Planner::new(world, &params, &allowed, scenario.goal);
         planner.set_recovery(Some(so.recovery_margin));
-        planner.set_bodies(so.bodies);
+        planner.set_bodies(so.plans_bodies(scenario, opts));
         planner.set_gap_allowance(so.gap_allowance);
         planner.set_turn_weight(so.turn_weight);
         let start = Pose { pos: scenario.start, heading: scenario.start_heading };
@@ -698,7 +802,7 @@ impl<'w> MainControl<'w> {
             max_range: so.sensors.sonar.max_range,
             no_echo: [false; SONAR_COUNT],
             no_echo_free: so.no_echo_free,
-            bodies: so.bodies,
+            bodies: so.plans_bodies(scenario, opts),
             footprint_margin: so.footprint_margin,
             recovery_margin: so.recovery_margin,
             robot_index,
@@ -749,6 +853,29 @@ impl<'w> MainControl<'w> {
             events: Vec::new(),
             outcome: None,
             ticks: [0; ACTIVITIES],
+            body: so.uses_body_route(scenario, opts).then(|| {
+                let nav_opts = RunOptions { max_steps: Some(usize::MAX / 2), ..opts.clone() };
+                let mut nav = Navigator::new(scenario, &nav_opts).expect("the scenario was validated");
+                nav.set_margin(so.route_margin);
+                // the memory's obstacles move by centimetres from plan to plan: only what
+                // comes within half the margin of the path blocks it
+                nav.set_check_margin(Some(0.5 * so.route_margin));
+                nav.set_body_search(BodyReferenceOptions {
+                    max_expansions: BODY_EXPANSIONS,
+                    heuristic_weight: BODY_HEURISTIC_WEIGHT,
+                    ..BodyReferenceOptions::default()
+                });
+                BodyDrive {
+                    nav,
+                    margin: so.route_margin,
+                    pursuit: None,
+                    last: None,
+                    short_memory_until: f64::NEG_INFINITY,
+                    low_margin_until: f64::NEG_INFINITY,
+                    failures: 0,
+                    segments: Vec::new(),
+                }
+            }),
             allowed,
             params,
         }
@@ -1109,6 +1236,10 @@ impl<'w> MainControl<'w> {
     /// what it holds, and the answer turned into the next state (a final step, a scan or a
     /// probe, a change of configuration, a turn in place, a back-off or a tracked step).
     fn plan(&mut self, now: f64, out: &mut Vec<Message>) {
+        if self.body.is_some() {
+            self.plan_body(now, out);
+            return;
+        }
         let est = self.est.pose();
         let offset = est.pos - self.local.pos;
         self.clear_footprint(now);
@@ -1151,6 +1282,230 @@ impl<'w> MainControl<'w> {
             }
         };
         self.after_step(now, est.pos, trapped);
+    }
+
+    /// One planning step on the body route: the memory brought up to date, the command
+    /// being carried out continued until done, else the navigator asked for the next one
+    /// on the whole memory, and its answer turned into the next state (a change of
+    /// configuration, a turn in place, a tracked drive, the end). When no path keeps the
+    /// margin through what the memory holds, the route tries the memory's recent hits
+    /// only, then the recovery margin, then the robot looks around and plans again; it
+    /// gives up after [`BODY_FAILURES`] plans in a row so.
+    fn plan_body(&mut self, now: f64, out: &mut Vec<Message>) {
+        let est = self.est.pose();
+        let offset = est.pos - self.local.pos;
+        self.clear_footprint(now);
+        self.gather(now, None);
+        self.plans += 1;
+        self.events.push(MainEvent::Planned { config: self.config, estimate: est });
+        if self.plans > self.max_steps {
+            self.finish(Outcome::Timeout);
+            return;
+        }
+        self.extend_trail(self.local.pos);
+        let Some(mut body) = self.body.take() else { return };
+        match body.pursuit {
+            Some(p) if !self.pursuit_done(&p) => {
+                if self.drive_blocked(&est, &p, &body) {
+                    // what the rangers report now lies across the rest of the drive
+                    body.pursuit = None;
+                    body.nav.replan();
+                    self.state = State::Stop;
+                } else {
+                    self.pursue(now, p, out);
+                }
+                self.body = Some(body);
+                return;
+            }
+            Some(Pursuit::Turn { heading, look: true }) => {
+                // turned to a new way: the front rangers look along it first
+                body.pursuit = Some(Pursuit::Turn { heading, look: false });
+                self.state = State::Look { until: now + self.look_time };
+                self.body = Some(body);
+                return;
+            }
+            _ => body.pursuit = None,
+        }
+        let cmd = self.next_command(now, &est, &mut body);
+        match cmd.outcome {
+            Some(Outcome::Reached) => {
+                if self.moving() {
+                    self.state = State::Stop;
+                } else {
+                    self.finish(Outcome::Reached);
+                }
+            }
+            Some(Outcome::Timeout) => self.finish(Outcome::Timeout),
+            Some(o) => {
+                body.failures += 1;
+                if body.failures >= BODY_FAILURES {
+                    self.finish(o);
+                } else if self.moving() {
+                    self.state = State::Stop;
+                } else {
+                    // look around (the rangers fill holes and clear phantoms), then plan again
+                    let h = est.heading;
+                    let quarters = [1.0, 2.0, 3.0, 4.0].map(|k| h + k * FRAC_PI_2);
+                    self.state = if self.turns_clear(&quarters) {
+                        State::LookAround { turned: 0.0, last_heading: self.local.heading }
+                    } else {
+                        State::Look { until: now + 2.0 * self.look_time.max(self.params.dt) }
+                    };
+                }
+            }
+            None => {
+                body.failures = 0;
+                let from = body.last.unwrap_or(est);
+                let pursuit = match (cmd.transform, cmd.next) {
+                    (Some(c), _) => Some(Pursuit::Transform(c)),
+                    (None, Some(next)) if next.pos.dist(from.pos) < 1e-6 => {
+                        let heading = wrap_angle(self.local.heading + (next.heading - est.heading));
+                        let look = wrap_angle(heading - self.local.heading).abs() > self.look_turn;
+                        Some(Pursuit::Turn { heading, look })
+                    }
+                    (None, Some(next)) => {
+                        Some(Pursuit::Drive { from: self.local.pos, to: next.pos - offset, heading: next.heading })
+                    }
+                    (None, None) => None,
+                };
+                if let Some(next) = cmd.next {
+                    body.last = Some(next);
+                }
+                body.pursuit = pursuit;
+                match pursuit {
+                    Some(p) => self.pursue(now, p, out),
+                    None => self.state = State::Look { until: now + self.params.dt },
+                }
+            }
+        }
+        self.body = Some(body);
+    }
+
+    /// The navigator's next command on the memory, with the fallbacks of
+    /// [`MainControl::plan_body`] when it finds no path.
+    fn next_command(&mut self, now: f64, est: &Pose, body: &mut BodyDrive) -> Command {
+        let floor = self.recovery_margin.min(body.margin);
+        if self.travelled >= body.low_margin_until && body.nav.margin() < body.margin {
+            // back to the full margin once clear of where it could not be kept
+            if self.clearance_at(est, body) >= body.margin + 0.005 {
+                body.nav.set_margin(body.margin);
+                body.nav.replan();
+            }
+        }
+        if self.travelled >= body.short_memory_until && body.short_memory_until.is_finite() {
+            body.short_memory_until = f64::NEG_INFINITY;
+            body.nav.replan();
+        }
+        let mut tries = 0;
+        loop {
+            let recall = self.travelled >= body.short_memory_until;
+            self.memory_snapshot(now, recall, est, floor, body);
+            // where the robot stands closer than the margin (spill beside it, drift), the
+            // route keeps what it has there, down to the recovery margin
+            let here = self.clearance_at(est, body);
+            if here < body.nav.margin() + 0.005 {
+                body.nav.set_margin((here - 0.005).clamp(floor, body.margin));
+                body.low_margin_until = body.low_margin_until.max(self.travelled + 0.3);
+            }
+            let cfg = self.config;
+            // the memory's points and the estimate are finite and the configuration is an
+            // allowed one; were they not, the robot would stop
+            let stop = Command { transform: None, next: None, outcome: Some(Outcome::Stuck) };
+            let cmd = body.nav.step_memory(est, cfg, &body.segments).unwrap_or(stop);
+            let failed = matches!(cmd.outcome, Some(Outcome::Unreachable | Outcome::Stuck));
+            if !failed || tries >= 2 {
+                return cmd;
+            }
+            tries += 1;
+            if recall {
+                // a way closed by what the robot saw a while ago: plan on what it sees now
+                body.short_memory_until = self.travelled + FALLBACK_TRAVEL;
+            } else if body.nav.margin() > floor {
+                body.nav.set_margin(floor);
+                body.low_margin_until = self.travelled + FALLBACK_TRAVEL;
+            } else {
+                return cmd;
+            }
+        }
+    }
+
+    /// The whole memory's obstacles (recalled over `recall_lifetime` with `recall`, else
+    /// its recent hits only), world coordinates, into `body.segments`, less those within
+    /// `floor` of the body where the robot stands (it is there: spill or drift).
+    fn memory_snapshot(&mut self, now: f64, recall: bool, est: &Pose, floor: f64, body: &mut BodyDrive) {
+        let offset = est.pos - self.local.pos;
+        let region = self.world.bounds.inflated(1.0);
+        self.segs.clear();
+        self.memory.segments(now, &region, offset, recall, &mut self.segs);
+        let cfg = &self.allowed[self.config];
+        let rect = body_rect(est.pos, est.heading, cfg.half_length, cfg.half_width);
+        let f2 = floor * floor;
+        body.segments.clear();
+        body.segments.extend(
+            self.segs.iter().filter(|&&(_, a, b)| distance2_rect_segment(&rect, a, b) > f2).map(|&(_, a, b)| (a, b)),
+        );
+        // what the robot's body went through is not an obstacle (arcs laid across a
+        // corridor after it went down it would close the way back): within the half-width
+        // of the configuration it had along each leg of its trail, less 5 cm for the drift
+        let trail: Vec<Vec2> = self.trail.iter().map(|&(p, _)| p + offset).collect();
+        let radii: Vec<f64> = self.trail.iter().map(|&(_, hw)| (hw - 0.05).max(0.0)).collect();
+        if !trail.is_empty() {
+            body.segments = crate::planning::escape::segments_off_path(&body.segments, &trail, &radii);
+        }
+        // the planner's view again (turns_clear, scans)
+        self.gather(now, None);
+    }
+
+    /// The body's clearance from `body.segments` where the robot stands, metres.
+    fn clearance_at(&self, est: &Pose, body: &BodyDrive) -> f64 {
+        let cfg = &self.allowed[self.config];
+        let rect = body_rect(est.pos, est.heading, cfg.half_length, cfg.half_width);
+        body.segments.iter().map(|&(a, b)| distance2_rect_segment(&rect, a, b)).fold(f64::INFINITY, f64::min).sqrt()
+    }
+
+    /// Whether the rest of the drive `p` (from the estimate `est`) comes within the
+    /// recovery margin of what the memory holds in the visibility field now, where that is
+    /// not already so close to the body where it stands (spill beside it).
+    fn drive_blocked(&self, est: &Pose, p: &Pursuit, body: &BodyDrive) -> bool {
+        let Pursuit::Drive { to, .. } = *p else { return false };
+        let offset = est.pos - self.local.pos;
+        let cfg = &self.allowed[self.config];
+        let m = self.recovery_margin.min(body.margin);
+        let m2 = m * m;
+        let here = body_rect(est.pos, est.heading, cfg.half_length, cfg.half_width);
+        let swept = crate::geometry::drive_rect(est.pos, to + offset, cfg.half_length, cfg.half_width);
+        self.segs
+            .iter()
+            .any(|&(_, a, b)| distance2_rect_segment(&swept, a, b) <= m2 && distance2_rect_segment(&here, a, b) > m2)
+    }
+
+    /// Whether the command `p` has been carried out.
+    fn pursuit_done(&self, p: &Pursuit) -> bool {
+        match *p {
+            Pursuit::Transform(c) => self.config == c,
+            Pursuit::Turn { heading: h, .. } => {
+                wrap_angle(h - self.local.heading).abs() <= self.drive_params.heading_tolerance_deg.to_radians() + 1e-3
+                    && !self.moving()
+            }
+            Pursuit::Drive { from, to, .. } => {
+                let d = to - from;
+                let u = if d.norm() > 1e-9 { d * (1.0 / d.norm()) } else { return true };
+                (to - self.local.pos).dot(u) <= self.drive_params.arrive_tolerance + 1e-6
+            }
+        }
+    }
+
+    /// Carries out (or goes on carrying out) the command `p`.
+    fn pursue(&mut self, now: f64, p: Pursuit, out: &mut Vec<Message>) {
+        match p {
+            Pursuit::Transform(c) => self.change_configuration(c, out),
+            Pursuit::Turn { heading: h, .. } => {
+                self.state = if self.moving() { State::Stop } else { State::Turn { heading: h } };
+            }
+            Pursuit::Drive { to, heading, .. } => {
+                self.track_step(now, to, heading);
+            }
+        }
     }
 
     /// With a footprint margin set, what lies within the robot's own footprint (shrunk by

@@ -1,0 +1,98 @@
+//! Sonar mode on the body route (`SonarOptions::body_route`): the main control module
+//! drives the navigator's body route on its sonar memory, and its runs arrive without the
+//! real bodies touching anything, audited on the true poses.
+
+mod common;
+
+use common::{one_gap, GapWall};
+use shapeshift::geometry::{Pose, Vec2};
+use shapeshift::record::Outcome;
+use shapeshift::run::navigator::{Navigator, SenseError};
+use shapeshift::run::oracle::RunOptions;
+use shapeshift::run::sonar::{run_sonar_with, SonarOptions};
+use shapeshift::run::verify::{verify_with, BodyModel};
+use shapeshift::scenario::builtin;
+use shapeshift::scenario::Scenario;
+use shapeshift::sensing::sensors::SensorNoise;
+
+fn body_route(noise: SensorNoise) -> SonarOptions {
+    let mut so = SonarOptions::with_noise(noise);
+    so.body_route = true;
+    so
+}
+
+/// Runs `sc` on the body route with seed `seed` and asserts arrival and a clean audit
+/// with the real bodies on the true poses.
+fn arrives_clean(sc: &Scenario, seed: u64, so: &SonarOptions) {
+    let run = run_sonar_with(sc, &RunOptions { seed, ..Default::default() }, so);
+    let rec = &run.record;
+    assert_eq!(rec.outcome, Outcome::Reached, "{} seed {seed}: {:?}", sc.name, rec.reason);
+    let v = verify_with(sc, rec, BodyModel::Rectangle);
+    assert!(v.is_empty(), "{} seed {seed}: {} violations, first: {}", sc.name, v.len(), v[0]);
+}
+
+#[test]
+fn the_body_route_in_sonar_mode_passes_a_gap_with_the_real_bodies() {
+    // a wall across the world with a 0.9 m gap off the line: d fits, T does not
+    let sc = one_gap(0.9, 2.5, &GapWall::ACROSS);
+    for seed in 0..2 {
+        arrives_clean(&sc, seed, &body_route(SensorNoise::realistic()));
+    }
+}
+
+#[test]
+fn the_body_route_in_sonar_mode_arrives_on_two_gaps() {
+    let sc = builtin::get("two-gaps").unwrap();
+    arrives_clean(&sc, 0, &body_route(SensorNoise::realistic()));
+    arrives_clean(&sc, 1, &body_route(SensorNoise::ideal()));
+}
+
+#[test]
+fn the_body_route_needs_the_body_route_mode_and_plans_with_the_bodies() {
+    let sc = builtin::get("two-gaps").unwrap();
+    let so = body_route(SensorNoise::ideal());
+    assert!(so.uses_body_route(&sc, &RunOptions::default()));
+    assert!(so.plans_bodies(&sc, &RunOptions::default()));
+    let local = RunOptions { route: Some(shapeshift::planning::route::RouteMode::Local), ..Default::default() };
+    assert!(!so.uses_body_route(&sc, &local));
+    assert!(!SonarOptions::default().uses_body_route(&sc, &RunOptions::default()));
+    // the options read back
+    let text = "body_route = true\nroute_margin = 0.12\n";
+    let read = SonarOptions::from_toml(text, "t.toml").unwrap();
+    assert!(read.body_route && read.route_margin == 0.12);
+    assert!(SonarOptions::from_toml("route_margin = -1.0\n", "t.toml").is_err());
+}
+
+/// The navigator's whole-memory entry: what is new is what was not in the last snapshot,
+/// a segment that moves counts as new, a vanished one changes nothing, and bad input is
+/// refused as step_sensed refuses it.
+#[test]
+fn step_memory_takes_a_snapshot_of_the_callers_map() {
+    let sc = one_gap(1.5, 0.0, &GapWall::ACROSS);
+    let mut nav = Navigator::new(&sc, &RunOptions::default()).unwrap();
+    let v = Vec2::new;
+    let mut pose = Pose { pos: sc.start, heading: sc.start_heading };
+    // the wall beside the gap, as a map would hold it
+    let wall = vec![(v(10.0, 0.0), v(10.0, 4.25)), (v(10.0, 5.75), v(10.0, 10.0))];
+    let cmd = nav.step_memory(&pose, 0, &wall).unwrap();
+    assert_eq!(nav.replans(), 1);
+    pose = cmd.next.unwrap();
+    // the same map, and one with a segment gone: no new plan
+    nav.step_memory(&pose, 0, &wall).unwrap();
+    nav.step_memory(&pose, 0, &wall[..1]).unwrap();
+    assert_eq!(nav.replans(), 1);
+    // something new across the way near ahead: planned again
+    let mut blocked = wall.clone();
+    blocked.push((v(3.0, 4.0), v(3.0, 6.0)));
+    nav.step_memory(&pose, 0, &blocked).unwrap();
+    assert_eq!(nav.replans(), 2);
+    // asked to, it plans again on the same map
+    nav.replan();
+    nav.step_memory(&pose, 0, &blocked).unwrap();
+    assert_eq!(nav.replans(), 3);
+    assert_eq!(nav.step_memory(&pose, 0, &[(v(f64::NAN, 0.0), v(1.0, 1.0))]), Err(SenseError::MemoryNotFinite(0)));
+    assert!(matches!(nav.step_memory(&pose, 7, &wall), Err(SenseError::Configuration(7, _))));
+    let local = RunOptions { route: Some(shapeshift::planning::route::RouteMode::Local), ..Default::default() };
+    let mut other = Navigator::new(&sc, &local).unwrap();
+    assert!(matches!(other.step_memory(&pose, 0, &wall), Err(SenseError::NeedsBodyRoute(_))));
+}
