@@ -65,6 +65,9 @@ const SAME_WAY: f64 = 0.5;
 /// The reason an unreachable run gives.
 const UNREACHABLE: &str = "every way to the target the robot has sensed is closed to every allowed configuration";
 
+/// The exact bit patterns of segments' endpoints ([`Navigator::step_memory`]).
+type SegmentKeys = std::collections::HashSet<[u64; 4]>;
+
 /// What the robot does next, from [`Navigator::step`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct Command {
@@ -148,7 +151,7 @@ pub struct Navigator<'s> {
     /// The caller's whole memory at the last [`Navigator::step_memory`]: its segments, and
     /// their endpoints' bit patterns (what is new at the next call is what is not among
     /// them). `None` until that entry is used; then the body route plans on it alone.
-    snapshot: Option<(Vec<(Vec2, Vec2)>, std::collections::HashSet<[u64; 4]>)>,
+    snapshot: Option<(Vec<(Vec2, Vec2)>, SegmentKeys)>,
     /// Plan the body route afresh at the next step ([`Navigator::replan`]).
     replan: bool,
     /// The margin what is new must come within of the path to block it
