@@ -355,15 +355,7 @@ impl<'s> Navigator<'s> {
         config: usize,
         sensed: &[SensedObstacle],
     ) -> Result<Command, SenseError> {
-        if self.body.is_none() {
-            return Err(SenseError::NeedsBodyRoute(self.params.route.mode));
-        }
-        if !(pose.pos.is_finite() && pose.heading.is_finite()) {
-            return Err(SenseError::Pose { x: pose.pos.x, y: pose.pos.y, heading: pose.heading });
-        }
-        if config >= self.allowed.len() {
-            return Err(SenseError::Configuration(config, self.allowed.len()));
-        }
+        self.check_input(pose, config)?;
         self.fresh.clear();
         self.sensed.observe(sensed, &mut self.fresh)?;
         if let Some(end) = self.ended(pose) {
@@ -414,15 +406,7 @@ impl<'s> Navigator<'s> {
     /// assert_eq!(nav.replans(), 1); // nothing new came up after the first plan
     /// ```
     pub fn step_memory(&mut self, pose: &Pose, config: usize, memory: &[(Vec2, Vec2)]) -> Result<Command, SenseError> {
-        if self.body.is_none() {
-            return Err(SenseError::NeedsBodyRoute(self.params.route.mode));
-        }
-        if !(pose.pos.is_finite() && pose.heading.is_finite()) {
-            return Err(SenseError::Pose { x: pose.pos.x, y: pose.pos.y, heading: pose.heading });
-        }
-        if config >= self.allowed.len() {
-            return Err(SenseError::Configuration(config, self.allowed.len()));
-        }
+        self.check_input(pose, config)?;
         if let Some(k) = memory.iter().position(|(a, b)| !(a.is_finite() && b.is_finite())) {
             return Err(SenseError::MemoryNotFinite(k));
         }
@@ -481,6 +465,21 @@ impl<'s> Navigator<'s> {
     /// of what is new does not see).
     pub fn replan(&mut self) {
         self.replan = true;
+    }
+
+    /// The checks of [`Navigator::step_sensed`] and [`Navigator::step_memory`]: the body
+    /// route, a finite pose, an allowed configuration.
+    fn check_input(&self, pose: &Pose, config: usize) -> Result<(), SenseError> {
+        if self.body.is_none() {
+            return Err(SenseError::NeedsBodyRoute(self.params.route.mode));
+        }
+        if !(pose.pos.is_finite() && pose.heading.is_finite()) {
+            return Err(SenseError::Pose { x: pose.pos.x, y: pose.pos.y, heading: pose.heading });
+        }
+        if config >= self.allowed.len() {
+            return Err(SenseError::Configuration(config, self.allowed.len()));
+        }
+        Ok(())
     }
 
     /// What the oracle's visibility field sees from `pose` (one obstacle per world edge in
