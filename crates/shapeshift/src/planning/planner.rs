@@ -595,9 +595,10 @@ impl<'w> Planner<'w> {
         let aim = self.keep_or_switch(pos, r, best_clear);
         self.aim = aim;
         if let Some(w) = aim {
-            let side = to_goal.cross(w - pos).signum();
-            if side != 0.0 {
-                self.side = side;
+            // an aim on the line to the goal keeps the side chosen before
+            let cross = to_goal.cross(w - pos);
+            if cross != 0.0 {
+                self.side = cross.signum();
             }
         }
         aim.unwrap_or(goal)
