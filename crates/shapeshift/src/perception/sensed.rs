@@ -74,11 +74,6 @@ impl ObstacleMemory {
         let known = self.by_id.entry(id).or_default();
         for (p, q) in known.iter_mut() {
             if let Some((lo, hi)) = continuation(*p, *q, a, b) {
-                // a part beyond an end counts only when longer than the line's tolerance:
-                // the same edge seen again, clipped elsewhere, must not grow by rounding
-                // (a sliver at the end of a known edge would block a path that hugs it)
-                let slack = ON_LINE / p.dist(*q).max(ON_LINE);
-                let (lo, hi) = (if lo < -slack { lo } else { 0.0 }, if hi > 1.0 + slack { hi } else { 1.0 });
                 let at = |t: f64| *p + (*q - *p) * t;
                 let (start, end) = (at(lo), at(hi));
                 if lo < 0.0 {
@@ -112,7 +107,8 @@ impl ObstacleMemory {
 }
 
 /// When `a`-`b` lies on the line of `p`-`q` and overlaps or touches it: the hull's ends as
-/// parameters along `p`-`q` (0 at `p`, 1 at `q`).
+/// parameters along `p`-`q` (0 at `p`, 1 at `q`; an end beyond by less than the line's
+/// tolerance stays where it was).
 fn continuation(p: Vec2, q: Vec2, a: Vec2, b: Vec2) -> Option<(f64, f64)> {
     let d = q - p;
     let l2 = d.norm2();
@@ -127,7 +123,11 @@ fn continuation(p: Vec2, q: Vec2, a: Vec2, b: Vec2) -> Option<(f64, f64)> {
     let (ta, tb) = ((a - p).dot(d) / l2, (b - p).dot(d) / l2);
     let (lo, hi) = (ta.min(tb), ta.max(tb));
     let slack = ON_LINE / len;
-    (hi >= -slack && lo <= 1.0 + slack).then_some((lo.min(0.0), hi.max(1.0)))
+    // a part beyond an end counts only when longer than the line's tolerance: the same
+    // edge seen again, clipped elsewhere, must not grow by rounding (a sliver at the end
+    // of a known edge would block a path that hugs it)
+    let overlaps = hi >= -slack && lo <= 1.0 + slack;
+    overlaps.then_some((if lo < -slack { lo } else { 0.0 }, if hi > 1.0 + slack { hi } else { 1.0 }))
 }
 
 #[cfg(test)]

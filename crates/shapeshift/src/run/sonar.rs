@@ -942,12 +942,18 @@ impl<'w> MainControl<'w> {
     fn escape_inputs(&mut self, now: f64) -> (Vec<(Vec2, Vec2)>, Vec<Vec2>) {
         self.gather(now, Some(self.params.escape.memory_radius));
         let offset = self.est.pose().pos - self.local.pos;
-        let trail: Vec<Vec2> = self.trail.iter().map(|&(p, _)| p + offset).collect();
-        // what the robot's body went through is not an obstacle: within the half-width of
-        // the configuration it had there, less 5 cm for the odometry's drift
-        let radii: Vec<f64> = self.trail.iter().map(|&(_, hw)| (hw - 0.05).max(0.0)).collect();
         let segs: Vec<(Vec2, Vec2)> = self.segs.iter().map(|s| (s.1, s.2)).collect();
-        (crate::planning::escape::segments_off_path(&segs, &trail, &radii), trail)
+        self.off_trail(offset, &segs)
+    }
+
+    /// `segs` less what the robot's body went through, which is not an obstacle: within
+    /// the half-width of the configuration it had along each leg of its trail, less 5 cm
+    /// for the odometry's drift; and that trail, both in the estimate's frame (`offset`
+    /// from the local one).
+    fn off_trail(&self, offset: Vec2, segs: &[(Vec2, Vec2)]) -> (Vec<(Vec2, Vec2)>, Vec<Vec2>) {
+        let trail: Vec<Vec2> = self.trail.iter().map(|&(p, _)| p + offset).collect();
+        let radii: Vec<f64> = self.trail.iter().map(|&(_, hw)| (hw - 0.05).max(0.0)).collect();
+        (crate::planning::escape::segments_off_path(segs, &trail, &radii), trail)
     }
 
     /// What the planner is given at time `now`: its coefficients (sonar mode's), the pose
@@ -1444,14 +1450,8 @@ impl<'w> MainControl<'w> {
         body.segments.extend(
             self.segs.iter().filter(|&&(_, a, b)| distance2_rect_segment(&rect, a, b) > f2).map(|&(_, a, b)| (a, b)),
         );
-        // what the robot's body went through is not an obstacle (arcs laid across a
-        // corridor after it went down it would close the way back): within the half-width
-        // of the configuration it had along each leg of its trail, less 5 cm for the drift
-        let trail: Vec<Vec2> = self.trail.iter().map(|&(p, _)| p + offset).collect();
-        let radii: Vec<f64> = self.trail.iter().map(|&(_, hw)| (hw - 0.05).max(0.0)).collect();
-        if !trail.is_empty() {
-            body.segments = crate::planning::escape::segments_off_path(&body.segments, &trail, &radii);
-        }
+        // arcs laid across a corridor after the robot went down it would close the way back
+        body.segments = self.off_trail(offset, &body.segments).0;
         // the planner's view again (turns_clear, scans)
         self.gather(now, None);
     }
