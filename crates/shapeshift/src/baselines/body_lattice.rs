@@ -218,6 +218,11 @@ impl<'a> DiscDistance<'a> {
         if self.search.is_closed(k) {
             return self.search.cost(k);
         }
+        // a point the disc does not fit at is never settled: say so before the search
+        // goes through every point it can reach to find that out
+        if !self.free(k as usize, self.point(i as i64, j as i64)) {
+            return NO_PATH;
+        }
         // resumed: settle points until `k` is, the search out of `self` while it runs; it
         // heads for the forward search's start (Silver's reverse resumable A*), so it
         // settles the points between the goal and the start before the rest
@@ -346,6 +351,10 @@ mod tests {
         let (start, goal) = (Vec2::new(2.0, 2.0), Vec2::new(8.0, 2.0));
         let cost = |len: f64| (len * 1e6).round() as u64;
         let mut d = DiscDistance::new(&world, &lat, start, 0.1, 0.3, goal, 0.05, cost).unwrap();
+        // a point inside the wall is answered without settling the points the disc can reach
+        assert_eq!(d.get(30, 5), NO_PATH);
+        let settled = |d: &DiscDistance| (0..(d.nx * d.ny) as u32).filter(|&k| d.search.is_closed(k)).count();
+        assert_eq!(settled(&d), 0);
         let at_start = d.get(0, 0) as f64 / 1e6;
         // over the wall's top: no shorter than by its corners, no longer than by points
         // 0.3 m above them, give or take the lattice's direction error and spacing
