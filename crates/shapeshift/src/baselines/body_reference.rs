@@ -53,7 +53,7 @@
 //! [`body_path`] gives the same steps with the search's figures, or why it failed.
 
 use super::body_lattice::{DiscDistance, Lattice, NO_PATH};
-use super::body_search::Astar;
+use super::body_search::{Astar, Blocks};
 use crate::baselines::reference::Objective;
 use crate::geometry::{drive_rect, wrap_angle, Aabb, Pose, Vec2};
 use crate::record::{Outcome, RunRecord, Step};
@@ -288,7 +288,12 @@ impl Geo<'_> {
     }
 
     fn pos(&self, n: &Node) -> Vec2 {
-        self.start + Vec2::new(n.i as f64, n.j as f64) * self.spacing
+        self.point(n.i, n.j)
+    }
+
+    /// The lattice point (`i`, `j`) (offsets from the start).
+    fn point(&self, i: i32, j: i32) -> Vec2 {
+        self.start + Vec2::new(i as f64, j as f64) * self.spacing
     }
 
     /// How many axes a state may have: the lattice's, or twice as many (each facing)
@@ -342,11 +347,23 @@ impl Geo<'_> {
 
     /// The search over the lattice points inside `bounds`.
     fn astar(&self, bounds: Aabb) -> Astar<Node> {
+        let (i0, i1, j0, j1) = self.range(bounds);
+        Astar::new(i0, i1, j0, j1, self.slots())
+    }
+
+    /// The checks' memo over the lattice points inside `bounds`.
+    fn memo(&self, bounds: Aabb) -> Blocks<u8> {
+        let (i0, i1, j0, j1) = self.range(bounds);
+        Blocks::new(i0, i1, j0, j1, self.lat.axes.len() * self.cfgs.len(), 0)
+    }
+
+    /// The lattice offsets of the points inside `bounds` (and the start's).
+    fn range(&self, bounds: Aabb) -> (i64, i64, i64, i64) {
         let lo = |v: f64, o: f64| ((v - o) / self.spacing).ceil() as i64;
         let hi = |v: f64, o: f64| ((v - o) / self.spacing).floor() as i64;
         let (i0, i1) = (lo(bounds.min.x, self.start.x), hi(bounds.max.x, self.start.x));
         let (j0, j1) = (lo(bounds.min.y, self.start.y), hi(bounds.max.y, self.start.y));
-        Astar::new(i0.min(0), i1.max(0), j0.min(0), j1.max(0), self.slots())
+        (i0.min(0), i1.max(0), j0.min(0), j1.max(0))
     }
 
     /// States per lattice point: every axis and the three special values, per configuration.
@@ -410,16 +427,90 @@ impl IntoIterator for Succ {
     }
 }
 
-/// What the search changes: the clearance queries' scratch space and the budget.
+/// What the search changes: the clearance queries' scratch space, what they found, and
+/// the budget.
 struct Mover<'a> {
     bc: BodyClearance<'a>,
+    /// Per lattice point, axis (either facing) and configuration, the bits of [`Check`]:
+    /// the states that share a sweep (both facings, both ends of a drive, both ways of a
+    /// turn) share its check.
+    memo: Blocks<u8>,
     expanded: usize,
     max_expansions: usize,
     deadline: Option<Instant>,
     stopped: Option<String>,
 }
 
+/// A move's check kept in [`Mover::memo`]: a bit for whether it was made and one for
+/// whether it was clear.
+#[derive(Clone, Copy)]
+enum Check {
+    /// The turn from the axis to the next one counter-clockwise.
+    Turn = 1,
+    /// The drive from the point one step along the axis.
+    Drive = 4,
+    /// The body standing along the axis.
+    Stand = 16,
+}
+
 impl Mover<'_> {
+    /// The check `check` of the body `cfg` at lattice point (`i`, `j`) along `axis` (of
+    /// the lattice's, not facing), made by `test` the first time it is asked for.
+    #[allow(clippy::too_many_arguments)]
+    fn checked(
+        &mut self,
+        g: &Geo,
+        (i, j): (i32, i32),
+        axis: usize,
+        cfg: usize,
+        check: Check,
+        test: impl FnOnce(&mut BodyClearance) -> bool,
+    ) -> bool {
+        let slot = cfg * g.lat.axes.len() + axis;
+        let (made, clear) = (check as u8, 2 * check as u8);
+        let bits = *self.memo.get_mut(i, j, slot);
+        if bits & made != 0 {
+            return bits & clear != 0;
+        }
+        let ok = test(&mut self.bc);
+        *self.memo.get_mut(i, j, slot) |= made | if ok { clear } else { 0 };
+        ok
+    }
+
+    /// Whether the body `cfg` drives clear between lattice point `from` and the next one
+    /// along `axis` in the direction `(di, dj)` (the axis's step or its opposite).
+    fn drive_clear(&mut self, g: &Geo, from: (i32, i32), (di, dj): (i32, i32), axis: usize, cfg: usize) -> bool {
+        let (x, y) = g.lat.axes[axis];
+        // the sweep is checked from the end it leaves along the axis's own direction
+        let lo = if (di, dj) == (x, y) { from } else { (from.0 + di, from.1 + dj) };
+        let body = g.cfgs[cfg];
+        let (a, b) = (g.point(lo.0, lo.1), g.point(lo.0 + x, lo.1 + y));
+        self.checked(g, lo, axis, cfg, Check::Drive, |bc| {
+            bc.clear(&drive_rect(a, b, body.half_length, body.half_width), g.margin)
+        })
+    }
+
+    /// Whether the body `cfg` at lattice point `at` turns clear between `axis` and its
+    /// neighbour counter-clockwise (`up`) or clockwise.
+    fn turn_clear(&mut self, g: &Geo, at: (i32, i32), axis: usize, up: bool, cfg: usize) -> bool {
+        let k = g.lat.axes.len();
+        // the sweep is checked counter-clockwise from the lower axis of the two
+        let lo = if up { axis } else { (axis + k - 1) % k };
+        let (_, delta) = g.lat.turn(lo, true);
+        let (p, h, body) = (g.point(at.0, at.1), g.lat.angle[lo], g.cfgs[cfg]);
+        self.checked(g, at, lo, cfg, Check::Turn, |bc| {
+            bc.turn_clear(p, h, h + delta, body.half_length, body.half_width, g.margin)
+        })
+    }
+
+    /// Whether the body `cfg` stands clear at lattice point `at` along `axis`.
+    fn stand_clear(&mut self, g: &Geo, at: (i32, i32), axis: usize, cfg: usize) -> bool {
+        let (p, h, body) = (g.point(at.0, at.1), g.lat.angle[axis], g.cfgs[cfg]);
+        self.checked(g, at, axis, cfg, Check::Stand, |bc| {
+            bc.stands_clear(p, h, body.half_length, body.half_width, g.margin)
+        })
+    }
+
     /// Whether the budget allows one more expansion.
     fn charge(&mut self) -> bool {
         if self.stopped.is_some() {
@@ -464,22 +555,29 @@ impl Mover<'_> {
                 if !g.hopeful(i, j) {
                     continue;
                 }
-                let r = drive_rect(p, g.pos(&next), cfg.half_length, cfg.half_width);
-                if self.bc.clear(&r, g.margin) {
+                if self.drive_clear(g, (n.i, n.j), (sign * di, sign * dj), a % g.lat.axes.len(), c) {
                     let len = g.lat.len[a % g.lat.axes.len()] * g.spacing;
                     let cost = g.drive_cost(len, c);
                     out.push(next, if back == 1.0 { cost } else { (cost as f64 * back).min(1e18) as u64 });
                 }
             }
             for up in [true, false] {
-                let (b, delta) = g.turn(a, up);
-                if self.bc.turn_clear(p, h, h + delta, cfg.half_length, cfg.half_width, g.margin) {
+                let (b, _) = g.turn(a, up);
+                if self.turn_clear(g, (n.i, n.j), a % g.lat.axes.len(), up, c) {
                     out.push(Node { axis: b as u8, ..*n }, g.turn);
                 }
             }
         }
         for (k, other) in g.cfgs.iter().enumerate() {
-            if k != c && self.bc.stands_clear(p, h, other.half_length, other.half_width, g.margin) {
+            if k == c {
+                continue;
+            }
+            let clear = if n.axis == START {
+                self.bc.stands_clear(p, h, other.half_length, other.half_width, g.margin)
+            } else {
+                self.stand_clear(g, (n.i, n.j), n.axis as usize % g.lat.axes.len(), k)
+            };
+            if clear {
                 out.push(Node { cfg: k as u8, ..*n }, g.transform);
             }
         }
@@ -687,6 +785,7 @@ pub fn search(task: &BodyTask, opts: &BodyReferenceOptions) -> Result<BodyPath, 
     let g = prepare(task, opts)?;
     let mut mv = Mover {
         bc: BodyClearance::new(task.world),
+        memo: g.memo(task.world.bounds),
         expanded: 0,
         max_expansions: opts.max_expansions,
         deadline: opts
