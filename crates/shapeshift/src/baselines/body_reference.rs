@@ -400,33 +400,6 @@ impl Geo<'_> {
     }
 }
 
-/// The successors of one state: a fixed array (no allocation per expansion).
-struct Succ {
-    items: [(Node, u64); 2 * MAX_CONFIGS + 8],
-    n: usize,
-}
-
-impl Succ {
-    fn new() -> Succ {
-        Succ { items: [(Node { i: 0, j: 0, axis: 0, cfg: 0 }, 0); 2 * MAX_CONFIGS + 8], n: 0 }
-    }
-    fn push(&mut self, node: Node, cost: u64) {
-        if let Some(slot) = self.items.get_mut(self.n) {
-            *slot = (node, cost);
-            self.n += 1;
-        }
-    }
-}
-
-impl IntoIterator for Succ {
-    type Item = (Node, u64);
-    type IntoIter = std::iter::Take<std::array::IntoIter<(Node, u64), { 2 * MAX_CONFIGS + 8 }>>;
-    fn into_iter(self) -> Self::IntoIter {
-        let n = self.n;
-        self.items.into_iter().take(n)
-    }
-}
-
 /// What the search changes: the clearance queries' scratch space, what they found, and
 /// the budget.
 struct Mover<'a> {
@@ -531,10 +504,9 @@ impl Mover<'_> {
     }
 
     /// The successors of `n`.
-    fn successors(&mut self, g: &Geo, n: &Node) -> Succ {
-        let mut out = Succ::new();
+    fn successors(&mut self, g: &Geo, n: &Node, out: &mut Vec<(Node, u64)>) {
         if n.axis == GOAL_DRIVE || n.axis == GOAL_STOP || !self.charge() {
-            return out;
+            return;
         }
         let (p, h, c) = (g.pos(n), g.heading(n), n.cfg as usize);
         let cfg = g.cfgs[c];
@@ -542,7 +514,7 @@ impl Mover<'_> {
             for a in 0..g.axes() {
                 let delta = g.rotation_to(a, h);
                 if self.bc.turn_clear(p, h, h + delta, cfg.half_length, cfg.half_width, g.margin) {
-                    out.push(Node { axis: a as u8, ..*n }, if delta.abs() > 1e-12 { g.turn } else { 0 });
+                    out.push((Node { axis: a as u8, ..*n }, if delta.abs() > 1e-12 { g.turn } else { 0 }));
                 }
             }
         } else {
@@ -558,13 +530,13 @@ impl Mover<'_> {
                 if self.drive_clear(g, (n.i, n.j), (sign * di, sign * dj), a % g.lat.axes.len(), c) {
                     let len = g.lat.len[a % g.lat.axes.len()] * g.spacing;
                     let cost = g.drive_cost(len, c);
-                    out.push(next, if back == 1.0 { cost } else { (cost as f64 * back).min(1e18) as u64 });
+                    out.push((next, if back == 1.0 { cost } else { (cost as f64 * back).min(1e18) as u64 }));
                 }
             }
             for up in [true, false] {
                 let (b, _) = g.turn(a, up);
                 if self.turn_clear(g, (n.i, n.j), a % g.lat.axes.len(), up, c) {
-                    out.push(Node { axis: b as u8, ..*n }, g.turn);
+                    out.push((Node { axis: b as u8, ..*n }, g.turn));
                 }
             }
         }
@@ -578,13 +550,12 @@ impl Mover<'_> {
                 self.stand_clear(g, (n.i, n.j), n.axis as usize % g.lat.axes.len(), k)
             };
             if clear {
-                out.push(Node { cfg: k as u8, ..*n }, g.transform);
+                out.push((Node { cfg: k as u8, ..*n }, g.transform));
             }
         }
         if let Some(fin) = self.finish(g, p, h, c) {
-            out.push(fin.0, fin.1);
+            out.push(fin);
         }
-        out
     }
 
     /// The move onto the goal from `p` (heading `h`, configuration `c`) within the
@@ -814,7 +785,7 @@ pub fn search(task: &BodyTask, opts: &BodyReferenceOptions) -> Result<BodyPath, 
     let found = astar.run(
         start,
         |n| g.locate(n),
-        |n, out| out.extend(mv.successors(&g, n)),
+        |n, out| mv.successors(&g, n, out),
         |n| weigh(g.heuristic(n), weight),
         |n| n.axis == GOAL_DRIVE || n.axis == GOAL_STOP,
     );
