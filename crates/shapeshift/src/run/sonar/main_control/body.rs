@@ -1,0 +1,277 @@
+//! The body route: the navigator's commands on the whole memory, carried out, and their fallbacks.
+
+use super::{MainControl, MainEvent, State};
+use crate::geometry::{body_rect, distance2_rect_segment, wrap_angle, Pose, Vec2};
+use crate::record::Outcome;
+use crate::run::navigator::{Command, Navigator};
+use crate::sensing::can::Message;
+use std::f64::consts::FRAC_PI_2;
+
+#[cfg(doc)]
+use super::super::SonarOptions;
+
+/// The body route's part of the main control module: the navigator and what it said.
+pub(super) struct BodyDrive<'w> {
+    pub(super) nav: Navigator<'w>,
+    /// See [`SonarOptions::route_margin`].
+    pub(super) margin: f64,
+    /// The navigator's command being carried out (it hands each out once).
+    pub(super) pursuit: Option<Pursuit>,
+    /// The last pose the navigator handed out (estimate's frame).
+    pub(super) last: Option<Pose>,
+    /// Until the robot has travelled this far, the route plans on the memory's recent
+    /// hits only (a way it found closed by what it saw earlier), metres.
+    pub(super) short_memory_until: f64,
+    /// Until the robot has travelled this far, the route keeps only the recovery margin
+    /// (no path kept the full one), metres.
+    pub(super) low_margin_until: f64,
+    /// Plans in a row that found no path (each episode looks around once).
+    pub(super) failures: usize,
+    /// Scratch: the memory's obstacles handed to the navigator.
+    pub(super) segments: Vec<(Vec2, Vec2)>,
+}
+
+/// A command of the navigator being carried out.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Pursuit {
+    /// Change to this configuration, standing.
+    Transform(usize),
+    /// Turn in place to this heading (local frame), then look (`look`: the turn was more
+    /// than [`SonarOptions::look_turn_deg`]; the rangers face a new way).
+    Turn { heading: f64, look: bool },
+    /// Drive straight from `from` to `to` (local frame), arriving with `heading`.
+    Drive { from: Vec2, to: Vec2, heading: f64 },
+}
+
+/// The body route's search gives up after this many states (a plan on the sonar memory's
+/// many small openings can otherwise take seconds).
+pub(super) const BODY_EXPANSIONS: usize = 400_000;
+/// The body route's heuristic weight (weighted A*: paths at most this much longer than
+/// the lattice's shortest, found expanding far fewer states).
+pub(super) const BODY_HEURISTIC_WEIGHT: f64 = 1.0;
+
+/// After this many plans in a row without a path, the body route gives up.
+const BODY_FAILURES: usize = 6;
+/// How far the robot travels on a fallback (recent hits only, the recovery margin) before
+/// the route plans on the whole memory with its full margin again, metres.
+const FALLBACK_TRAVEL: f64 = 2.0;
+
+impl<'w> MainControl<'w> {
+    /// One planning step on the body route: the memory brought up to date, the command
+    /// being carried out continued until done, else the navigator asked for the next one
+    /// on the whole memory, and its answer turned into the next state (a change of
+    /// configuration, a turn in place, a tracked drive, the end). When no path keeps the
+    /// margin through what the memory holds, the route tries the memory's recent hits
+    /// only, then the recovery margin, then the robot looks around and plans again; it
+    /// gives up after [`BODY_FAILURES`] plans in a row so.
+    pub(super) fn plan_body(&mut self, now: f64, out: &mut Vec<Message>) {
+        let est = self.est.pose();
+        let offset = est.pos - self.local.pos;
+        self.clear_footprint(now);
+        self.gather(now, None);
+        self.plans += 1;
+        self.events.push(MainEvent::Planned { config: self.config, estimate: est });
+        if self.plans > self.max_steps {
+            self.finish(Outcome::Timeout);
+            return;
+        }
+        self.extend_trail(self.local.pos);
+        let Some(mut body) = self.body.take() else { return };
+        match body.pursuit {
+            Some(p) if !self.pursuit_done(&p) => {
+                if self.drive_blocked(&est, &p, &body) {
+                    // what the rangers report now lies across the rest of the drive
+                    body.pursuit = None;
+                    body.nav.replan();
+                    self.state = State::Stop;
+                } else {
+                    self.pursue(now, p, out);
+                }
+                self.body = Some(body);
+                return;
+            }
+            Some(Pursuit::Turn { heading, look: true }) => {
+                // turned to a new way: the front rangers look along it first
+                body.pursuit = Some(Pursuit::Turn { heading, look: false });
+                self.state = State::Look { until: now + self.look_time };
+                self.body = Some(body);
+                return;
+            }
+            _ => body.pursuit = None,
+        }
+        let cmd = self.next_command(now, &est, &mut body);
+        match cmd.outcome {
+            Some(Outcome::Reached) => {
+                if self.moving() {
+                    self.state = State::Stop;
+                } else {
+                    self.finish(Outcome::Reached);
+                }
+            }
+            Some(Outcome::Timeout) => self.finish(Outcome::Timeout),
+            Some(o) => {
+                body.failures += 1;
+                if body.failures >= BODY_FAILURES {
+                    self.finish(o);
+                } else if self.moving() {
+                    self.state = State::Stop;
+                } else {
+                    // look around (the rangers fill holes and clear phantoms), then plan again
+                    let h = est.heading;
+                    let quarters = [1.0, 2.0, 3.0, 4.0].map(|k| h + k * FRAC_PI_2);
+                    self.state = if self.turns_clear(&quarters) {
+                        State::LookAround { turned: 0.0, last_heading: self.local.heading }
+                    } else {
+                        State::Look { until: now + 2.0 * self.look_time.max(self.params.dt) }
+                    };
+                }
+            }
+            None => {
+                body.failures = 0;
+                let from = body.last.unwrap_or(est);
+                let pursuit = match (cmd.transform, cmd.next) {
+                    (Some(c), _) => Some(Pursuit::Transform(c)),
+                    (None, Some(next)) if next.pos.dist(from.pos) < 1e-6 => {
+                        let heading = wrap_angle(self.local.heading + (next.heading - est.heading));
+                        let look = wrap_angle(heading - self.local.heading).abs() > self.look_turn;
+                        Some(Pursuit::Turn { heading, look })
+                    }
+                    (None, Some(next)) => {
+                        Some(Pursuit::Drive { from: self.local.pos, to: next.pos - offset, heading: next.heading })
+                    }
+                    (None, None) => None,
+                };
+                if let Some(next) = cmd.next {
+                    body.last = Some(next);
+                }
+                body.pursuit = pursuit;
+                match pursuit {
+                    Some(p) => self.pursue(now, p, out),
+                    None => self.state = State::Look { until: now + self.params.dt },
+                }
+            }
+        }
+        self.body = Some(body);
+    }
+
+    /// The navigator's next command on the memory, with the fallbacks of
+    /// [`MainControl::plan_body`] when it finds no path.
+    fn next_command(&mut self, now: f64, est: &Pose, body: &mut BodyDrive) -> Command {
+        let floor = self.recovery_margin.min(body.margin);
+        if self.travelled >= body.low_margin_until && body.nav.margin() < body.margin {
+            // back to the full margin once clear of where it could not be kept
+            if self.clearance_at(est, body) >= body.margin + 0.005 {
+                body.nav.set_margin(body.margin);
+                body.nav.replan();
+            }
+        }
+        if self.travelled >= body.short_memory_until && body.short_memory_until.is_finite() {
+            body.short_memory_until = f64::NEG_INFINITY;
+            body.nav.replan();
+        }
+        let mut tries = 0;
+        loop {
+            let recall = self.travelled >= body.short_memory_until;
+            self.memory_snapshot(now, recall, est, floor, body);
+            // where the robot stands closer than the margin (spill beside it, drift), the
+            // route keeps what it has there, down to the recovery margin
+            let here = self.clearance_at(est, body);
+            if here < body.nav.margin() + 0.005 {
+                body.nav.set_margin((here - 0.005).clamp(floor, body.margin));
+                body.low_margin_until = body.low_margin_until.max(self.travelled + 0.3);
+            }
+            let cfg = self.config;
+            // the memory's points and the estimate are finite and the configuration is an
+            // allowed one; were they not, the robot would stop
+            let stop = Command { transform: None, next: None, outcome: Some(Outcome::Stuck) };
+            let cmd = body.nav.step_memory(est, cfg, &body.segments).unwrap_or(stop);
+            let failed = matches!(cmd.outcome, Some(Outcome::Unreachable | Outcome::Stuck));
+            if !failed || tries >= 2 {
+                return cmd;
+            }
+            tries += 1;
+            if recall {
+                // a way closed by what the robot saw a while ago: plan on what it sees now
+                body.short_memory_until = self.travelled + FALLBACK_TRAVEL;
+            } else if body.nav.margin() > floor {
+                body.nav.set_margin(floor);
+                body.low_margin_until = self.travelled + FALLBACK_TRAVEL;
+            } else {
+                return cmd;
+            }
+        }
+    }
+
+    /// The whole memory's obstacles (recalled over `recall_lifetime` with `recall`, else
+    /// its recent hits only), world coordinates, into `body.segments`, less those within
+    /// `floor` of the body where the robot stands (it is there: spill or drift).
+    fn memory_snapshot(&mut self, now: f64, recall: bool, est: &Pose, floor: f64, body: &mut BodyDrive) {
+        let offset = est.pos - self.local.pos;
+        let region = self.world.bounds.inflated(1.0);
+        self.segs.clear();
+        self.memory.segments(now, &region, offset, recall, &mut self.segs);
+        let cfg = &self.allowed[self.config];
+        let rect = body_rect(est.pos, est.heading, cfg.half_length, cfg.half_width);
+        let f2 = floor * floor;
+        body.segments.clear();
+        body.segments.extend(
+            self.segs.iter().filter(|&&(_, a, b)| distance2_rect_segment(&rect, a, b) > f2).map(|&(_, a, b)| (a, b)),
+        );
+        // arcs laid across a corridor after the robot went down it would close the way back
+        body.segments = self.off_trail(offset, &body.segments).0;
+        // the planner's view again (turns_clear, scans)
+        self.gather(now, None);
+    }
+
+    /// The body's clearance from `body.segments` where the robot stands, metres.
+    fn clearance_at(&self, est: &Pose, body: &BodyDrive) -> f64 {
+        let cfg = &self.allowed[self.config];
+        let rect = body_rect(est.pos, est.heading, cfg.half_length, cfg.half_width);
+        body.segments.iter().map(|&(a, b)| distance2_rect_segment(&rect, a, b)).fold(f64::INFINITY, f64::min).sqrt()
+    }
+
+    /// Whether the rest of the drive `p` (from the estimate `est`) comes within the
+    /// recovery margin of what the memory holds in the visibility field now, where that is
+    /// not already so close to the body where it stands (spill beside it).
+    fn drive_blocked(&self, est: &Pose, p: &Pursuit, body: &BodyDrive) -> bool {
+        let Pursuit::Drive { to, .. } = *p else { return false };
+        let offset = est.pos - self.local.pos;
+        let cfg = &self.allowed[self.config];
+        let m = self.recovery_margin.min(body.margin);
+        let m2 = m * m;
+        let here = body_rect(est.pos, est.heading, cfg.half_length, cfg.half_width);
+        let swept = crate::geometry::drive_rect(est.pos, to + offset, cfg.half_length, cfg.half_width);
+        self.segs
+            .iter()
+            .any(|&(_, a, b)| distance2_rect_segment(&swept, a, b) <= m2 && distance2_rect_segment(&here, a, b) > m2)
+    }
+
+    /// Whether the command `p` has been carried out.
+    fn pursuit_done(&self, p: &Pursuit) -> bool {
+        match *p {
+            Pursuit::Transform(c) => self.config == c,
+            Pursuit::Turn { heading: h, .. } => {
+                wrap_angle(h - self.local.heading).abs() <= self.drive_params.heading_tolerance_deg.to_radians() + 1e-3
+                    && !self.moving()
+            }
+            Pursuit::Drive { from, to, .. } => {
+                let d = to - from;
+                let u = if d.norm() > 1e-9 { d * (1.0 / d.norm()) } else { return true };
+                (to - self.local.pos).dot(u) <= self.drive_params.arrive_tolerance + 1e-6
+            }
+        }
+    }
+
+    /// Carries out (or goes on carrying out) the command `p`.
+    fn pursue(&mut self, now: f64, p: Pursuit, out: &mut Vec<Message>) {
+        match p {
+            Pursuit::Transform(c) => self.change_configuration(c, out),
+            Pursuit::Turn { heading: h, .. } => {
+                self.state = if self.moving() { State::Stop } else { State::Turn { heading: h } };
+            }
+            Pursuit::Drive { to, heading, .. } => {
+                self.track_step(now, to, heading);
+            }
+        }
+    }
+}
