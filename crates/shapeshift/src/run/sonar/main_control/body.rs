@@ -1,9 +1,12 @@
 //! The body route: the navigator's commands on the whole memory, carried out, and their fallbacks.
 
 use super::{MainControl, MainEvent, State};
+use crate::baselines::body_reference::BodyReferenceOptions;
 use crate::geometry::{body_rect, distance2_rect_segment, wrap_angle, Pose, Vec2};
 use crate::record::Outcome;
 use crate::run::navigator::{Command, Navigator};
+use crate::run::oracle::RunOptions;
+use crate::scenario::Scenario;
 use crate::sensing::can::Message;
 use std::f64::consts::FRAC_PI_2;
 
@@ -12,28 +15,28 @@ use super::super::SonarOptions;
 
 /// The body route's part of the main control module: the navigator and what it said.
 pub(super) struct BodyDrive<'w> {
-    pub(super) nav: Navigator<'w>,
+    nav: Navigator<'w>,
     /// See [`SonarOptions::route_margin`].
-    pub(super) margin: f64,
+    margin: f64,
     /// The navigator's command being carried out (it hands each out once).
-    pub(super) pursuit: Option<Pursuit>,
+    pursuit: Option<Pursuit>,
     /// The last pose the navigator handed out (estimate's frame).
-    pub(super) last: Option<Pose>,
+    last: Option<Pose>,
     /// Until the robot has travelled this far, the route plans on the memory's recent
     /// hits only (a way it found closed by what it saw earlier), metres.
-    pub(super) short_memory_until: f64,
+    short_memory_until: f64,
     /// Until the robot has travelled this far, the route keeps only the recovery margin
     /// (no path kept the full one), metres.
-    pub(super) low_margin_until: f64,
+    low_margin_until: f64,
     /// Plans in a row that found no path (each episode looks around once).
-    pub(super) failures: usize,
+    failures: usize,
     /// Scratch: the memory's obstacles handed to the navigator.
-    pub(super) segments: Vec<(Vec2, Vec2)>,
+    segments: Vec<(Vec2, Vec2)>,
 }
 
 /// A command of the navigator being carried out.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(super) enum Pursuit {
+enum Pursuit {
     /// Change to this configuration, standing.
     Transform(usize),
     /// Turn in place to this heading (local frame), then look (`look`: the turn was more
@@ -45,16 +48,45 @@ pub(super) enum Pursuit {
 
 /// The body route's search gives up after this many states (a plan on the sonar memory's
 /// many small openings can otherwise take seconds).
-pub(super) const BODY_EXPANSIONS: usize = 400_000;
+const BODY_EXPANSIONS: usize = 400_000;
 /// The body route's heuristic weight (weighted A*: paths at most this much longer than
 /// the lattice's shortest, found expanding far fewer states).
-pub(super) const BODY_HEURISTIC_WEIGHT: f64 = 1.0;
+const BODY_HEURISTIC_WEIGHT: f64 = 1.0;
 
 /// After this many plans in a row without a path, the body route gives up.
 const BODY_FAILURES: usize = 6;
 /// How far the robot travels on a fallback (recent hits only, the recovery margin) before
 /// the route plans on the whole memory with its full margin again, metres.
 const FALLBACK_TRAVEL: f64 = 2.0;
+
+impl<'w> BodyDrive<'w> {
+    /// The body route of a run on `scenario` with `opts`, before its first plan: the
+    /// navigator, keeping `margin` ([`SonarOptions::route_margin`]) and searching with
+    /// [`BODY_EXPANSIONS`] and [`BODY_HEURISTIC_WEIGHT`].
+    pub(super) fn new(scenario: &'w Scenario, opts: &RunOptions, margin: f64) -> Self {
+        let nav_opts = RunOptions { max_steps: Some(usize::MAX / 2), ..opts.clone() };
+        let mut nav = Navigator::new(scenario, &nav_opts).expect("the scenario was validated");
+        nav.set_margin(margin);
+        // the memory's obstacles move by centimetres from plan to plan: only what
+        // comes within half the margin of the path blocks it
+        nav.set_check_margin(Some(0.5 * margin));
+        nav.set_body_search(BodyReferenceOptions {
+            max_expansions: BODY_EXPANSIONS,
+            heuristic_weight: BODY_HEURISTIC_WEIGHT,
+            ..BodyReferenceOptions::default()
+        });
+        BodyDrive {
+            nav,
+            margin,
+            pursuit: None,
+            last: None,
+            short_memory_until: f64::NEG_INFINITY,
+            low_margin_until: f64::NEG_INFINITY,
+            failures: 0,
+            segments: Vec::new(),
+        }
+    }
+}
 
 impl<'w> MainControl<'w> {
     /// One planning step on the body route: the memory brought up to date, the command

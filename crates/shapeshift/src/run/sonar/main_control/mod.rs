@@ -5,14 +5,12 @@ mod field;
 
 use super::node;
 use super::options::{sensing_body, SonarOptions, MEMORY_MARGIN};
-use crate::baselines::body_reference::BodyReferenceOptions;
 use crate::geometry::{body_rect, distance2_rect_segment, turn_clears, wrap_angle, Aabb, OrientedRect, Pose, Vec2};
 use crate::perception::SonarMemory;
 use crate::planning::escape::{EscapeFollow, Memory, TrapDetector};
 use crate::planning::params::PlannerParams;
 use crate::planning::planner::Planner;
 use crate::record::{Escape, Outcome};
-use crate::run::navigator::Navigator;
 use crate::run::oracle::RunOptions;
 use crate::scenario::Scenario;
 use crate::sensing::can::{decode, CanFrame, Message};
@@ -22,7 +20,7 @@ use crate::sensing::drive::{
 use crate::sensing::sensors::{sonar_mounts, Mount, PoseEstimator, SONAR_COUNT};
 use crate::world::robot::Configuration;
 use crate::world::World;
-use body::{BodyDrive, BODY_EXPANSIONS, BODY_HEURISTIC_WEIGHT};
+use body::BodyDrive;
 use field::PATH_BACK;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -166,6 +164,46 @@ pub const ACTIVITIES: usize = 7;
 pub const ACTIVITY_NAMES: [&str; ACTIVITIES] =
     ["driving", "turning", "looking", "braking", "looking around", "transforming", "other"];
 
+/// The planner's coefficients in sonar mode: the scenario's, with the run's choices of
+/// escape and GA, the margins raised to sonar mode's ([`SonarOptions::safety_margin`],
+/// [`SonarOptions::widen_margin`]) and the visibility field made a square
+/// ([`SonarOptions::field`]).
+fn sonar_params(scenario: &Scenario, opts: &RunOptions, so: &SonarOptions) -> PlannerParams {
+    let mut params = scenario.params.clone();
+    if let Some(e) = opts.escape {
+        params.escape.enabled = e;
+    }
+    if let Some(m) = opts.ga {
+        params.escape.ga.mode = m;
+    }
+    params.safety_margin = params.safety_margin.max(so.safety_margin);
+    params.widen_margin = params.widen_margin.max(so.widen_margin);
+    if let Some(f) = so.field {
+        params.field_length = f;
+        params.field_width = f;
+        params.field_rear = 0.5 * f;
+    }
+    params
+}
+
+/// The field step's planner on `params` for the configurations `allowed`, with sonar
+/// mode's recovery margin, gap allowance and turn weight, planning with the real bodies
+/// when the run does ([`SonarOptions::plans_bodies`]).
+fn sonar_planner<'w>(
+    scenario: &'w Scenario,
+    opts: &RunOptions,
+    so: &SonarOptions,
+    params: &PlannerParams,
+    allowed: &[Configuration],
+) -> Planner<'w> {
+    let mut planner = Planner::new(&scenario.world, params, allowed, scenario.goal);
+    planner.set_recovery(Some(so.recovery_margin));
+    planner.set_bodies(so.plans_bodies(scenario, opts));
+    planner.set_gap_allowance(so.gap_allowance);
+    planner.set_turn_weight(so.turn_weight);
+    planner
+}
+
 impl<'w> MainControl<'w> {
     /// The main control module of a robot starting at the scenario's start, knowing the
     /// arena's bounds (`world.bounds`; the obstacles are never read), its own geometry and
@@ -176,26 +214,9 @@ impl<'w> MainControl<'w> {
             .iter()
             .map(|c| scenario.robot.configurations.iter().position(|r| r.name == c.name).unwrap() as u8)
             .collect();
-        let mut params = scenario.params.clone();
-        if let Some(e) = opts.escape {
-            params.escape.enabled = e;
-        }
-        if let Some(m) = opts.ga {
-            params.escape.ga.mode = m;
-        }
-        params.safety_margin = params.safety_margin.max(so.safety_margin);
-        params.widen_margin = params.widen_margin.max(so.widen_margin);
-        if let Some(f) = so.field {
-            params.field_length = f;
-            params.field_width = f;
-            params.field_rear = 0.5 * f;
-        }
+        let params = sonar_params(scenario, opts, so);
         let world = &scenario.world;
-        let mut planner = Planner::new(world, &params, &allowed, scenario.goal);
-        planner.set_recovery(Some(so.recovery_margin));
-        planner.set_bodies(so.plans_bodies(scenario, opts));
-        planner.set_gap_allowance(so.gap_allowance);
-        planner.set_turn_weight(so.turn_weight);
+        let planner = sonar_planner(scenario, opts, so, &params, &allowed);
         let start = Pose { pos: scenario.start, heading: scenario.start_heading };
         let b = world.bounds.inflated(MEMORY_MARGIN);
         MainControl {
@@ -258,29 +279,7 @@ impl<'w> MainControl<'w> {
             events: Vec::new(),
             outcome: None,
             ticks: [0; ACTIVITIES],
-            body: so.uses_body_route(scenario, opts).then(|| {
-                let nav_opts = RunOptions { max_steps: Some(usize::MAX / 2), ..opts.clone() };
-                let mut nav = Navigator::new(scenario, &nav_opts).expect("the scenario was validated");
-                nav.set_margin(so.route_margin);
-                // the memory's obstacles move by centimetres from plan to plan: only what
-                // comes within half the margin of the path blocks it
-                nav.set_check_margin(Some(0.5 * so.route_margin));
-                nav.set_body_search(BodyReferenceOptions {
-                    max_expansions: BODY_EXPANSIONS,
-                    heuristic_weight: BODY_HEURISTIC_WEIGHT,
-                    ..BodyReferenceOptions::default()
-                });
-                BodyDrive {
-                    nav,
-                    margin: so.route_margin,
-                    pursuit: None,
-                    last: None,
-                    short_memory_until: f64::NEG_INFINITY,
-                    low_margin_until: f64::NEG_INFINITY,
-                    failures: 0,
-                    segments: Vec::new(),
-                }
-            }),
+            body: so.uses_body_route(scenario, opts).then(|| BodyDrive::new(scenario, opts, so.route_margin)),
             allowed,
             params,
         }
