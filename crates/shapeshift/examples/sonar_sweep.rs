@@ -63,17 +63,17 @@ fn main() {
                 so.memory.explained_by = f;
             }
             if let Some(f) = std::env::var("FOOT").ok().and_then(|s| s.parse::<f64>().ok()) {
-                so.footprint_margin = (f >= 0.0).then_some(f);
+                so.heuristics.footprint_margin = (f >= 0.0).then_some(f);
             }
             match std::env::var("SCAN").ok().as_deref() {
-                Some("off") => so.scan_range = None,
-                Some(v) => so.scan_range = v.parse().ok(),
+                Some("off") => so.heuristics.scan_range = None,
+                Some(v) => so.heuristics.scan_range = v.parse().ok(),
                 None => {}
             }
             if std::env::var("PROBE").ok().as_deref() == Some("off") {
-                so.probe_range = None;
+                so.heuristics.probe_range = None;
             } else if let Some(v) = std::env::var("PROBE").ok().and_then(|v| v.parse().ok()) {
-                so.probe_range = Some(v);
+                so.heuristics.probe_range = Some(v);
             }
             if std::env::var_os("NO_CLEAR").is_some() {
                 so.no_echo_free = false;

@@ -9,7 +9,7 @@ use common::{builtin_with, median, one_gap, GapWall};
 use shapeshift::baselines::reference::{plan_reference, ReferenceOptions};
 use shapeshift::record::{Outcome, RunRecord};
 use shapeshift::run::oracle::RunOptions;
-use shapeshift::run::sonar::{run_sonar, run_sonar_with, SonarOptions};
+use shapeshift::run::sonar::{run_sonar, run_sonar_with, SonarHeuristics, SonarOptions};
 use shapeshift::run::verify::{verify_with, BodyModel, Violation};
 use shapeshift::scenario::builtin;
 use shapeshift::scenario::Scenario;
@@ -99,7 +99,7 @@ fn paper_medians() -> (f64, f64, f64) {
 /// The paper's headline in sonar mode: every seed arrives, and the more configurations,
 /// the shorter the path (medians over the seeds; single runs vary). The margins are small,
 /// under 2 m in 40: the medians are decided by how many runs detour at a narrow gap, which
-/// the sonar robot must see through first (`SonarOptions::probe_range` looks at suspected
+/// the sonar robot must see through first (`SonarHeuristics::probe_range` looks at suspected
 /// gaps so that it does).
 #[test]
 fn sonar_paper_figs_3_4_5_arrive_in_the_papers_order() {
@@ -158,7 +158,7 @@ fn sonar_trap_close_pair() {
 /// a front cone sees through it only from within about 1.2 m and facing it, the two front
 /// rangers cannot see the middle ahead of the robot, the memory's wall is in fragments
 /// whose holes look like gaps, and the memory's opening there is at most about 0.55 m
-/// where Table 1 wants 0.56 m for L. The gap allowance (`SonarOptions::gap_allowance`)
+/// where Table 1 wants 0.56 m for L. The gap allowance (`SonarHeuristics::gap_allowance`)
 /// keeps such a gap open for routing; with it, backing off along the robot's own steps and
 /// readings without echo keeping surfaces just seen, every run gets through
 /// (docs/experiments.md, "How the defaults were reached").
@@ -289,7 +289,8 @@ fn sonar_runs_are_reproducible() {
 fn scans_when_asked_and_stays_safe() {
     use shapeshift::run::sonar::SonarSim;
     let sc = builtin::get("two-gaps").unwrap();
-    let so = SonarOptions { scan_range: Some(1.6), probe_range: None, ..SonarOptions::default() };
+    let heuristics = SonarHeuristics { scan_range: Some(1.6), probe_range: None, ..SonarHeuristics::default() };
+    let so = SonarOptions { heuristics, ..SonarOptions::default() };
     for seed in 0..3 {
         let opts = RunOptions { seed, ..Default::default() };
         let mut sim = SonarSim::new(&sc, &opts, &so);
@@ -326,7 +327,8 @@ fn looks_at_suspected_gaps() {
         n
     };
     assert!(looks(&SonarOptions::default()) > 0);
-    assert_eq!(looks(&SonarOptions { probe_range: None, ..SonarOptions::default() }), 0);
+    let heuristics = SonarHeuristics { probe_range: None, ..SonarHeuristics::default() };
+    assert_eq!(looks(&SonarOptions { heuristics, ..SonarOptions::default() }), 0);
 }
 
 /// Safety beyond the runs above: five other seeds of every built-in scenario, each cut

@@ -45,10 +45,10 @@
 //! * a change of configuration: brake to a stop, plan again there, and if the change is
 //!   still wanted send `ConfigurationCommand` and wait, standing, until
 //!   `ConfigurationStatus` reports it done;
-//! * a step more than [`SonarOptions::look_turn_deg`] off the heading: brake, turn in
-//!   place toward it, wait [`SonarOptions::look_time`] so the front rangers look that way,
-//!   then plan again (the rangers leave the diagonals blind; a robot on tracks moves only
-//!   where it has just looked);
+//! * a step more than [`SonarHeuristics::look_turn_deg`] off the heading: brake, turn
+//!   in place toward it, wait [`SonarHeuristics::look_time`] so the front rangers look
+//!   that way, then plan again (the rangers leave the diagonals blind; a robot on tracks
+//!   moves only where it has just looked);
 //! * otherwise follow the step with [`track_to`] until the next period.
 //!
 //! When trapped (no move, no progress, oscillation: [`crate::planning::escape::TrapDetector`]) the
@@ -63,11 +63,11 @@
 //! in [`crate::run::oracle`]: getting round a trap means going away from the target.
 //!
 //! Before it acts on a gap that no cone has looked through lately, toward the target and
-//! within [`SonarOptions::probe_range`], the robot stops and points each front ranger at
-//! the gap's middle (on by default): a hole in the memory's wall gets filled, a real gap
-//! gets measured. With [`SonarOptions::scan_range`] set, before it turns away from its aim
-//! the robot also points each front ranger at what blocks the way and looks (off by
-//! default).
+//! within [`SonarHeuristics::probe_range`], the robot stops and points each front ranger
+//! at the gap's middle (on by default): a hole in the memory's wall gets filled, a real
+//! gap gets measured. With [`SonarHeuristics::scan_range`] set, before it turns away from
+//! its aim the robot also points each front ranger at what blocks the way and looks (off
+//! by default). These and the other control heuristics are [`SonarOptions::heuristics`].
 //!
 //! # On the body route
 //!
@@ -77,8 +77,9 @@
 //! obstacles (recalled over `recall_lifetime`, in the estimate's frame, less what lies
 //! within the recovery margin of the body where it stands and what the body's trail went
 //! through), and carries out the command it gets back: a change of configuration standing,
-//! a turn in place (and a look, when it is larger than [`SonarOptions::look_turn_deg`]), or
-//! a drive straight to the next pose with [`track_to`] (backing up where the path does). A
+//! a turn in place (and a look, when it is larger than
+//! [`SonarHeuristics::look_turn_deg`]), or a drive straight to the next pose with
+//! [`track_to`] (backing up where the path does). A
 //! command is carried out to its end before the navigator is asked again, unless what the
 //! memory holds now lies across the rest of a drive (then the robot stops and the route is
 //! planned again). The route keeps [`SonarOptions::route_margin`]; where the robot stands
@@ -95,8 +96,8 @@
 //! the true clearance is what the auditor checks). The rangers are mounted on the
 //! collision disc ([`SonarOptions::mounts_on_disc`]), the visibility field is a square
 //! around the robot ([`SonarOptions::field`]), moves pay for turning
-//! ([`SonarOptions::turn_weight`]), and the robot widens again only some way on from a
-//! change ([`SonarOptions::widen_after`]).
+//! ([`SonarHeuristics::turn_weight`]), and the robot widens again only some way on from a
+//! change ([`SonarHeuristics::widen_after`]).
 //!
 //! # Record
 //!
@@ -105,11 +106,13 @@
 //! final pose. With [`SonarOptions::record_sensors`] the record also carries, per step,
 //! the pose estimate and the sonar returns up to the next step.
 
+mod heuristics;
 mod main_control;
 mod motor;
 mod options;
 mod sim;
 
+pub use heuristics::SonarHeuristics;
 pub use main_control::{MainControl, MainEvent, ACTIVITIES, ACTIVITY_NAMES};
 pub use options::{noise_name, sensing_body, Perception, SonarOptions, MAX_MEMORY_CELLS, MAX_TIME_LIMIT};
 pub use sim::{node, run_sonar, run_sonar_with, SonarRun, SonarSim};

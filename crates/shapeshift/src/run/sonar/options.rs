@@ -1,5 +1,6 @@
 //! The sonar run's options ([`SonarOptions`] and their TOML), the perception modes, their limits.
 
+use super::heuristics::SonarHeuristics;
 use crate::perception::MemoryParams;
 use crate::planning::route::RouteMode;
 use crate::run::oracle::RunOptions;
@@ -55,17 +56,15 @@ pub struct SonarOptions {
     pub bus: BusParams,
     /// The sonar memory. Default [`MemoryParams::default`].
     pub memory: MemoryParams,
+    /// The main module's control heuristics (the `[heuristics]` table): its margins beside
+    /// the memory's blur, when it changes configuration, looks, scans and probes. Default
+    /// [`SonarHeuristics::default`].
+    pub heuristics: SonarHeuristics,
     /// Simulation tick, seconds (the rangers' slot), 0.001 to 0.5. Default 0.05.
     pub tick: f64,
     /// The planner's `safety_margin` is raised to at least this, metres. Default 0.09
     /// (with the memory's 0.07 m cells; 0.08 with 0.1 m cells: see [`MemoryParams::cell`]).
     pub safety_margin: f64,
-    /// The planner's `widen_margin` is raised to at least this, metres: measured gaps
-    /// flicker, and each change of configuration costs seconds. Default 0.25.
-    pub widen_margin: f64,
-    /// After a change of configuration the robot widens again only once it has travelled
-    /// this far, metres. Default 0.5.
-    pub widen_after: f64,
     /// The planner's visibility field becomes a square this wide centred on the robot
     /// (`None`: the paper's 8 m x 4 m field). The sonar memory is what the robot sees;
     /// a field that turns with the robot would hide what it remembers behind it and make
@@ -79,61 +78,6 @@ pub struct SonarOptions {
     /// disc and a far nose is seen by no ranger. On the disc's front corners they see
     /// where the disc goes. Default true.
     pub mounts_on_disc: bool,
-    /// When the robot finds itself closer than the safety margin to what it senses, it
-    /// may still move without coming closer, down to this margin, metres
-    /// ([`Planner::set_recovery`]). Default 0.03.
-    pub recovery_margin: f64,
-    /// The planner keeps a gap open for routing when its narrowest configuration fits it
-    /// measured this much wider ([`Planner::set_gap_allowance`]), metres: the memory's arcs
-    /// leave 3-6 cm of spill beside each edge of a gap, hits within the free sectors'
-    /// tolerance of the edge's corner that no cone can prove free, so gap-ladder's 0.65 m
-    /// channel measures at most about 0.55 m where Table 1 wants 0.56 m for L. The
-    /// allowance covers that spill (the upper end of it), so a gap is not closed for
-    /// routing by the memory's own blur. Table 1's choice of configuration stays on the
-    /// measured width: with the allowance there too, a wide configuration would be chosen
-    /// for a passage it fits only by the allowance, and graze its walls. Default 0.06.
-    pub gap_allowance: f64,
-    /// Penalty per radian of heading change of a move ([`Planner::set_turn_weight`]),
-    /// small beside one step's gain in attraction (`w2 * step`, 0.6 to 0.9). Default 0.15.
-    pub turn_weight: f64,
-    /// A planned step more than this off the heading is preceded by a turn in place and a
-    /// look, degrees. Default 20.
-    pub look_turn_deg: f64,
-    /// How long the robot looks after such a turn before planning again, seconds (one
-    /// firing cycle of the rangers and a little). Default 0.2.
-    pub look_time: f64,
-    /// Look around (a full turn in place) when no move is possible, at most once per this
-    /// many metres of travel. Default 1.0.
-    pub look_around_every: f64,
-    /// Scan a suspected gap: when the planner will not head for its aim (the target or the
-    /// escape's via-point: no move, a change of configuration, or a move more than 75
-    /// degrees off its bearing) and something the memory holds lies within this distance
-    /// toward it (within 25 degrees of the bearing), the robot first turns in place to point each
-    /// front ranger in turn at it and looks ([`SonarOptions::scan_look`] each). The two
-    /// front rangers face forward from the front corners and cannot see the middle ahead
-    /// of the robot closer than `half_width / tan(half cone)` (1.7 m for T); a phantom
-    /// there (two returns from a gap's edges whose arcs meet in its middle) would close
-    /// the gap for good. Metres; `None`: no scans. Default `None` (off: the scans open
-    /// more narrow gaps, but the turns in place they cost near walls keep the robot
-    /// longer in traps and bring it closer to walls; see docs/experiments.md).
-    pub scan_range: Option<f64>,
-    /// At most one scan per this many metres of travel. Default 1.0.
-    pub scan_every: f64,
-    /// How long the robot looks at each scan heading, seconds (two firings of each ranger
-    /// and a little: two readings in a row without echo clear a cone). Default 0.35.
-    pub scan_look: f64,
-    /// Look at a suspected gap: when the planner finds a gap that some configuration fits,
-    /// whose middle is toward the target and within this distance, with the robot in
-    /// front of it (within [`SonarOptions::probe_front_deg`] of its normal), and no cone
-    /// has looked through it lately (the cell just beyond its middle was in no carved
-    /// sector for 30 s), the robot stops, points each front ranger in turn at the gap's
-    /// middle and looks ([`SonarOptions::scan_look`] each); each gap once a minute. The
-    /// memory's walls have holes where no ranger looked, and the arcs of returns from a
-    /// gap's edges narrow it: a look from this close (a 30-degree cone is 0.75 m wide at
-    /// 1.4 m) fills a hole or shows the gap. Metres; `None`: never. Default `Some(1.4)`.
-    pub probe_range: Option<f64>,
-    /// See [`SonarOptions::probe_range`], degrees. Default 60.
-    pub probe_front_deg: f64,
     /// Upper bound on simulated time, seconds, at most [`MAX_TIME_LIMIT`] (`None`: 4 *
     /// max_steps * dt, capped so too). Default `None`.
     pub max_time: Option<f64>,
@@ -161,12 +105,9 @@ pub struct SonarOptions {
     /// The clearance the body route keeps from the memory's obstacles, metres: the
     /// memory's spill beside surfaces and the estimate's drift come out of it, the true
     /// clearance is what the auditor checks. Where the robot stands closer, or no path
-    /// keeps it, the route keeps down to [`SonarOptions::recovery_margin`] for a while.
+    /// keeps it, the route keeps down to [`SonarHeuristics::recovery_margin`] for a while.
     /// Default 0.09.
     pub route_margin: f64,
-    /// At each plan the robot's own disc, less this margin, is marked free in the memory
-    /// ([`SonarMemory::clear_disc`]; `None`: not). Default `Some(0.05)`.
-    pub footprint_margin: Option<f64>,
     /// Record per-step sensor readings and estimates. Default false.
     pub record_sensors: bool,
     /// Keep every frame sent on the bus. Default false.
@@ -182,29 +123,16 @@ impl Default for SonarOptions {
             transform_times: TransformTimes::default(),
             bus: BusParams::default(),
             memory: MemoryParams::default(),
+            heuristics: SonarHeuristics::default(),
             tick: 0.05,
             safety_margin: 0.09,
-            widen_margin: 0.25,
-            widen_after: 0.5,
             field: Some(10.0),
             mounts_on_disc: true,
-            recovery_margin: 0.03,
-            gap_allowance: 0.06,
-            turn_weight: 0.15,
-            look_turn_deg: 20.0,
-            look_time: 0.2,
-            look_around_every: 1.0,
-            scan_range: None,
-            probe_range: Some(1.4),
-            probe_front_deg: 60.0,
-            scan_every: 1.0,
-            scan_look: 0.35,
             max_time: None,
             no_echo_free: true,
             bodies: false,
             body_route: false,
             route_margin: 0.09,
-            footprint_margin: Some(0.05),
             record_sensors: false,
             log_frames: false,
         }
@@ -304,7 +232,7 @@ impl SonarOptions {
         out.extend(self.transform_times.problems());
         out.extend(self.bus.problems());
         out.extend(self.memory.problems());
-        crate::validate::require_positive(&mut out, "", &[("look_time", self.look_time)]);
+        out.extend(self.heuristics.problems());
         // a tick of a microsecond would make a run of an hour take billions of ticks
         if !(0.001..=0.5).contains(&self.tick) {
             out.push(format!("tick must be in [0.001, 0.5] s, got {}", self.tick));
@@ -318,45 +246,18 @@ impl SonarOptions {
         crate::validate::require_non_negative(
             &mut out,
             "",
-            &[
-                ("safety_margin", self.safety_margin),
-                ("route_margin", self.route_margin),
-                ("recovery_margin", self.recovery_margin),
-                ("gap_allowance", self.gap_allowance),
-                ("widen_margin", self.widen_margin),
-                ("widen_after", self.widen_after),
-                ("turn_weight", self.turn_weight),
-                ("look_turn_deg", self.look_turn_deg),
-                ("look_around_every", self.look_around_every),
-                ("scan_every", self.scan_every),
-                ("probe_front_deg", self.probe_front_deg),
-                ("scan_look", self.scan_look),
-            ],
+            &[("safety_margin", self.safety_margin), ("route_margin", self.route_margin)],
         );
         crate::validate::require_at_most(
             &mut out,
             "",
-            &[
-                ("safety_margin", self.safety_margin, 1.0, " m"),
-                ("route_margin", self.route_margin, 1.0, " m"),
-                ("recovery_margin", self.recovery_margin, 1.0, " m"),
-                ("gap_allowance", self.gap_allowance, 0.5, " m"),
-                ("widen_margin", self.widen_margin, 2.0, " m"),
-            ],
+            &[("safety_margin", self.safety_margin, 1.0, " m"), ("route_margin", self.route_margin, 1.0, " m")],
         );
-        // the square the robot plans in, and the ranges of its looks: a field of 0 or NaN
-        // let the robot plan on nothing and drive into walls
-        let ranged = [
-            ("field", self.field, 2.0, 100.0),
-            ("scan_range", self.scan_range, 0.0, 10.0),
-            ("probe_range", self.probe_range, 0.0, 10.0),
-            ("footprint_margin", self.footprint_margin, 0.0, 1.0),
-        ];
-        for (k, v, lo, hi) in ranged {
-            if let Some(v) = v {
-                if !(v.is_finite() && v >= lo && v <= hi) {
-                    out.push(format!("{k} must be in [{lo}, {hi}] m, got {v}"));
-                }
+        // the square the robot plans in: a field of 0 or NaN let the robot plan on nothing
+        // and drive into walls
+        if let Some(f) = self.field {
+            if !(f.is_finite() && (2.0..=100.0).contains(&f)) {
+                out.push(format!("field must be in [2, 100] m, got {f}"));
             }
         }
         out
@@ -408,11 +309,23 @@ mod tests {
     #[test]
     fn options_out_of_range_are_each_a_problem() {
         assert_eq!(SonarOptions::default().problems(), Vec::<String>::new());
-        let bad = SonarOptions { tick: 0.0, gap_allowance: 0.6, field: Some(f64::NAN), ..SonarOptions::default() };
+        let heuristics = SonarHeuristics { gap_allowance: 0.6, ..SonarHeuristics::default() };
+        let bad = SonarOptions { tick: 0.0, heuristics, field: Some(f64::NAN), ..SonarOptions::default() };
         let problems = bad.problems();
-        for key in ["tick", "gap_allowance", "field"] {
+        for key in ["tick", "heuristics.gap_allowance", "field"] {
             assert!(problems.iter().any(|m| m.starts_with(key)), "no problem with {key}: {problems:?}");
         }
         assert_eq!(problems.len(), 3, "{problems:?}");
+    }
+
+    #[test]
+    fn the_heuristics_are_their_own_table() {
+        let so = SonarOptions::from_toml("tick = 0.05\n[heuristics]\nprobe_range = 1.0\n", "h.toml").unwrap();
+        assert_eq!(so.heuristics.probe_range, Some(1.0));
+        assert_eq!(so.heuristics.look_time, SonarHeuristics::default().look_time);
+        let err = SonarOptions::from_toml("probe_range = 1.0\n", "h.toml").unwrap_err();
+        assert!(err.to_string().starts_with("h.toml:1: unknown field `probe_range`"), "{err}");
+        let err = SonarOptions::from_toml("[heuristics]\n\ngap_allowance = 0.7\n", "h.toml").unwrap_err();
+        assert!(err.to_string().starts_with("h.toml:3: heuristics.gap_allowance must be at most"), "{err}");
     }
 }

@@ -11,7 +11,7 @@ use crate::sensing::can::Message;
 use std::f64::consts::FRAC_PI_2;
 
 #[cfg(doc)]
-use super::super::SonarOptions;
+use super::super::{SonarHeuristics, SonarOptions};
 
 /// The body route's part of the main control module: the navigator and what it said.
 pub(super) struct BodyDrive<'w> {
@@ -40,7 +40,7 @@ enum Pursuit {
     /// Change to this configuration, standing.
     Transform(usize),
     /// Turn in place to this heading (local frame), then look (`look`: the turn was more
-    /// than [`SonarOptions::look_turn_deg`]; the rangers face a new way).
+    /// than [`SonarHeuristics::look_turn_deg`]; the rangers face a new way).
     Turn { heading: f64, look: bool },
     /// Drive straight from `from` to `to` (local frame), arriving with `heading`.
     Drive { from: Vec2, to: Vec2, heading: f64 },

@@ -9,7 +9,7 @@ use crate::sensing::can::Message;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 #[cfg(doc)]
-use super::super::SonarOptions;
+use super::super::SonarHeuristics;
 
 /// A gap counts as looked through when a cone carved the cell beyond its middle within
 /// this many seconds.
@@ -202,8 +202,8 @@ impl<'w> MainControl<'w> {
     }
 
     /// The headings of a scan toward `aim` from `pos` when one is due (see
-    /// [`SonarOptions::scan_range`]), given the planner's answer `r`: each points one front
-    /// ranger at the nearest remembered point toward the aim.
+    /// [`SonarHeuristics::scan_range`]), given the planner's answer `r`: each points one
+    /// front ranger at the nearest remembered point toward the aim.
     fn scan_due(&self, pos: Vec2, aim: Vec2, r: &planner::StepResult) -> Option<[f64; 2]> {
         let range = self.scan_range?;
         if self.travelled - self.last_scan < self.scan_every || aim.dist(pos) < 0.5 {
@@ -242,8 +242,8 @@ impl<'w> MainControl<'w> {
         [bearing - off, bearing + off]
     }
 
-    /// The headings of a look at a suspected gap ([`SonarOptions::probe_range`]), and the
-    /// gap's middle.
+    /// The headings of a look at a suspected gap ([`SonarHeuristics::probe_range`]), and
+    /// the gap's middle.
     fn probe_due(&self, now: f64, pos: Vec2, offset: Vec2) -> Option<([f64; 2], Vec2)> {
         let range = self.probe_range?;
         let cos_front = self.probe_front.cos();

@@ -26,6 +26,9 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::{FRAC_PI_2, PI};
 
+#[cfg(doc)]
+use super::SonarHeuristics;
+
 /// What the main control module tells the harness (for the record only).
 #[derive(Clone, Debug, PartialEq)]
 pub enum MainEvent {
@@ -90,7 +93,7 @@ pub struct MainControl<'w> {
     /// See [`SonarOptions::bodies`].
     bodies: bool,
     footprint_margin: Option<f64>,
-    /// See [`SonarOptions::recovery_margin`].
+    /// See [`SonarHeuristics::recovery_margin`].
     recovery_margin: f64,
     params: PlannerParams,
     drive_params: DriveParams,
@@ -166,7 +169,7 @@ pub const ACTIVITY_NAMES: [&str; ACTIVITIES] =
 
 /// The planner's coefficients in sonar mode: the scenario's, with the run's choices of
 /// escape and GA, the margins raised to sonar mode's ([`SonarOptions::safety_margin`],
-/// [`SonarOptions::widen_margin`]) and the visibility field made a square
+/// [`SonarHeuristics::widen_margin`]) and the visibility field made a square
 /// ([`SonarOptions::field`]).
 fn sonar_params(scenario: &Scenario, opts: &RunOptions, so: &SonarOptions) -> PlannerParams {
     let mut params = scenario.params.clone();
@@ -177,7 +180,7 @@ fn sonar_params(scenario: &Scenario, opts: &RunOptions, so: &SonarOptions) -> Pl
         params.escape.ga.mode = m;
     }
     params.safety_margin = params.safety_margin.max(so.safety_margin);
-    params.widen_margin = params.widen_margin.max(so.widen_margin);
+    params.widen_margin = params.widen_margin.max(so.heuristics.widen_margin);
     if let Some(f) = so.field {
         params.field_length = f;
         params.field_width = f;
@@ -197,10 +200,10 @@ fn sonar_planner<'w>(
     allowed: &[Configuration],
 ) -> Planner<'w> {
     let mut planner = Planner::new(&scenario.world, params, allowed, scenario.goal);
-    planner.set_recovery(Some(so.recovery_margin));
+    planner.set_recovery(Some(so.heuristics.recovery_margin));
     planner.set_bodies(so.plans_bodies(scenario, opts));
-    planner.set_gap_allowance(so.gap_allowance);
-    planner.set_turn_weight(so.turn_weight);
+    planner.set_gap_allowance(so.heuristics.gap_allowance);
+    planner.set_turn_weight(so.heuristics.turn_weight);
     planner
 }
 
@@ -229,19 +232,19 @@ impl<'w> MainControl<'w> {
             no_echo: [false; SONAR_COUNT],
             no_echo_free: so.no_echo_free,
             bodies: so.plans_bodies(scenario, opts),
-            footprint_margin: so.footprint_margin,
-            recovery_margin: so.recovery_margin,
+            footprint_margin: so.heuristics.footprint_margin,
+            recovery_margin: so.heuristics.recovery_margin,
             robot_index,
             drive_params: so.drive.clone(),
-            look_turn: so.look_turn_deg.to_radians(),
-            look_time: so.look_time,
-            look_around_every: so.look_around_every,
-            scan_range: so.scan_range,
-            scan_every: so.scan_every,
-            scan_look: so.scan_look,
+            look_turn: so.heuristics.look_turn_deg.to_radians(),
+            look_time: so.heuristics.look_time,
+            look_around_every: so.heuristics.look_around_every,
+            scan_range: so.heuristics.scan_range,
+            scan_every: so.heuristics.scan_every,
+            scan_look: so.heuristics.scan_look,
             last_scan: f64::NEG_INFINITY,
-            probe_range: so.probe_range,
-            probe_front: so.probe_front_deg.to_radians(),
+            probe_range: so.heuristics.probe_range,
+            probe_front: so.heuristics.probe_front_deg.to_radians(),
             probed: Vec::new(),
             probes: 0,
             scans: 0,
@@ -273,7 +276,7 @@ impl<'w> MainControl<'w> {
             last_look_around: (f64::NEG_INFINITY, f64::NEG_INFINITY),
             looked_for_trap: false,
             last_transform: f64::NEG_INFINITY,
-            widen_after: so.widen_after,
+            widen_after: so.heuristics.widen_after,
             heartbeat: 0,
             next_heartbeat: 0.0,
             events: Vec::new(),
@@ -320,12 +323,12 @@ impl<'w> MainControl<'w> {
         self.escapes
     }
 
-    /// Scans made so far ([`SonarOptions::scan_range`]).
+    /// Scans made so far ([`SonarHeuristics::scan_range`]).
     pub fn scans(&self) -> usize {
         self.scans
     }
 
-    /// Looks at suspected gaps made so far ([`SonarOptions::probe_range`]).
+    /// Looks at suspected gaps made so far ([`SonarHeuristics::probe_range`]).
     pub fn probes(&self) -> usize {
         self.probes
     }
@@ -532,7 +535,7 @@ impl<'w> MainControl<'w> {
     }
 
     /// A scan: turns in place to each of `headings` in turn and looks for
-    /// [`SonarOptions::scan_look`] (`until` the look's end, once turned), then plans.
+    /// [`SonarHeuristics::scan_look`] (`until` the look's end, once turned), then plans.
     fn scanning(&mut self, now: f64, headings: [f64; 2], k: usize, until: Option<f64>) -> Option<(f64, f64)> {
         if k >= headings.len() {
             self.state = State::Plan;
@@ -711,7 +714,7 @@ impl<'w> MainControl<'w> {
     /// Whether the body, turning in place where the robot stands from its heading to each
     /// of `headings` in turn (by the smaller rotation each time), keeps the safety margin
     /// from what the memory holds; a robot already closer than that may turn without
-    /// coming closer, down to [`SonarOptions::recovery_margin`].
+    /// coming closer, down to [`SonarHeuristics::recovery_margin`].
     fn turns_clear(&self, headings: &[f64]) -> bool {
         if !self.bodies {
             return true;
