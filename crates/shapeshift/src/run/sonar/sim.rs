@@ -16,6 +16,9 @@ use crate::world::Stamp;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+#[cfg(doc)]
+use super::ACTIVITY_NAMES;
+
 /// Node numbers (heartbeat identifiers `0x600 + node`).
 pub mod node {
     /// The main control module.
