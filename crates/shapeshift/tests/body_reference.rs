@@ -184,3 +184,38 @@ fn the_time_objective_and_the_budgets_give_clean_records() {
         assert_eq!(plan_body_reference(&sc, &o).outcome, Outcome::Unreachable);
     }
 }
+
+/// With states that know the body's facing (64 axes), a start may turn onto any of them:
+/// a body already facing its target along an axis of the second half drives straight off,
+/// with no turn at all.
+#[test]
+fn a_facing_aware_start_drives_off_along_any_of_its_axes() {
+    use shapeshift::baselines::body_reference::{search, BodyTask};
+    use shapeshift::geometry::{Aabb, Pose, Vec2};
+    use shapeshift::world::robot::Robot;
+    use shapeshift::world::World;
+    let world = World::new(Aabb { min: Vec2::new(0.0, 0.0), max: Vec2::new(20.0, 20.0) }, vec![]);
+    let robot = Robot::default();
+    let opts = BodyReferenceOptions { reverse_cost: Some(2.0), ..BodyReferenceOptions::default() };
+    let start = Vec2::new(10.0, 10.0);
+    // each lattice direction of the lower half-plane (the facing axes 33-63 and the one at 180 degrees)
+    for (x, y) in [(3, -2), (1, -3), (0, -1), (-2, -1), (-1, 0), (2, -3)] {
+        let dir = Vec2::new(x as f64, y as f64);
+        let goal = start + dir * (0.1 * 12.0);
+        let task = BodyTask {
+            world: &world,
+            configurations: vec![robot.get("T").unwrap()],
+            start: Pose { pos: start, heading: dir.angle() },
+            start_configuration: 0,
+            goal,
+            goal_tolerance: 0.05,
+            margin: 0.02,
+            narrow_cost: 0.0,
+            step_lengths: None,
+        };
+        let path = search(&task, &opts).unwrap();
+        assert!((path.length - goal.dist(start)).abs() < 1e-9, "({x}, {y}): {}", path.length);
+        // no turn paid (a turn costs 1 mm): the cost is the length, to the micrometres it is counted in
+        assert!((path.cost - path.length).abs() < 1e-4, "({x}, {y}): cost {} length {}", path.cost, path.length);
+    }
+}
