@@ -185,7 +185,7 @@ fn the_time_objective_and_the_budgets_give_clean_records() {
     }
 }
 
-/// With states that know the body's facing (64 axes), a start may turn onto any of them:
+/// With states that know the body's facing (32 headings: 16 axes, each either way), a start may turn onto any of them:
 /// a body already facing its target along an axis of the second half drives straight off,
 /// with no turn at all.
 #[test]
