@@ -185,9 +185,9 @@ fn the_time_objective_and_the_budgets_give_clean_records() {
     }
 }
 
-/// With states that know the body's facing (32 headings: 16 axes, each either way), a start may turn onto any of them:
-/// a body already facing its target along an axis of the second half drives straight off,
-/// with no turn at all.
+/// With states that know the body's facing (32 headings: 16 axes, each either way), a
+/// start may turn onto any of them: a body already facing its target along a heading of
+/// the lower half-plane drives straight off, with no turn at all.
 #[test]
 fn a_facing_aware_start_drives_off_along_any_of_its_axes() {
     use shapeshift::baselines::body_reference::{search, BodyTask};
@@ -198,7 +198,7 @@ fn a_facing_aware_start_drives_off_along_any_of_its_axes() {
     let robot = Robot::default();
     let opts = BodyReferenceOptions { reverse_cost: Some(2.0), ..BodyReferenceOptions::default() };
     let start = Vec2::new(10.0, 10.0);
-    // each lattice direction of the lower half-plane (the facing axes 33-63 and the one at 180 degrees)
+    // lattice directions of the lower half-plane (the second facing of an axis) and 180 degrees
     for (x, y) in [(3, -2), (1, -3), (0, -1), (-2, -1), (-1, 0), (2, -3)] {
         let dir = Vec2::new(x as f64, y as f64);
         let goal = start + dir * (0.1 * 12.0);
