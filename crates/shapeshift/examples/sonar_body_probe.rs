@@ -3,7 +3,11 @@
 //! configuration).
 //!
 //! `cargo run --release -p shapeshift --example sonar_body_probe -- [ideal|realistic] SEEDS NAME...`
-//! (sonar options as TOML in the environment's OPTS, newlines as ';')
+//! (sonar options as TOML in the environment's OPTS, newlines as ';'; FIRST the first seed;
+//! DETAIL set: the worst step's estimate and the first violations; CONTACTS set: each
+//! stretch of touching steps, what the robot was doing (turning in place, driving forward
+//! or in reverse), in which configuration, and how near the final memory held a hit to
+//! the touched point)
 
 use shapeshift::geometry::{body_rect, distance2_rect_segment};
 use shapeshift::run::oracle::RunOptions;
@@ -52,6 +56,9 @@ fn main() {
                     println!("  {w}");
                 }
             }
+            if std::env::var_os("CONTACTS").is_some() {
+                contacts(&run.record, &sc, &edges, &run.final_memory);
+            }
             println!(
                 "{n} seed {seed}: {} len {:.2} sim {:.0}s cpu {cpu:.1}s plans {} viol {} least clearance {:.3} at step {} ({:.2}, {:.2}) in {} {}",
                 run.record.outcome.as_str(),
@@ -67,5 +74,55 @@ fn main() {
                 run.record.reason.clone().unwrap_or_default()
             );
         }
+    }
+}
+
+/// Prints each stretch of steps whose true body touches the world (see the module docs).
+fn contacts(
+    rec: &shapeshift::record::RunRecord,
+    sc: &shapeshift::scenario::Scenario,
+    edges: &[(shapeshift::geometry::Vec2, shapeshift::geometry::Vec2)],
+    memory: &[shapeshift::geometry::Vec2],
+) {
+    use shapeshift::geometry::{wrap_angle, Vec2};
+    let mut last: Option<(usize, String)> = None;
+    for (k, st) in rec.steps.iter().enumerate() {
+        let c = sc.robot.get(&st.configuration).unwrap();
+        let r = body_rect(st.pos(), st.heading, c.half_length, c.half_width);
+        let touch = edges.iter().find(|&&(a, b)| distance2_rect_segment(&r, a, b) < 1e-12);
+        let Some(&(a, b)) = touch else {
+            last = None;
+            continue;
+        };
+        let prev = &rec.steps[k.saturating_sub(1)];
+        let d = st.pos() - prev.pos();
+        let turn = wrap_angle(st.heading - prev.heading);
+        let what = if d.norm() < 2e-3 && turn.abs() > 1e-4 {
+            "turning"
+        } else if d.norm() < 2e-3 {
+            "standing"
+        } else if d.dot(Vec2::from_angle(st.heading)) >= 0.0 {
+            "forward"
+        } else {
+            "reverse"
+        };
+        let key = format!("{what} {}", st.configuration);
+        if last.as_ref().is_some_and(|(_, l)| *l == key) {
+            continue;
+        }
+        // the touched point: the edge's point nearest the body's centre
+        let ab = b - a;
+        let t = ((st.pos() - a).dot(ab) / ab.norm2().max(1e-12)).clamp(0.0, 1.0);
+        let q = a + ab * t;
+        let near = memory.iter().map(|p| p.dist(q)).fold(f64::INFINITY, f64::min);
+        // where on the body: its frame's coordinates of the touched point
+        let l = q - st.pos();
+        let h = Vec2::from_angle(st.heading);
+        let (lx, ly) = (l.dot(h), h.cross(l));
+        println!(
+            "  contact from step {k}: {key} at ({:.2}, {:.2}), body frame ({lx:.2}, {ly:.2}) of ({:.2} x {:.2}); nearest final hit {near:.2} m",
+            q.x, q.y, c.half_length, c.half_width
+        );
+        last = Some((k, key));
     }
 }
