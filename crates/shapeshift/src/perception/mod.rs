@@ -460,6 +460,33 @@ impl SonarMemory {
         self.cell_ij(p).is_some_and(|(i, j)| self.cells[j * self.nx + i].seen >= since as f32)
     }
 
+    /// The centres (local coordinates) of the cells in `region` (local coordinates) that
+    /// no ranger has ever looked through (never wholly inside a carved sector) and the
+    /// robot never stood on (never marked free): space the memory knows nothing of.
+    pub fn unlooked_in(&self, region: &Aabb) -> Vec<Vec2> {
+        let Some((x0, y0, x1, y1)) = self.cell_range(region) else { return vec![] };
+        let c = self.params.cell;
+        let mut out = Vec::new();
+        for j in y0..=y1 {
+            for i in x0..=x1 {
+                let cell = &self.cells[j * self.nx + i];
+                if cell.seen == f32::NEG_INFINITY && cell.free == f32::NEG_INFINITY {
+                    out.push(Vec2::new(self.origin.x + (i as f64 + 0.5) * c, self.origin.y + (j as f64 + 0.5) * c));
+                }
+            }
+        }
+        out
+    }
+
+    /// Whether a ranger ever looked through the cell holding `p` (local coordinates) or the
+    /// robot stood on it (see [`SonarMemory::unlooked_in`]); outside the grid, no.
+    pub fn looked(&self, p: Vec2) -> bool {
+        self.cell_ij(p).is_some_and(|(i, j)| {
+            let cell = &self.cells[j * self.nx + i];
+            cell.seen > f32::NEG_INFINITY || cell.free > f32::NEG_INFINITY
+        })
+    }
+
     /// Removes the hits of cell `(i, j)` at the points `inside` takes, and counts them.
     #[inline]
     fn drop_hits(&mut self, i: usize, j: usize, inside: impl Fn(Vec2) -> bool) {
@@ -1041,6 +1068,27 @@ mod tests {
         let mut m = mem();
         m.insert(0.0, v(0.0, 0.0), v(1.0, 0.0), H, None);
         assert!(m.hits(0.0).is_empty());
+    }
+
+    #[test]
+    fn space_a_cone_looked_through_or_the_robot_stood_on_is_looked_at_and_the_rest_not() {
+        let mut m = mem();
+        let box_ = Aabb { min: v(-1.0, -1.0), max: v(4.0, 1.0) };
+        let all = m.unlooked_in(&box_).len();
+        assert!(all > 0 && !m.looked(v(1.0, 0.0)));
+        m.insert(0.0, v(0.0, 0.0), v(1.0, 0.0), H, Some(2.0));
+        // short of the echo, inside the cone: looked through
+        assert!(m.looked(v(1.0, 0.0)));
+        // beyond the echo, and beside the cone: not
+        assert!(!m.looked(v(2.5, 0.0)) && !m.looked(v(1.0, 0.8)));
+        let after = m.unlooked_in(&box_);
+        assert!(after.len() < all && after.iter().all(|&p| !m.looked(p)));
+        assert!(after.iter().any(|p| p.dist(v(2.5, 0.0)) < 0.05));
+        // where the robot stands
+        m.clear_disc(1.0, v(3.0, -0.5), 0.3);
+        assert!(m.looked(v(3.0, -0.5)));
+        // outside the grid
+        assert!(!m.looked(v(100.0, 0.0)));
     }
 
     #[test]
