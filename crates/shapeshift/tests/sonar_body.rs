@@ -59,22 +59,10 @@ fn the_body_route_needs_the_body_route_mode_and_plans_with_the_bodies() {
     assert!(!so.uses_body_route(&sc, &local));
     assert!(!SonarOptions::default().uses_body_route(&sc, &RunOptions::default()));
     // the options read back
-    let text = "body_route = true\nroute_margin = 0.12\nunlooked_sweeps = true\n";
+    let text = "body_route = true\nroute_margin = 0.12\n";
     let read = SonarOptions::from_toml(text, "t.toml").unwrap();
-    assert!(read.body_route && read.route_margin == 0.12 && read.unlooked_sweeps);
-    assert!(!SonarOptions::default().unlooked_sweeps);
+    assert!(read.body_route && read.route_margin == 0.12);
     assert!(SonarOptions::from_toml("route_margin = -1.0\n", "t.toml").is_err());
-}
-
-/// With `unlooked_sweeps` the route refuses turns and reverse drives through space no
-/// ranger has looked at; on runs measured clean with it (and without), it still arrives
-/// clean, audited with the real bodies on the true poses.
-#[test]
-fn the_body_route_refusing_unlooked_sweeps_arrives_clean() {
-    let mut so = body_route(SensorNoise::realistic());
-    so.unlooked_sweeps = true;
-    arrives_clean(&builtin::get("two-gaps").unwrap(), 3, &so);
-    arrives_clean(&builtin::get("clutter").unwrap(), 1, &so);
 }
 
 /// The navigator's whole-memory entry: what is new is what was not in the last snapshot,

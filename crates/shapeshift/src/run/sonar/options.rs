@@ -108,16 +108,6 @@ pub struct SonarOptions {
     /// keeps it, the route keeps down to [`SonarHeuristics::recovery_margin`] for a while.
     /// Default 0.09.
     pub route_margin: f64,
-    /// On the body route, a turn in place or a drive in reverse that would sweep the body
-    /// through cells no ranger has looked through (and the robot never stood on), near what
-    /// the memory holds, is refused: those cells become obstacles to the route until a
-    /// ranger looks through them, and the route plans again (when no path avoids them, it
-    /// takes them as free again). The rangers face forward and to the sides; a long body's
-    /// ends sweep sideways in a turn, its rear backward in reverse, where no cone has
-    /// looked. Default false: on the built-ins (seeds 0-3) it changed few runs, most
-    /// contacts being forward drives, and cost one arrival (docs/experiments.md, "Sonar
-    /// mode on the body route"). No effect off the body route.
-    pub unlooked_sweeps: bool,
     /// Record per-step sensor readings and estimates. Default false.
     pub record_sensors: bool,
     /// Keep every frame sent on the bus. Default false.
@@ -143,7 +133,6 @@ impl Default for SonarOptions {
             bodies: false,
             body_route: false,
             route_margin: 0.09,
-            unlooked_sweeps: false,
             record_sensors: false,
             log_frames: false,
         }

@@ -32,14 +32,6 @@ pub(super) struct BodyDrive<'w> {
     failures: usize,
     /// Scratch: the memory's obstacles handed to the navigator.
     segments: Vec<(Vec2, Vec2)>,
-    /// See [`SonarOptions::unlooked_sweeps`].
-    unlooked_sweeps: bool,
-    /// Cells (their centres, local frame) no ranger had looked through that a turn or a
-    /// reverse drive of the navigator's would have swept: obstacles to the route until a
-    /// ranger looks through them or the robot stands on them.
-    suspects: Vec<Vec2>,
-    /// Commands refused so (for the record).
-    refused: usize,
 }
 
 /// A command of the navigator being carried out.
@@ -66,23 +58,12 @@ const BODY_FAILURES: usize = 6;
 /// How far the robot travels on a fallback (recent hits only, the recovery margin) before
 /// the route plans on the whole memory with its full margin again, metres.
 const FALLBACK_TRAVEL: f64 = 2.0;
-/// An unlooked cell this near a hit the memory holds is the surface's own (the band in
-/// front of a surface that no free sector reaches, [`crate::perception::MemoryParams::free_tolerance`]):
-/// the route already keeps its margin from the hit, and taking the band for an obstacle
-/// would narrow every gap by it, metres.
-const SURFACE_BAND: f64 = 0.1;
-/// An unlooked cell farther than this from every hit the memory holds is open space the
-/// rangers have not reached (the robot's rear at the start), not the unseen part of
-/// something they found, metres.
-const NEAR_KNOWN: f64 = 0.7;
-/// Commands refused for sweeping unlooked space per plan, at most; the next is carried out.
-const REFUSALS: usize = 3;
 
 impl<'w> BodyDrive<'w> {
     /// The body route of a run on `scenario` with `opts`, before its first plan: the
     /// navigator, keeping `margin` ([`SonarOptions::route_margin`]) and searching with
     /// [`BODY_EXPANSIONS`] and [`BODY_HEURISTIC_WEIGHT`].
-    pub(super) fn new(scenario: &'w Scenario, opts: &RunOptions, margin: f64, unlooked_sweeps: bool) -> Self {
+    pub(super) fn new(scenario: &'w Scenario, opts: &RunOptions, margin: f64) -> Self {
         let nav_opts = RunOptions { max_steps: Some(usize::MAX / 2), ..opts.clone() };
         let mut nav = Navigator::new(scenario, &nav_opts).expect("the scenario was validated");
         nav.set_margin(margin);
@@ -103,9 +84,6 @@ impl<'w> BodyDrive<'w> {
             low_margin_until: f64::NEG_INFINITY,
             failures: 0,
             segments: Vec::new(),
-            unlooked_sweeps,
-            suspects: Vec::new(),
-            refused: 0,
         }
     }
 }
@@ -153,22 +131,7 @@ impl<'w> MainControl<'w> {
             }
             _ => body.pursuit = None,
         }
-        let mut cmd = self.next_command(now, &est, &mut body);
-        for _ in 0..REFUSALS {
-            if cmd.outcome.is_some() || !body.unlooked_sweeps {
-                break;
-            }
-            let unlooked = self.unlooked_sweep(now, &est, &cmd, &body);
-            if unlooked.is_empty() {
-                break;
-            }
-            // a turn or a reverse drive through space no ranger has looked at near what the
-            // memory holds: that space is an obstacle to the route until seen
-            body.refused += 1;
-            body.suspects.extend(unlooked);
-            body.nav.replan();
-            cmd = self.next_command(now, &est, &mut body);
-        }
+        let cmd = self.next_command(now, &est, &mut body);
         match cmd.outcome {
             Some(Outcome::Reached) => {
                 if self.moving() {
@@ -255,12 +218,6 @@ impl<'w> MainControl<'w> {
             let stop = Command { transform: None, next: None, outcome: Some(Outcome::Stuck) };
             let cmd = body.nav.step_memory(est, cfg, &body.segments).unwrap_or(stop);
             let failed = matches!(cmd.outcome, Some(Outcome::Unreachable | Outcome::Stuck));
-            if failed && !body.suspects.is_empty() {
-                // no way round the unlooked space: the route takes it as free again
-                body.suspects.clear();
-                body.nav.replan();
-                continue;
-            }
             if !failed || tries >= 2 {
                 return cmd;
             }
@@ -292,76 +249,10 @@ impl<'w> MainControl<'w> {
         body.segments.extend(
             self.segs.iter().filter(|&&(_, a, b)| distance2_rect_segment(&rect, a, b) > f2).map(|&(_, a, b)| (a, b)),
         );
-        // the unlooked space a turn or a reverse drive would have swept, until looked at
-        let memory = &self.memory;
-        body.suspects.retain(|&p| !memory.looked(p));
-        body.segments.extend(body.suspects.iter().map(|&p| (p + offset, p + offset + Vec2::new(1e-3, 0.0))));
         // arcs laid across a corridor after the robot went down it would close the way back
         body.segments = self.off_trail(offset, &body.segments).0;
         // the planner's view again (turns_clear, scans)
         self.gather(now, None);
-    }
-
-    /// The cells (centres, local frame) that the command `cmd` would sweep with the body
-    /// in a turn in place or a drive in reverse (not a forward drive: the front rangers
-    /// look along it) that no ranger has looked through and the robot never stood on, near
-    /// what the memory holds ([`SURFACE_BAND`], [`NEAR_KNOWN`]); none when the command is
-    /// neither, or already refused once (its cells are obstacles now).
-    fn unlooked_sweep(&self, now: f64, est: &Pose, cmd: &Command, body: &BodyDrive) -> Vec<Vec2> {
-        let Some(next) = cmd.next else { return vec![] };
-        if cmd.transform.is_some() {
-            return vec![];
-        }
-        let cfg = &self.allowed[self.config];
-        let (hl, hw) = (cfg.half_length, cfg.half_width);
-        let offset = est.pos - self.local.pos;
-        let from = body.last.unwrap_or(*est);
-        let here = self.local;
-        let grow = 0.5 * self.memory.params().cell;
-        let now_rect = body_rect(here.pos, here.heading, hl + grow, hw + grow);
-        // the sweep as rectangles (grown by half a cell: a cell it overlaps), local frame
-        let mut rects = Vec::new();
-        if next.pos.dist(from.pos) < 1e-6 {
-            let dh = wrap_angle(next.heading - est.heading);
-            let n = (dh.abs() / 0.05).ceil().max(1.0) as usize;
-            for k in 1..=n {
-                let h = here.heading + dh * k as f64 / n as f64;
-                rects.push(body_rect(here.pos, h, hl + grow, hw + grow));
-            }
-        } else {
-            let to = next.pos - offset;
-            let d = to - here.pos;
-            if d.norm() < 1e-6 || wrap_angle(next.heading - d.angle()).abs() <= FRAC_PI_2 {
-                return vec![];
-            }
-            rects.push(crate::geometry::drive_rect(here.pos, to, hl + grow, hw + grow));
-        }
-        let reach = hl.hypot(hw) + grow;
-        let mut region =
-            crate::geometry::Aabb { min: here.pos - Vec2::new(reach, reach), max: here.pos + Vec2::new(reach, reach) };
-        for r in &rects {
-            let b = r.aabb();
-            region = crate::geometry::Aabb {
-                min: Vec2::new(region.min.x.min(b.min.x), region.min.y.min(b.min.y)),
-                max: Vec2::new(region.max.x.max(b.max.x), region.max.y.max(b.max.y)),
-            };
-        }
-        let centre = (region.min + region.max) * 0.5;
-        let radius = 0.5 * (region.max - region.min).norm() + NEAR_KNOWN;
-        let hits: Vec<Vec2> = self.memory.hits_near(now, centre, radius).into_iter().map(|h| h.0).collect();
-        if hits.is_empty() {
-            return vec![];
-        }
-        self.memory
-            .unlooked_in(&region)
-            .into_iter()
-            .filter(|&c| !now_rect.contains(c) && rects.iter().any(|r| r.contains(c)))
-            .filter(|&c| {
-                let near = hits.iter().map(|&h| (h - c).norm2()).fold(f64::INFINITY, f64::min);
-                near > SURFACE_BAND * SURFACE_BAND && near <= NEAR_KNOWN * NEAR_KNOWN
-            })
-            .filter(|&c| !body.suspects.iter().any(|&s| (s - c).norm2() < 1e-6))
-            .collect()
     }
 
     /// The body's clearance from `body.segments` where the robot stands, metres.

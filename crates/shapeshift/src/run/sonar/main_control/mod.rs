@@ -282,9 +282,7 @@ impl<'w> MainControl<'w> {
             events: Vec::new(),
             outcome: None,
             ticks: [0; ACTIVITIES],
-            body: so
-                .uses_body_route(scenario, opts)
-                .then(|| BodyDrive::new(scenario, opts, so.route_margin, so.unlooked_sweeps)),
+            body: so.uses_body_route(scenario, opts).then(|| BodyDrive::new(scenario, opts, so.route_margin)),
             allowed,
             params,
         }
