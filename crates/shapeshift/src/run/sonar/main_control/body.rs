@@ -32,6 +32,15 @@ pub(super) struct BodyDrive<'w> {
     failures: usize,
     /// Scratch: the memory's obstacles handed to the navigator.
     segments: Vec<(Vec2, Vec2)>,
+    /// Cells (their centres, local frame) no ranger had looked through that a change to a
+    /// wider configuration standing would have brought inside the wider body's margin:
+    /// obstacles to the route until a ranger looks through them, the robot stands on them
+    /// or it has travelled to `suspects_until`.
+    suspects: Vec<Vec2>,
+    /// See `suspects`, metres of travel.
+    suspects_until: f64,
+    /// Widenings refused so (for the record).
+    refused: usize,
 }
 
 /// A command of the navigator being carried out.
@@ -58,6 +67,17 @@ const BODY_FAILURES: usize = 6;
 /// How far the robot travels on a fallback (recent hits only, the recovery margin) before
 /// the route plans on the whole memory with its full margin again, metres.
 const FALLBACK_TRAVEL: f64 = 2.0;
+/// An unlooked cell this near a hit the memory holds is the surface's own (the band in
+/// front of a surface that no free sector reaches, [`crate::perception::MemoryParams::free_tolerance`]):
+/// the route already keeps its margin from the hit, metres.
+const SURFACE_BAND: f64 = 0.1;
+/// An unlooked cell farther than this from every hit the memory holds is open space the
+/// rangers have not reached, not the unseen part of something they found, metres.
+const NEAR_KNOWN: f64 = 0.7;
+/// Widenings refused for unlooked space per plan, at most; the next is carried out.
+const REFUSALS: usize = 3;
+/// Refused widenings' cells stay obstacles for this much travel, metres.
+const SUSPECT_TRAVEL: f64 = 1.0;
 
 impl<'w> BodyDrive<'w> {
     /// The body route of a run on `scenario` with `opts`, before its first plan: the
@@ -84,6 +104,9 @@ impl<'w> BodyDrive<'w> {
             low_margin_until: f64::NEG_INFINITY,
             failures: 0,
             segments: Vec::new(),
+            suspects: Vec::new(),
+            suspects_until: f64::NEG_INFINITY,
+            refused: 0,
         }
     }
 }
@@ -131,7 +154,27 @@ impl<'w> MainControl<'w> {
             }
             _ => body.pursuit = None,
         }
-        let cmd = self.next_command(now, &est, &mut body);
+        let mut cmd = self.next_command(now, &est, &mut body);
+        for _ in 0..REFUSALS {
+            if cmd.outcome.is_some() {
+                break;
+            }
+            let unlooked = self.unlooked_widening(now, &cmd, &body);
+            if unlooked.is_empty() {
+                break;
+            }
+            // a change to a wider body whose new sides reach space no ranger has looked
+            // through near what the memory holds: that space is an obstacle to the route
+            // until seen (the route plans on narrow, or widens where it has looked)
+            body.refused += 1;
+            if std::env::var_os("SS_DEBUG").is_some() {
+                eprintln!("refused widening {} at travel {:.2}: {} cells", body.refused, self.travelled, body.suspects.len());
+            }
+            body.suspects.extend(unlooked);
+            body.suspects_until = self.travelled + SUSPECT_TRAVEL;
+            body.nav.replan();
+            cmd = self.next_command(now, &est, &mut body);
+        }
         match cmd.outcome {
             Some(Outcome::Reached) => {
                 if self.moving() {
@@ -218,6 +261,12 @@ impl<'w> MainControl<'w> {
             let stop = Command { transform: None, next: None, outcome: Some(Outcome::Stuck) };
             let cmd = body.nav.step_memory(est, cfg, &body.segments).unwrap_or(stop);
             let failed = matches!(cmd.outcome, Some(Outcome::Unreachable | Outcome::Stuck));
+            if failed && !body.suspects.is_empty() {
+                // no way round the unlooked space: the route takes it as free again
+                body.suspects.clear();
+                body.nav.replan();
+                continue;
+            }
             if !failed || tries >= 2 {
                 return cmd;
             }
@@ -249,10 +298,59 @@ impl<'w> MainControl<'w> {
         body.segments.extend(
             self.segs.iter().filter(|&&(_, a, b)| distance2_rect_segment(&rect, a, b) > f2).map(|&(_, a, b)| (a, b)),
         );
+        // the unlooked space a refused widening would have covered, until looked at
+        if self.travelled >= body.suspects_until {
+            body.suspects.clear();
+        }
+        let memory = &self.memory;
+        body.suspects.retain(|&p| !memory.looked(p));
+        body.segments.extend(
+            body.suspects
+                .iter()
+                .map(|&p| (p + offset, p + offset + Vec2::new(1e-3, 0.0)))
+                .filter(|&(a, b)| distance2_rect_segment(&rect, a, b) > f2),
+        );
         // arcs laid across a corridor after the robot went down it would close the way back
         body.segments = self.off_trail(offset, &body.segments).0;
         // the planner's view again (turns_clear, scans)
         self.gather(now, None);
+    }
+
+    /// The cells (centres, local frame) that a change to a wider configuration standing
+    /// (`cmd`'s) would newly bring within the wider body's margin, that no ranger has
+    /// looked through and the robot never stood on, near what the memory holds
+    /// ([`SURFACE_BAND`], [`NEAR_KNOWN`]): the side rangers of the narrower body look along
+    /// its own sides, not along the wider one's. None for any other command.
+    fn unlooked_widening(&self, now: f64, cmd: &Command, body: &BodyDrive) -> Vec<Vec2> {
+        let Some(c) = cmd.transform else { return vec![] };
+        let (from, to) = (&self.allowed[self.config], &self.allowed[c]);
+        if to.half_width <= from.half_width + 1e-9 {
+            return vec![];
+        }
+        let m = body.nav.margin();
+        let here = self.local;
+        let grow = 0.5 * self.memory.params().cell;
+        // the cells whose centres the wider body's margin reaches (grown by half a cell: a
+        // cell it overlaps), but not the narrower one's
+        let wide = body_rect(here.pos, here.heading, to.half_length + m + grow, to.half_width + m + grow);
+        let narrow = body_rect(here.pos, here.heading, from.half_length + m + 0.01, from.half_width + m + 0.01);
+        let region = wide.aabb();
+        let centre = (region.min + region.max) * 0.5;
+        let radius = 0.5 * (region.max - region.min).norm() + NEAR_KNOWN;
+        let hits: Vec<Vec2> = self.memory.hits_near(now, centre, radius).into_iter().map(|h| h.0).collect();
+        if hits.is_empty() {
+            return vec![];
+        }
+        self.memory
+            .unlooked_in(&region)
+            .into_iter()
+            .filter(|&p| wide.contains(p) && !narrow.contains(p))
+            .filter(|&p| {
+                let near = hits.iter().map(|&h| (h - p).norm2()).fold(f64::INFINITY, f64::min);
+                near > SURFACE_BAND * SURFACE_BAND && near <= NEAR_KNOWN * NEAR_KNOWN
+            })
+            .filter(|&p| !body.suspects.iter().any(|&s| (s - p).norm2() < 1e-6))
+            .collect()
     }
 
     /// The body's clearance from `body.segments` where the robot stands, metres.
