@@ -39,8 +39,6 @@ pub(super) struct BodyDrive<'w> {
     suspects: Vec<Vec2>,
     /// See `suspects`, metres of travel.
     suspects_until: f64,
-    /// Widenings refused so (for the record).
-    refused: usize,
 }
 
 /// A command of the navigator being carried out.
@@ -106,7 +104,6 @@ impl<'w> BodyDrive<'w> {
             segments: Vec::new(),
             suspects: Vec::new(),
             suspects_until: f64::NEG_INFINITY,
-            refused: 0,
         }
     }
 }
@@ -166,10 +163,6 @@ impl<'w> MainControl<'w> {
             // a change to a wider body whose new sides reach space no ranger has looked
             // through near what the memory holds: that space is an obstacle to the route
             // until seen (the route plans on narrow, or widens where it has looked)
-            body.refused += 1;
-            if std::env::var_os("SS_DEBUG").is_some() {
-                eprintln!("refused widening {} at travel {:.2}: {} cells", body.refused, self.travelled, body.suspects.len());
-            }
             body.suspects.extend(unlooked);
             body.suspects_until = self.travelled + SUSPECT_TRAVEL;
             body.nav.replan();
