@@ -33,8 +33,8 @@ fn arrives_clean(sc: &Scenario, seed: u64, so: &SonarOptions) {
 }
 
 // Not every seed is clean: the long bodies touch walls the rangers had not seen when the
-// path went there, on about half of the built-in runs (docs/experiments.md, "Sonar mode
-// on the body route"); these are seeds measured clean.
+// path went there, on about one run in six of the built-ins (docs/experiments.md, "Sonar
+// mode on the body route"); these are seeds measured clean.
 
 #[test]
 fn the_body_route_in_sonar_mode_passes_a_gap_with_the_real_bodies() {
@@ -47,6 +47,17 @@ fn the_body_route_in_sonar_mode_passes_a_gap_with_the_real_bodies() {
 fn the_body_route_in_sonar_mode_arrives_on_two_gaps() {
     let sc = builtin::get("two-gaps").unwrap();
     arrives_clean(&sc, 3, &body_route(SensorNoise::realistic()));
+}
+
+/// paper-complex seed 0 and clutter seed 3 touched when the robot changed to a wider body
+/// standing where its side rangers had not looked along the wider body's sides (L -> d -> T
+/// in contact); the route now refuses such a widening until the space is looked at, and
+/// both arrive clean.
+#[test]
+fn the_body_route_widens_only_where_the_rangers_looked() {
+    let so = body_route(SensorNoise::realistic());
+    arrives_clean(&builtin::get("paper-complex").unwrap(), 0, &so);
+    arrives_clean(&builtin::get("clutter").unwrap(), 3, &so);
 }
 
 #[test]

@@ -88,6 +88,14 @@
 //! closed by spill seen long ago), then the recovery margin (2 m too), then looks around
 //! and plans again, and gives up after six plans in a row without a path.
 //!
+//! A change to a wider configuration standing is refused while the wider body's margin
+//! would newly reach cells no ranger has looked through (and the robot never stood on)
+//! near what the memory holds: the narrower body's side rangers face sideways from its own
+//! sides and cover next to nothing of the strip the wider sides take. Those cells are
+//! obstacles to the route until a cone looks through them, the robot stands on them or it
+//! has travelled 1 m, and the route plans again (narrow on, or widening where it has
+//! looked); when no path avoids them they are dropped.
+//!
 //! # Safety
 //!
 //! The memory is partial and the pose is an estimate, so sonar mode keeps a larger
