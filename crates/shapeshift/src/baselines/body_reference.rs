@@ -441,12 +441,12 @@ impl Mover<'_> {
     ) -> bool {
         let slot = cfg * g.lat.axes.len() + axis;
         let (made, clear) = (check as u8, 2 * check as u8);
-        let bits = *self.memo.get_mut(i, j, slot);
-        if bits & made != 0 {
-            return bits & clear != 0;
+        let bits = self.memo.get_mut(i, j, slot);
+        if *bits & made != 0 {
+            return *bits & clear != 0;
         }
         let ok = test(&mut self.bc);
-        *self.memo.get_mut(i, j, slot) |= made | if ok { clear } else { 0 };
+        *bits |= made | if ok { clear } else { 0 };
         ok
     }
 

@@ -235,6 +235,13 @@ struct Cell {
     hits: [Hit; SLOTS],
 }
 
+impl Cell {
+    /// Whether a ranger ever looked through the cell or the robot stood on it.
+    fn looked(&self) -> bool {
+        self.seen > f32::NEG_INFINITY || self.free > f32::NEG_INFINITY
+    }
+}
+
 /// Counters of a [`SonarMemory`].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct MemoryStats {
@@ -469,8 +476,7 @@ impl SonarMemory {
         let mut out = Vec::new();
         for j in y0..=y1 {
             for i in x0..=x1 {
-                let cell = &self.cells[j * self.nx + i];
-                if cell.seen == f32::NEG_INFINITY && cell.free == f32::NEG_INFINITY {
+                if !self.cells[j * self.nx + i].looked() {
                     out.push(Vec2::new(self.origin.x + (i as f64 + 0.5) * c, self.origin.y + (j as f64 + 0.5) * c));
                 }
             }
@@ -481,10 +487,7 @@ impl SonarMemory {
     /// Whether a ranger ever looked through the cell holding `p` (local coordinates) or the
     /// robot stood on it (see [`SonarMemory::unlooked_in`]); outside the grid, no.
     pub fn looked(&self, p: Vec2) -> bool {
-        self.cell_ij(p).is_some_and(|(i, j)| {
-            let cell = &self.cells[j * self.nx + i];
-            cell.seen > f32::NEG_INFINITY || cell.free > f32::NEG_INFINITY
-        })
+        self.cell_ij(p).is_some_and(|(i, j)| self.cells[j * self.nx + i].looked())
     }
 
     /// Removes the hits of cell `(i, j)` at the points `inside` takes, and counts them.
