@@ -72,10 +72,10 @@ pub struct RouteParams {
     /// Most cells in the route grid; a larger sensed area gets larger cells. Default 1000000.
     pub max_cells: usize,
     /// The field aims at the farthest point of the route within this distance that the
-    /// robot can reach straight over what it remembers, metres. Default 6.0.
+    /// robot can reach straight over what it remembers, metres. Default 8.0.
     pub aim_ahead: f64,
     /// The aim lies at least this far along the route, metres: past a corner the route
-    /// hugs at the narrowest body's clearance, nearer than a wider body can go. Default 2.0.
+    /// hugs at the narrowest body's clearance, nearer than a wider body can go. Default 3.0.
     pub carrot: f64,
     /// With the `body` route: the extra cost of a metre in a body, as a fraction, for each
     /// allowed body wider than it, so the path keeps the widest body that fits wherever a
