@@ -120,8 +120,8 @@ fn contacts(
         let h = Vec2::from_angle(st.heading);
         let (lx, ly) = (l.dot(h), h.cross(l));
         println!(
-            "  contact from step {k}: {key} at ({:.2}, {:.2}), body frame ({lx:.2}, {ly:.2}) of ({:.2} x {:.2}); nearest final hit {near:.2} m",
-            q.x, q.y, c.half_length, c.half_width
+            "  contact from step {k} (t {:.2}): {key} at ({:.2}, {:.2}), body frame ({lx:.2}, {ly:.2}) of ({:.2} x {:.2}); nearest final hit {near:.2} m",
+            st.t, q.x, q.y, c.half_length, c.half_width
         );
         last = Some((k, key));
     }
