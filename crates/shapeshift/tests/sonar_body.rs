@@ -33,8 +33,9 @@ fn arrives_clean(sc: &Scenario, seed: u64, so: &SonarOptions) {
 }
 
 // Not every seed is clean: the long bodies touch walls the rangers had not seen when the
-// path went there, on about one run in six of the built-ins (docs/experiments.md, "Sonar
-// mode on the body route"); these are seeds measured clean.
+// path went there, or that the memory holds some centimetres off, on about one run in
+// eight of the built-ins (docs/experiments.md, "Sonar mode on the body route"); these are
+// seeds measured clean.
 
 #[test]
 fn the_body_route_in_sonar_mode_passes_a_gap_with_the_real_bodies() {
@@ -60,6 +61,20 @@ fn the_body_route_widens_only_where_the_rangers_looked() {
     arrives_clean(&builtin::get("clutter").unwrap(), 3, &so);
 }
 
+/// paper-fig2 seed 1: the L body's side met the corner of the block it drove past; the
+/// memory held the block's face 9 cm inside the truth, and the shortest path hugged the
+/// memory at the margin. With room (`route_room`) the path keeps clear where going round
+/// costs little, and the run arrives clean; without, the same run touches.
+#[test]
+fn the_body_route_keeps_room_where_it_can() {
+    let sc = builtin::get("paper-fig2").unwrap();
+    let so = SonarOptions { route_room: 0.2, ..body_route(SensorNoise::realistic()) };
+    arrives_clean(&sc, 1, &so);
+    let tight = SonarOptions { route_room: 0.0, ..so };
+    let run = run_sonar_with(&sc, &RunOptions { seed: 1, ..Default::default() }, &tight);
+    assert!(!verify_with(&sc, &run.record, BodyModel::Rectangle).is_empty());
+}
+
 #[test]
 fn the_body_route_needs_the_body_route_mode_and_plans_with_the_bodies() {
     let sc = builtin::get("two-gaps").unwrap();
@@ -70,10 +85,13 @@ fn the_body_route_needs_the_body_route_mode_and_plans_with_the_bodies() {
     assert!(!so.uses_body_route(&sc, &local));
     assert!(!SonarOptions::default().uses_body_route(&sc, &RunOptions::default()));
     // the options read back
-    let text = "body_route = true\nroute_margin = 0.12\n";
+    let text = "body_route = true\nroute_margin = 0.12\nroute_room = 0.15\nroute_room_cost = 1.0\n";
     let read = SonarOptions::from_toml(text, "t.toml").unwrap();
     assert!(read.body_route && read.route_margin == 0.12);
+    assert!(read.route_room == 0.15 && read.route_room_cost == 1.0);
     assert!(SonarOptions::from_toml("route_margin = -1.0\n", "t.toml").is_err());
+    assert!(SonarOptions::from_toml("route_room = nan\n", "t.toml").is_err());
+    assert!(SonarOptions::from_toml("route_room_cost = 20.0\n", "t.toml").is_err());
 }
 
 /// The navigator's whole-memory entry: what is new is what was not in the last snapshot,

@@ -106,6 +106,15 @@ pub struct BodyReferenceOptions {
     /// and its path costs at most this many times the lattice's optimum. Default 1 (the
     /// optimum).
     pub heuristic_weight: f64,
+    /// The clearance beyond the margin a drive keeps where it has room, metres: a metre
+    /// driven closer than that to anything costs [`BodyReferenceOptions::room_cost`] more,
+    /// so the path hugs what it passes only where going round costs more (for a robot
+    /// whose map is off by some centimetres here and there, as a navigation stack's
+    /// inflation cost does). Default 0 (off: the shortest path).
+    pub room: f64,
+    /// See [`BodyReferenceOptions::room`]: the extra cost of a metre driven without that
+    /// room, as a fraction. Default 0.5.
+    pub room_cost: f64,
 }
 
 impl Default for BodyReferenceOptions {
@@ -123,6 +132,8 @@ impl Default for BodyReferenceOptions {
             max_steps: None,
             reverse_cost: None,
             heuristic_weight: 1.0,
+            room: 0.0,
+            room_cost: 0.5,
         }
     }
 }
@@ -273,6 +284,9 @@ struct Geo<'a> {
     per_metre: f64,
     turn: u64,
     transform: u64,
+    /// [`BodyReferenceOptions::room`] and the factor of a drive's cost without it.
+    room: f64,
+    cramped: f64,
     /// The disc's cost to the goal on the lattice (`None`: the lattice is too large).
     table: RefCell<Option<DiscDistance<'a>>>,
 }
@@ -424,6 +438,8 @@ enum Check {
     Drive = 4,
     /// The body standing along the axis.
     Stand = 16,
+    /// The drive from the point one step along the axis, keeping the margin plus the room.
+    Roomy = 64,
 }
 
 impl Mover<'_> {
@@ -460,6 +476,21 @@ impl Mover<'_> {
         let (a, b) = (g.point(lo.0, lo.1), g.point(lo.0 + x, lo.1 + y));
         self.checked(g, lo, axis, cfg, Check::Drive, |bc| {
             bc.clear(&drive_rect(a, b, body.half_length, body.half_width), g.margin)
+        })
+    }
+
+    /// Whether the drive of [`Mover::drive_clear`] keeps [`BodyReferenceOptions::room`]
+    /// beyond the margin too (true when there is no such room to keep).
+    fn drive_roomy(&mut self, g: &Geo, from: (i32, i32), (di, dj): (i32, i32), axis: usize, cfg: usize) -> bool {
+        if g.room <= 0.0 {
+            return true;
+        }
+        let (x, y) = g.lat.axes[axis];
+        let lo = if (di, dj) == (x, y) { from } else { (from.0 + di, from.1 + dj) };
+        let body = g.cfgs[cfg];
+        let (a, b) = (g.point(lo.0, lo.1), g.point(lo.0 + x, lo.1 + y));
+        self.checked(g, lo, axis, cfg, Check::Roomy, |bc| {
+            bc.clear(&drive_rect(a, b, body.half_length, body.half_width), g.margin + g.room)
         })
     }
 
@@ -527,9 +558,13 @@ impl Mover<'_> {
                 if !g.hopeful(i, j) {
                     continue;
                 }
-                if self.drive_clear(g, (n.i, n.j), (sign * di, sign * dj), a % g.lat.axes.len(), c) {
-                    let len = g.lat.len[a % g.lat.axes.len()] * g.spacing;
-                    let cost = g.drive_cost(len, c);
+                let (dir, axis) = ((sign * di, sign * dj), a % g.lat.axes.len());
+                if self.drive_clear(g, (n.i, n.j), dir, axis, c) {
+                    let len = g.lat.len[axis] * g.spacing;
+                    let mut cost = g.drive_cost(len, c);
+                    if !self.drive_roomy(g, (n.i, n.j), dir, axis, c) {
+                        cost = (cost as f64 * g.cramped).min(1e18) as u64;
+                    }
                     out.push((next, if back == 1.0 { cost } else { (cost as f64 * back).min(1e18) as u64 }));
                 }
             }
@@ -694,7 +729,16 @@ fn prepare<'a>(task: &BodyTask<'a>, opts: &BodyReferenceOptions) -> Result<Geo<'
         )));
     }
     let margin = task.margin;
-    let numbers = [opts.spacing, opts.turn_cost, opts.transform_time, margin, task.goal_tolerance, task.narrow_cost];
+    let numbers = [
+        opts.spacing,
+        opts.turn_cost,
+        opts.transform_time,
+        margin,
+        task.goal_tolerance,
+        task.narrow_cost,
+        opts.room,
+        opts.room_cost,
+    ];
     let (start, goal) = (task.start.pos, task.goal);
     let finite = start.is_finite() && goal.is_finite() && task.start.heading.is_finite();
     if !(finite && numbers.iter().all(|x| x.is_finite() && *x >= 0.0)) {
@@ -721,6 +765,8 @@ fn prepare<'a>(task: &BodyTask<'a>, opts: &BodyReferenceOptions) -> Result<Geo<'
         per_metre: if time { 1.0 / fastest } else { 1.0 },
         turn: units(opts.turn_cost),
         transform: units(if time { opts.transform_time } else { opts.turn_cost }),
+        room: opts.room,
+        cramped: 1.0 + opts.room_cost,
         table: RefCell::new(None),
         cfgs,
     })
@@ -904,5 +950,38 @@ mod tests {
         assert!(path.exact_goal);
         let last = steps.last().unwrap();
         assert!((last.x, last.y) == (10.0, 6.0));
+    }
+
+    #[test]
+    fn with_room_the_path_keeps_it_where_going_round_is_cheap_and_hugs_without() {
+        let sc = Scenario::from_toml(
+            "name = \"block\"\nbounds = [0.0, 0.0, 16.0, 8.0]\nstart = [2.0, 4.0]\ngoal = [14.0, 4.0]\n\
+             [[obstacles]]\npoints = [[7.0, 3.2], [9.0, 3.2], [9.0, 4.8], [7.0, 4.8]]\n",
+            "block.toml",
+        )
+        .unwrap();
+        let edges: Vec<_> = sc.world.obstacles.iter().flat_map(|o| o.edges()).collect();
+        let least = |p: &BodyPath| {
+            p.steps
+                .iter()
+                .map(|s| {
+                    let body = sc.robot.get(&s.configuration).unwrap();
+                    let r = crate::geometry::body_rect(s.pos(), s.heading, body.half_length, body.half_width);
+                    edges
+                        .iter()
+                        .map(|&(a, b)| crate::geometry::distance2_rect_segment(&r, a, b))
+                        .fold(f64::INFINITY, f64::min)
+                })
+                .fold(f64::INFINITY, f64::min)
+                .sqrt()
+        };
+        let margin = sc.params.safety_margin;
+        let tight = body_path(&sc, &BodyReferenceOptions::default()).unwrap();
+        let roomy = body_path(&sc, &BodyReferenceOptions { room: 0.3, ..Default::default() }).unwrap();
+        // the shortest path passes the block at the margin, the other keeps the room too
+        assert!(least(&tight) < margin + 0.05, "{}", least(&tight));
+        assert!(least(&roomy) >= margin + 0.3 - 1e-9, "{}", least(&roomy));
+        assert!(roomy.length > tight.length && roomy.length < 1.05 * tight.length);
+        assert!(crate::run::verify::verify(&sc, &plan_body_reference(&sc, &Default::default())).is_empty());
     }
 }

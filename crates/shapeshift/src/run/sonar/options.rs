@@ -14,6 +14,8 @@ use serde::{Deserialize, Serialize};
 #[cfg(doc)]
 use super::run_sonar;
 #[cfg(doc)]
+use crate::baselines::body_reference::BodyReferenceOptions;
+#[cfg(doc)]
 use crate::{perception::SonarMemory, planning::planner::Planner};
 
 /// The longest simulated time [`SonarOptions::max_time`] may ask for, seconds (ten hours;
@@ -108,6 +110,18 @@ pub struct SonarOptions {
     /// keeps it, the route keeps down to [`SonarHeuristics::recovery_margin`] for a while.
     /// Default 0.09.
     pub route_margin: f64,
+    /// The clearance beyond `route_margin` the body route keeps where it has room,
+    /// metres: a metre driven closer than that to what the memory holds costs
+    /// `route_room_cost` more ([`BodyReferenceOptions::room`]), so the path hugs an
+    /// obstacle only where going round costs more. The memory is off the truth by some
+    /// centimetres at faces seen edge-on, and a shortest path that hugs at the margin
+    /// touches wherever it is off by more. Default 0 (off: with 0.2, fewer runs touch,
+    /// but one of 56 measured flipped between two bodies standing until its time ran
+    /// out; see docs/experiments.md, "Sonar mode on the body route").
+    pub route_room: f64,
+    /// See `route_room`: the extra cost of a metre driven without that room, as a
+    /// fraction. Default 0.5.
+    pub route_room_cost: f64,
     /// Record per-step sensor readings and estimates. Default false.
     pub record_sensors: bool,
     /// Keep every frame sent on the bus. Default false.
@@ -133,6 +147,8 @@ impl Default for SonarOptions {
             bodies: false,
             body_route: false,
             route_margin: 0.09,
+            route_room: 0.0,
+            route_room_cost: 0.5,
             record_sensors: false,
             log_frames: false,
         }
@@ -246,12 +262,22 @@ impl SonarOptions {
         crate::validate::require_non_negative(
             &mut out,
             "",
-            &[("safety_margin", self.safety_margin), ("route_margin", self.route_margin)],
+            &[
+                ("safety_margin", self.safety_margin),
+                ("route_margin", self.route_margin),
+                ("route_room", self.route_room),
+                ("route_room_cost", self.route_room_cost),
+            ],
         );
         crate::validate::require_at_most(
             &mut out,
             "",
-            &[("safety_margin", self.safety_margin, 1.0, " m"), ("route_margin", self.route_margin, 1.0, " m")],
+            &[
+                ("safety_margin", self.safety_margin, 1.0, " m"),
+                ("route_margin", self.route_margin, 1.0, " m"),
+                ("route_room", self.route_room, 1.0, " m"),
+                ("route_room_cost", self.route_room_cost, 10.0, ""),
+            ],
         );
         // the square the robot plans in: a field of 0 or NaN let the robot plan on nothing
         // and drive into walls

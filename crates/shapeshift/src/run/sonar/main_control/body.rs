@@ -11,7 +11,8 @@ use crate::sensing::can::Message;
 use std::f64::consts::FRAC_PI_2;
 
 #[cfg(doc)]
-use super::super::{SonarHeuristics, SonarOptions};
+use super::super::SonarHeuristics;
+use super::super::SonarOptions;
 
 /// The body route's part of the main control module: the navigator and what it said.
 pub(super) struct BodyDrive<'w> {
@@ -79,9 +80,11 @@ const SUSPECT_TRAVEL: f64 = 1.0;
 
 impl<'w> BodyDrive<'w> {
     /// The body route of a run on `scenario` with `opts`, before its first plan: the
-    /// navigator, keeping `margin` ([`SonarOptions::route_margin`]) and searching with
-    /// [`BODY_EXPANSIONS`] and [`BODY_HEURISTIC_WEIGHT`].
-    pub(super) fn new(scenario: &'w Scenario, opts: &RunOptions, margin: f64) -> Self {
+    /// navigator, keeping [`SonarOptions::route_margin`] (and where it has room
+    /// [`SonarOptions::route_room`]) and searching with [`BODY_EXPANSIONS`] and
+    /// [`BODY_HEURISTIC_WEIGHT`].
+    pub(super) fn new(scenario: &'w Scenario, opts: &RunOptions, so: &SonarOptions) -> Self {
+        let margin = so.route_margin;
         let nav_opts = RunOptions { max_steps: Some(usize::MAX / 2), ..opts.clone() };
         let mut nav = Navigator::new(scenario, &nav_opts).expect("the scenario was validated");
         nav.set_margin(margin);
@@ -91,6 +94,8 @@ impl<'w> BodyDrive<'w> {
         nav.set_body_search(BodyReferenceOptions {
             max_expansions: BODY_EXPANSIONS,
             heuristic_weight: BODY_HEURISTIC_WEIGHT,
+            room: so.route_room,
+            room_cost: so.route_room_cost,
             ..BodyReferenceOptions::default()
         });
         BodyDrive {

@@ -282,7 +282,7 @@ impl<'w> MainControl<'w> {
             events: Vec::new(),
             outcome: None,
             ticks: [0; ACTIVITIES],
-            body: so.uses_body_route(scenario, opts).then(|| BodyDrive::new(scenario, opts, so.route_margin)),
+            body: so.uses_body_route(scenario, opts).then(|| BodyDrive::new(scenario, opts, so)),
             allowed,
             params,
         }
