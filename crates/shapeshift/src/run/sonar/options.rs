@@ -115,9 +115,10 @@ pub struct SonarOptions {
     /// `route_room_cost` more ([`BodyReferenceOptions::room`]), so the path hugs an
     /// obstacle only where going round costs more. The memory is off the truth by some
     /// centimetres at faces seen edge-on, and a shortest path that hugs at the margin
-    /// touches wherever it is off by more. Default 0 (off: with 0.2, fewer runs touch,
-    /// but one of 56 measured flipped between two bodies standing until its time ran
-    /// out; see docs/experiments.md, "Sonar mode on the body route").
+    /// touches wherever it is off by more. Default 0 (off: with 0.2, fewer runs touched,
+    /// by less on seeds it was not chosen on, runs with one body were longer, and one run
+    /// changed between two bodies standing until its time ran out; see
+    /// docs/experiments.md, "Sonar mode on the body route").
     pub route_room: f64,
     /// See `route_room`: the extra cost of a metre driven without that room, as a
     /// fraction. Default 0.5.
