@@ -5,6 +5,7 @@ use crate::geometry::search::BestFirst;
 use crate::geometry::{distance2_point_segment, point_in_polygon, Aabb, Vec2};
 use crate::world::{Stamp, World};
 use std::f64::consts::PI;
+use std::rc::Rc;
 
 /// The lattice's directions: `axes` over [0, pi) (each with its opposite), their angles
 /// and lengths in lattice units, and the facets of the polygon of unit directions.
@@ -104,8 +105,9 @@ pub(crate) struct DiscDistance<'a> {
     search: BestFirst<u64>,
     /// Cost of each direction's step (both ends of every axis), with its offsets.
     steps: Vec<((i32, i32), u64)>,
-    /// The lattice, for the distance back to the origin (out while a query runs).
-    lat: Option<Lattice>,
+    /// The lattice, for the distance back to the origin (shared with a query's estimate
+    /// while the query borrows the table).
+    lat: Rc<Lattice>,
     /// Cost units per metre of that distance, a little less than a move's so that the
     /// estimate stays consistent through the moves' rounding.
     per_metre: f64,
@@ -158,7 +160,7 @@ impl<'a> DiscDistance<'a> {
             state: vec![UNKNOWN; nx * ny],
             search: BestFirst::new(nx * ny),
             steps,
-            lat: Some(lat.clone()),
+            lat: Rc::new(lat.clone()),
             per_metre: step_cost(1.0) as f64 * (1.0 - 2e-5),
         };
         // the seeds: lattice points within the tolerance, priced by the straight line on
@@ -227,7 +229,7 @@ impl<'a> DiscDistance<'a> {
         // heads for the forward search's start (Silver's reverse resumable A*), so it
         // settles the points between the goal and the start before the rest
         let mut search = std::mem::take(&mut self.search);
-        let Some(lat) = self.lat.take() else { return NO_PATH };
+        let lat = Rc::clone(&self.lat);
         let frame = self.frame();
         let mut back = |v: u32| frame.back(&lat, v);
         while !search.is_closed(k) {
@@ -248,7 +250,6 @@ impl<'a> DiscDistance<'a> {
         }
         let found = if search.is_closed(k) { search.cost(k) } else { NO_PATH };
         self.search = search;
-        self.lat = Some(lat);
         found
     }
 
