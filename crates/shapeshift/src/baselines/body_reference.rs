@@ -467,30 +467,36 @@ impl Mover<'_> {
     }
 
     /// Whether the body `cfg` drives clear between lattice point `from` and the next one
-    /// along `axis` in the direction `(di, dj)` (the axis's step or its opposite).
-    fn drive_clear(&mut self, g: &Geo, from: (i32, i32), (di, dj): (i32, i32), axis: usize, cfg: usize) -> bool {
+    /// along `axis` in the direction `dir` (the axis's step or its opposite).
+    fn drive_clear(&mut self, g: &Geo, from: (i32, i32), dir: (i32, i32), axis: usize, cfg: usize) -> bool {
+        self.drive_keeps(g, from, dir, axis, cfg, Check::Drive, g.margin)
+    }
+
+    /// Whether that drive keeps [`BodyReferenceOptions::room`] beyond the margin too (true
+    /// when there is no such room to keep).
+    fn drive_roomy(&mut self, g: &Geo, from: (i32, i32), dir: (i32, i32), axis: usize, cfg: usize) -> bool {
+        g.room <= 0.0 || self.drive_keeps(g, from, dir, axis, cfg, Check::Roomy, g.margin + g.room)
+    }
+
+    /// The check `check` of that drive: its swept body keeps `clearance`.
+    #[allow(clippy::too_many_arguments)]
+    fn drive_keeps(
+        &mut self,
+        g: &Geo,
+        from: (i32, i32),
+        (di, dj): (i32, i32),
+        axis: usize,
+        cfg: usize,
+        check: Check,
+        clearance: f64,
+    ) -> bool {
         let (x, y) = g.lat.axes[axis];
         // the sweep is checked from the end it leaves along the axis's own direction
         let lo = if (di, dj) == (x, y) { from } else { (from.0 + di, from.1 + dj) };
         let body = g.cfgs[cfg];
         let (a, b) = (g.point(lo.0, lo.1), g.point(lo.0 + x, lo.1 + y));
-        self.checked(g, lo, axis, cfg, Check::Drive, |bc| {
-            bc.clear(&drive_rect(a, b, body.half_length, body.half_width), g.margin)
-        })
-    }
-
-    /// Whether the drive of [`Mover::drive_clear`] keeps [`BodyReferenceOptions::room`]
-    /// beyond the margin too (true when there is no such room to keep).
-    fn drive_roomy(&mut self, g: &Geo, from: (i32, i32), (di, dj): (i32, i32), axis: usize, cfg: usize) -> bool {
-        if g.room <= 0.0 {
-            return true;
-        }
-        let (x, y) = g.lat.axes[axis];
-        let lo = if (di, dj) == (x, y) { from } else { (from.0 + di, from.1 + dj) };
-        let body = g.cfgs[cfg];
-        let (a, b) = (g.point(lo.0, lo.1), g.point(lo.0 + x, lo.1 + y));
-        self.checked(g, lo, axis, cfg, Check::Roomy, |bc| {
-            bc.clear(&drive_rect(a, b, body.half_length, body.half_width), g.margin + g.room)
+        self.checked(g, lo, axis, cfg, check, |bc| {
+            bc.clear(&drive_rect(a, b, body.half_length, body.half_width), clearance)
         })
     }
 
