@@ -989,5 +989,7 @@ mod tests {
         assert!(least(&roomy) >= margin + 0.3 - 1e-9, "{}", least(&roomy));
         assert!(roomy.length > tight.length && roomy.length < 1.05 * tight.length);
         assert!(crate::run::verify::verify(&sc, &plan_body_reference(&sc, &Default::default())).is_empty());
+        let roomy_record = plan_body_reference(&sc, &BodyReferenceOptions { room: 0.3, ..Default::default() });
+        assert!(crate::run::verify::verify(&sc, &roomy_record).is_empty());
     }
 }
