@@ -115,6 +115,11 @@ pub struct BodyReferenceOptions {
     /// See [`BodyReferenceOptions::room`]: the extra cost of a metre driven without that
     /// room, as a fraction. Default 0.5.
     pub room_cost: f64,
+    /// Search only this far from the start, metres: the first state this far out ends
+    /// the search, its cost to the goal taken as the narrowest disc's over the lattice (a
+    /// receding horizon: the path is the real bodies' up to there, the disc's way
+    /// beyond). `None`: the whole way to the goal. Default none.
+    pub horizon: Option<f64>,
 }
 
 impl Default for BodyReferenceOptions {
@@ -134,6 +139,7 @@ impl Default for BodyReferenceOptions {
             heuristic_weight: 1.0,
             room: 0.0,
             room_cost: 0.5,
+            horizon: None,
         }
     }
 }
@@ -152,6 +158,12 @@ pub struct BodyPath {
     pub exact_goal: bool,
     /// States the search expanded.
     pub expanded: usize,
+    /// Whether the path ends at the search's horizon
+    /// ([`BodyReferenceOptions::horizon`]) rather than at the goal.
+    pub at_horizon: bool,
+    /// The narrowest disc's cost from the start to the goal on the lattice (metres or
+    /// seconds): a lower bound on `cost` when the path reaches the goal.
+    pub disc_cost: f64,
 }
 
 /// Why [`body_path`] found no path.
@@ -221,6 +233,13 @@ const START: u8 = u8::MAX;
 const GOAL_DRIVE: u8 = u8::MAX - 1;
 /// Axis value of the goal reached by stopping within the tolerance.
 const GOAL_STOP: u8 = u8::MAX - 2;
+/// Axis value of the end at the horizon (the state's point; the disc's cost beyond).
+const HORIZON: u8 = u8::MAX - 3;
+
+/// Whether a state ends a search.
+fn is_end(n: &Node) -> bool {
+    n.axis == GOAL_DRIVE || n.axis == GOAL_STOP || n.axis == HORIZON
+}
 /// Integer cost units per metre (Length) or second (Time).
 const UNITS: f64 = 1e6;
 
@@ -284,6 +303,8 @@ struct Geo<'a> {
     per_metre: f64,
     turn: u64,
     transform: u64,
+    /// [`BodyReferenceOptions::horizon`], squared (infinite: none).
+    horizon2: f64,
     /// [`BodyReferenceOptions::room`] and the factor of a drive's cost without it.
     room: f64,
     cramped: f64,
@@ -380,16 +401,16 @@ impl Geo<'_> {
         (i0.min(0), i1.max(0), j0.min(0), j1.max(0))
     }
 
-    /// States per lattice point: every axis and the three special values, per configuration.
+    /// States per lattice point: every axis and the four special values, per configuration.
     fn slots(&self) -> usize {
-        (self.axes() + 3) * self.cfgs.len()
+        (self.axes() + 4) * self.cfgs.len()
     }
 
     /// A state's lattice point and slot there.
     fn locate(&self, n: &Node) -> (i32, i32, usize) {
         let k = self.axes();
         let a = if (n.axis as usize) < k { n.axis as usize } else { k + (u8::MAX - n.axis) as usize };
-        (n.i, n.j, n.cfg as usize * (k + 3) + a)
+        (n.i, n.j, n.cfg as usize * (k + 4) + a)
     }
 
     /// The cost of driving `len` metres in configuration `cfg`.
@@ -400,7 +421,7 @@ impl Geo<'_> {
 
     /// A lower bound on the cost from `n` to the goal (see the module documentation).
     fn heuristic(&self, n: &Node) -> u64 {
-        if n.axis == GOAL_DRIVE || n.axis == GOAL_STOP {
+        if is_end(n) {
             return 0;
         }
         let v = self.goal - self.pos(n);
@@ -542,16 +563,28 @@ impl Mover<'_> {
 
     /// The successors of `n`.
     fn successors(&mut self, g: &Geo, n: &Node, out: &mut Vec<(Node, u64)>) {
-        if n.axis == GOAL_DRIVE || n.axis == GOAL_STOP || !self.charge() {
+        if is_end(n) || !self.charge() {
             return;
         }
         let (p, h, c) = (g.pos(n), g.heading(n), n.cfg as usize);
+        if n.axis != START && (p - g.start).norm2() >= g.horizon2 {
+            if let Some(beyond) = g.table.borrow_mut().as_mut().map(|t| t.get(n.i, n.j)) {
+                if beyond != NO_PATH {
+                    out.push((Node { axis: HORIZON, ..*n }, beyond));
+                }
+                return;
+            }
+        }
         let cfg = g.cfgs[c];
         if n.axis == START {
             for a in 0..g.axes() {
                 let delta = g.rotation_to(a, h);
-                if self.bc.turn_clear(p, h, h + delta, cfg.half_length, cfg.half_width, g.margin) {
-                    out.push((Node { axis: a as u8, ..*n }, if delta.abs() > 1e-12 { g.turn } else { 0 }));
+                // no turn at all where the start lies along the axis (say, it stands where
+                // a drive of the last path ended): the body stands clear, as checked below
+                if delta.abs() <= 1e-12 {
+                    out.push((Node { axis: a as u8, ..*n }, 0));
+                } else if self.bc.turn_clear(p, h, h + delta, cfg.half_length, cfg.half_width, g.margin) {
+                    out.push((Node { axis: a as u8, ..*n }, g.turn));
                 }
             }
         } else {
@@ -650,7 +683,7 @@ fn moves_of(g: &Geo, path: &[Node]) -> Vec<Move> {
                 }
                 out.push(Move::Drive { to: g.goal, dir: (i32::MAX, i32::MAX) });
             }
-        } else if b.axis == GOAL_STOP {
+        } else if b.axis == GOAL_STOP || b.axis == HORIZON {
         } else if a.cfg != b.cfg {
             out.push(Move::Transform(b.cfg as usize));
         } else if a.axis == START {
@@ -771,6 +804,7 @@ fn prepare<'a>(task: &BodyTask<'a>, opts: &BodyReferenceOptions) -> Result<Geo<'
         per_metre: if time { 1.0 / fastest } else { 1.0 },
         turn: units(opts.turn_cost),
         transform: units(if time { opts.transform_time } else { opts.turn_cost }),
+        horizon2: opts.horizon.filter(|h| *h > 0.0).map_or(f64::INFINITY, |h| h * h),
         room: opts.room,
         cramped: 1.0 + opts.room_cost,
         table: RefCell::new(None),
@@ -839,7 +873,7 @@ pub fn search(task: &BodyTask, opts: &BodyReferenceOptions) -> Result<BodyPath, 
         |n| g.locate(n),
         |n, out| mv.successors(&g, n, out),
         |n| weigh(g.heuristic(n), weight),
-        |n| n.axis == GOAL_DRIVE || n.axis == GOAL_STOP,
+        is_end,
     );
     let expanded = mv.expanded;
     let Some((path, cost)) = found else {
@@ -860,7 +894,9 @@ pub fn search(task: &BodyTask, opts: &BodyReferenceOptions) -> Result<BodyPath, 
     let steps = steps_of(&g, &moves_of(&g, &path), &names, &step_lengths, ttime);
     let length = steps.windows(2).map(|w| w[0].pos().dist(w[1].pos())).sum();
     let exact_goal = path.last().is_some_and(|n| n.axis == GOAL_DRIVE);
-    Ok(BodyPath { steps, length, cost: cost as f64 / UNITS, exact_goal, expanded })
+    let at_horizon = path.last().is_some_and(|n| n.axis == HORIZON);
+    let disc_cost = g.heuristic(&start) as f64 / UNITS;
+    Ok(BodyPath { steps, length, cost: cost as f64 / UNITS, exact_goal, expanded, at_horizon, disc_cost })
 }
 
 /// The body-aware reference planner's run record (planner `reference-body`; it draws
@@ -991,5 +1027,48 @@ mod tests {
         assert!(crate::run::verify::verify(&sc, &plan_body_reference(&sc, &Default::default())).is_empty());
         let roomy_record = plan_body_reference(&sc, &BodyReferenceOptions { room: 0.3, ..Default::default() });
         assert!(crate::run::verify::verify(&sc, &roomy_record).is_empty());
+    }
+
+    #[test]
+    fn a_horizon_ends_the_search_where_the_disc_takes_over_and_prices_the_way_beyond() {
+        let sc = Scenario::from_toml(
+            "name = \"wall\"\nbounds = [0.0, 0.0, 30.0, 12.0]\nstart = [2.0, 6.0]\ngoal = [28.0, 6.0]\n\
+             [[obstacles]]\npoints = [[15.0, 1.0], [15.5, 1.0], [15.5, 11.0], [15.0, 11.0]]\n",
+            "wall.toml",
+        )
+        .unwrap();
+        let whole = body_path(&sc, &BodyReferenceOptions::default()).unwrap();
+        let near = body_path(&sc, &BodyReferenceOptions { horizon: Some(4.0), ..Default::default() }).unwrap();
+        assert!(whole.exact_goal && !whole.at_horizon);
+        assert!(near.at_horizon && !near.exact_goal);
+        // in the open the path runs straight out to the horizon, 4 m, and stops there
+        let end = near.steps.last().unwrap().pos();
+        assert!((end.dist(sc.start) - 4.0).abs() < 0.2, "{}", end.dist(sc.start));
+        assert!((near.length - end.dist(sc.start)).abs() < 0.05, "{}", near.length);
+        // its cost is the bodies' 4 m and the narrowest disc's way round the wall beyond:
+        // no more than the whole way, no less than the disc's from the start
+        assert!(near.cost <= whole.cost + 1e-6 && near.cost >= near.disc_cost - 1e-6);
+        assert!(near.disc_cost > 26.0 + 0.5 && (near.disc_cost - whole.disc_cost).abs() < 1e-9);
+        assert!(near.expanded < whole.expanded, "{} {}", near.expanded, whole.expanded);
+    }
+
+    #[test]
+    fn a_start_hugging_an_edge_along_an_axis_drives_on_without_a_turn() {
+        // d's side 0.3 m from its centre, the edge 1e-5 m beyond the margin: standing and
+        // driving along x keep the margin, but not a turn's guard (TURN_GUARD)
+        let margin = 0.02;
+        let y = 5.0 + 0.3 + margin + 1e-5;
+        let sc = Scenario::from_toml(
+            &format!(
+                "name = \"hug\"\nbounds = [0.0, 0.0, 12.0, 10.0]\nstart = [2.0, 5.0]\ngoal = [9.0, 5.0]\n\
+                 configurations = [\"d\"]\n\
+                 [[obstacles]]\npoints = [[0.5, {y}], [11.5, {y}], [11.5, 9.0], [0.5, 9.0]]\n"
+            ),
+            "hug.toml",
+        )
+        .unwrap();
+        let path = body_path(&sc, &BodyReferenceOptions::default()).unwrap();
+        assert!(path.exact_goal && (path.length - 7.0).abs() < 1e-9, "{}", path.length);
+        assert!(crate::run::verify::verify(&sc, &plan_body_reference(&sc, &Default::default())).is_empty());
     }
 }

@@ -83,12 +83,22 @@ pub struct RouteParams {
     pub narrow_cost: f64,
     /// With the `body` route: the path is planned again when something newly sensed
     /// blocks it within this distance ahead along it, metres (farther off, the robot
-    /// keeps to it and sees more of what blocks it first). Default 2.0.
+    /// keeps to it and sees more of what blocks it first). Default 6.0.
     pub replan_ahead: f64,
     /// With the `body` route: the cost of a metre driven backward over one forward. The
     /// robot senses ahead of its heading, so backing up drives into what it has not
     /// seen; it still may, where it cannot turn. Default 2.0.
     pub reverse_cost: f64,
+    /// With the `body` route: the bodies' path is searched only this far out from the
+    /// robot, metres, the narrowest disc's shortest way over memory beyond (a receding
+    /// horizon), and planned again when less than half of it is left; 0 searches the
+    /// whole way at every plan. Default 6.0.
+    pub horizon: f64,
+    /// With the `body` route and a horizon: when the path to the horizon costs more than
+    /// this over the disc's whole way, metres, the bodies cannot follow the disc near the
+    /// robot and the whole way is searched (as it is when no way out of the horizon is
+    /// found). Default 3.0.
+    pub horizon_slack: f64,
 }
 
 impl Default for RouteParams {
@@ -100,8 +110,10 @@ impl Default for RouteParams {
             aim_ahead: 8.0,
             carrot: 3.0,
             narrow_cost: 0.001,
-            replan_ahead: 2.0,
+            replan_ahead: 6.0,
             reverse_cost: 2.0,
+            horizon: 6.0,
+            horizon_slack: 3.0,
         }
     }
 }
@@ -125,6 +137,11 @@ impl RouteParams {
         }
         if !(self.narrow_cost.is_finite() && self.narrow_cost >= 0.0) {
             out.push(format!("planner.route.narrow_cost must be a finite number >= 0, got {}", self.narrow_cost));
+        }
+        for (name, v) in [("horizon", self.horizon), ("horizon_slack", self.horizon_slack)] {
+            if !(v.is_finite() && v >= 0.0) {
+                out.push(format!("planner.route.{name} must be a finite number >= 0, got {v}"));
+            }
         }
         if self.max_cells < 4 {
             out.push(format!("planner.route.max_cells must be at least 4, got {}", self.max_cells));

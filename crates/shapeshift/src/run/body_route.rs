@@ -49,6 +49,11 @@ pub struct BodyRoute {
     next: usize,
     /// The first pose whose move something sensed since the plan blocks.
     conflict: Option<usize>,
+    /// Whether the path ends at the search's horizon, short of the target.
+    at_horizon: bool,
+    /// How much more than the narrowest disc's way a path to the horizon may cost before
+    /// the whole way is searched, metres.
+    slack: f64,
     builds: usize,
     expanded: usize,
 }
@@ -56,7 +61,37 @@ pub struct BodyRoute {
 impl BodyRoute {
     /// A route inside the walls `bounds`, searched with `opts`.
     pub fn new(bounds: Aabb, opts: BodyReferenceOptions) -> Self {
-        BodyRoute { bounds, opts, plan: Vec::new(), along: Vec::new(), next: 0, conflict: None, builds: 0, expanded: 0 }
+        BodyRoute {
+            bounds,
+            opts,
+            plan: Vec::new(),
+            along: Vec::new(),
+            next: 0,
+            conflict: None,
+            at_horizon: false,
+            slack: f64::INFINITY,
+            builds: 0,
+            expanded: 0,
+        }
+    }
+
+    /// Searches only `horizon` metres out from the robot, the narrowest disc's way
+    /// beyond (see [`BodyReferenceOptions::horizon`]), unless that path costs more than
+    /// `slack` metres over the disc's whole way: then the bodies cannot follow the disc
+    /// near the robot, and the whole way is searched.
+    pub fn with_horizon(mut self, horizon: f64, slack: f64) -> Self {
+        self.opts.horizon = (horizon > 0.0).then_some(horizon);
+        self.slack = slack;
+        self
+    }
+
+    /// Whether the path ends at the horizon and less than half the horizon of it is left:
+    /// time to plan again, so that the robot always has the bodies' path some way ahead.
+    pub fn horizon_near(&self) -> bool {
+        let (Some(&end), Some(&here)) = (self.along.last(), self.along.get(self.next.saturating_sub(1))) else {
+            return false;
+        };
+        self.at_horizon && end - here < 0.5 * self.opts.horizon.unwrap_or(0.0)
     }
 
     /// How many times the path has been planned.
@@ -142,17 +177,36 @@ impl BodyRoute {
         self.along.clear();
         self.next = 0;
         self.conflict = None;
+        self.at_horizon = false;
+        let whole = BodyReferenceOptions { horizon: None, ..self.opts.clone() };
         let mut path = search(&task, &self.opts);
+        if self.opts.horizon.is_some() {
+            // the horizon's path stands unless the bodies fall behind the disc near the
+            // robot (or find no way out of the horizon): then the whole way decides
+            let behind = match &path {
+                Ok(p) => p.at_horizon && p.cost - p.disc_cost > self.slack,
+                Err(e) => matches!(e, NoBodyPath::Unreachable { .. }),
+            };
+            if behind {
+                self.expanded += match &path {
+                    Ok(p) => p.expanded,
+                    Err(NoBodyPath::Unreachable { expanded }) => *expanded,
+                    Err(_) => 0,
+                };
+                path = search(&task, &whole);
+            }
+        }
         if matches!(path, Err(NoBodyPath::Unreachable { .. })) {
             // a lattice anchored at an awkward pose may miss a tight way out (say, between
             // discs the robot squeezed in among): look again on a lattice of half the spacing
-            let fine = BodyReferenceOptions { spacing: self.opts.spacing / 2.0, ..self.opts.clone() };
+            let fine = BodyReferenceOptions { spacing: self.opts.spacing / 2.0, ..whole };
             path = search(&task, &fine);
         }
         if let Ok(p) = &path {
             self.expanded += p.expanded;
         }
         let path = path?;
+        self.at_horizon = path.at_horizon;
         let index = |name: &str| goal.configurations.iter().position(|c| c.name == name).unwrap_or(config);
         self.plan
             .extend(path.steps.iter().map(|s| (Pose { pos: s.pos(), heading: s.heading }, index(&s.configuration))));
@@ -248,5 +302,38 @@ mod tests {
             }
         }
         assert!(!used.is_empty() && used.iter().all(|&c| c == 2), "{used:?}");
+    }
+
+    #[test]
+    fn with_a_horizon_the_path_ends_there_and_asks_for_a_plan_halfway() {
+        let bounds = Aabb { min: Vec2::new(0.0, 0.0), max: Vec2::new(20.0, 10.0) };
+        let (cfgs, steps) = (bodies(), [0.3, 0.25, 0.2]);
+        let opts = BodyReferenceOptions { reverse_cost: Some(2.0), ..Default::default() };
+        let mut route = BodyRoute::new(bounds, opts.clone()).with_horizon(4.0, 1.0);
+        let start = Pose { pos: Vec2::new(2.0, 5.0), heading: 0.0 };
+        route.plan(&[], &start, 0, &goal(&cfgs, &steps)).unwrap();
+        assert!(!route.horizon_near());
+        let mut last = start.pos;
+        while !route.horizon_near() {
+            last = route.advance().unwrap().0.pos;
+        }
+        // asked for again once the robot is more than 2 m along the 4 m to the horizon
+        assert!(last.x > 3.9 && last.x < 4.5, "{}", last.x);
+        while let Some((p, _)) = route.advance() {
+            last = p.pos;
+        }
+        assert!((last.x - 6.0).abs() < 0.2 && (last.y - 5.0).abs() < 1e-9, "{last:?}");
+        // a slit no body fits is proved closed through the horizon too
+        let wall = [(Vec2::new(10.0, 0.0), Vec2::new(10.0, 4.85)), (Vec2::new(10.0, 5.15), Vec2::new(10.0, 10.0))];
+        let err = route.plan(&wall, &start, 0, &goal(&cfgs, &steps)).unwrap_err();
+        assert!(matches!(err, NoBodyPath::Unreachable { .. }), "{err}");
+        // when the path to the horizon may cost nothing over the disc's, the whole way is searched
+        let mut strict = BodyRoute::new(bounds, opts).with_horizon(4.0, -1.0);
+        strict.plan(&[], &start, 0, &goal(&cfgs, &steps)).unwrap();
+        assert!(!strict.at_horizon && !strict.horizon_near());
+        while let Some((p, _)) = strict.advance() {
+            last = p.pos;
+        }
+        assert!(last.dist(Vec2::new(18.0, 5.0)) < 1e-9);
     }
 }

@@ -203,6 +203,7 @@ impl<'s> Navigator<'s> {
                         ..BodyReferenceOptions::default()
                     },
                 )
+                .with_horizon(params.route.horizon, params.route.horizon_slack)
             }),
             sensed: ObstacleMemory::default(),
             step_lengths: allowed.iter().map(|c| (c.speed * params.dt).min(params.max_step)).collect(),
@@ -403,7 +404,9 @@ impl<'s> Navigator<'s> {
     ///     }
     /// };
     /// assert_eq!(outcome, Outcome::Reached);
-    /// assert_eq!(nav.replans(), 1); // nothing new came up after the first plan
+    /// // nothing new blocked the path: it was planned at the start and then only each time
+    /// // half of its 6 m horizon was driven, on the way of about 28 m
+    /// assert!((2..=10).contains(&nav.replans()), "{}", nav.replans());
     /// ```
     pub fn step_memory(&mut self, pose: &Pose, config: usize, memory: &[(Vec2, Vec2)]) -> Result<Command, SenseError> {
         self.check_input(pose, config)?;
@@ -456,8 +459,17 @@ impl<'s> Navigator<'s> {
     pub fn set_body_search(&mut self, opts: BodyReferenceOptions) {
         if self.body.is_some() {
             let opts = BodyReferenceOptions { reverse_cost: Some(self.params.route.reverse_cost), ..opts };
-            self.body = Some(BodyRoute::new(self.scenario.world.bounds, opts));
+            let route = &self.params.route;
+            let horizon = opts.horizon.unwrap_or(route.horizon);
+            self.body =
+                Some(BodyRoute::new(self.scenario.world.bounds, opts).with_horizon(horizon, route.horizon_slack));
         }
+    }
+
+    /// Plans the body route again when something new blocks its path within `distance`
+    /// ahead along it, metres, instead of the scenario's `[planner.route] replan_ahead`.
+    pub fn set_replan_ahead(&mut self, distance: f64) {
+        self.params.route.replan_ahead = distance;
     }
 
     /// Plans the body route afresh at the next step, from where the robot then stands (say,
@@ -522,6 +534,7 @@ impl<'s> Navigator<'s> {
         let ahead = route.blocked_ahead(&self.fresh, &self.allowed, check);
         if std::mem::take(&mut self.replan)
             || !route.has_next()
+            || route.horizon_near()
             || ahead.is_some_and(|d| d <= self.params.route.replan_ahead)
         {
             self.segments.clear();

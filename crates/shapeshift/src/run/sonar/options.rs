@@ -123,6 +123,16 @@ pub struct SonarOptions {
     /// See `route_room`: the extra cost of a metre driven without that room, as a
     /// fraction. Default 0.5.
     pub route_room_cost: f64,
+    /// The body route's horizon, metres ([`crate::planning::route::RouteParams::horizon`]:
+    /// the bodies' path is searched this far out, the disc's way beyond); 0 searches the
+    /// whole way at every plan. Default 0 (the oracle mode's default horizon has not been
+    /// measured on the sonar memory, whose segments move from plan to plan).
+    pub route_horizon: f64,
+    /// The body route plans again when the memory blocks its path within this distance
+    /// ahead along it, metres ([`crate::planning::route::RouteParams::replan_ahead`]).
+    /// Default 2.0 (nearly everything near the path is new at every plan on the sonar
+    /// memory).
+    pub route_replan_ahead: f64,
     /// Record per-step sensor readings and estimates. Default false.
     pub record_sensors: bool,
     /// Keep every frame sent on the bus. Default false.
@@ -150,6 +160,8 @@ impl Default for SonarOptions {
             route_margin: 0.09,
             route_room: 0.0,
             route_room_cost: 0.5,
+            route_horizon: 0.0,
+            route_replan_ahead: 2.0,
             record_sensors: false,
             log_frames: false,
         }
@@ -268,8 +280,12 @@ impl SonarOptions {
                 ("route_margin", self.route_margin),
                 ("route_room", self.route_room),
                 ("route_room_cost", self.route_room_cost),
+                ("route_horizon", self.route_horizon),
             ],
         );
+        if !(self.route_replan_ahead.is_finite() && self.route_replan_ahead > 0.0 && self.route_replan_ahead <= 100.0) {
+            out.push(format!("route_replan_ahead must be in (0, 100] m, got {}", self.route_replan_ahead));
+        }
         crate::validate::require_at_most(
             &mut out,
             "",
@@ -278,6 +294,7 @@ impl SonarOptions {
                 ("route_margin", self.route_margin, 1.0, " m"),
                 ("route_room", self.route_room, 1.0, " m"),
                 ("route_room_cost", self.route_room_cost, 10.0, ""),
+                ("route_horizon", self.route_horizon, 100.0, " m"),
             ],
         );
         // the square the robot plans in: a field of 0 or NaN let the robot plan on nothing

@@ -96,8 +96,10 @@ impl<'w> BodyDrive<'w> {
             heuristic_weight: BODY_HEURISTIC_WEIGHT,
             room: so.route_room,
             room_cost: so.route_room_cost,
+            horizon: Some(so.route_horizon),
             ..BodyReferenceOptions::default()
         });
+        nav.set_replan_ahead(so.route_replan_ahead);
         BodyDrive {
             nav,
             margin,
