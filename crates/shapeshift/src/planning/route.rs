@@ -479,6 +479,17 @@ mod tests {
     }
 
     #[test]
+    fn the_horizon_and_its_slack_are_checked() {
+        assert!(RouteParams::default().problems().is_empty());
+        let bad = RouteParams { horizon: -1.0, horizon_slack: f64::NAN, ..Default::default() };
+        let p = bad.problems();
+        assert_eq!(p.len(), 2, "{p:?}");
+        assert!(p[0].contains("planner.route.horizon ") && p[1].contains("planner.route.horizon_slack"), "{p:?}");
+        // 0 is no horizon: the whole way
+        assert!(RouteParams { horizon: 0.0, ..Default::default() }.problems().is_empty());
+    }
+
+    #[test]
     fn open_space_costs_the_straight_distance() {
         let mut g = RouteGrid::default();
         g.build(&arena(), &[], v(2.0, 5.0), v(18.0, 5.0), 0.3, &RouteParams::default());

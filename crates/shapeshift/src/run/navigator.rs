@@ -467,9 +467,10 @@ impl<'s> Navigator<'s> {
     }
 
     /// Plans the body route again when something new blocks its path within `distance`
-    /// ahead along it, metres, instead of the scenario's `[planner.route] replan_ahead`.
+    /// ahead along it (metres, at least 0; infinite: wherever it blocks it), instead of
+    /// the scenario's `[planner.route] replan_ahead`.
     pub fn set_replan_ahead(&mut self, distance: f64) {
-        self.params.route.replan_ahead = distance;
+        self.params.route.replan_ahead = distance.max(0.0);
     }
 
     /// Plans the body route afresh at the next step, from where the robot then stands (say,
