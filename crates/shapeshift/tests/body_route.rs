@@ -4,9 +4,11 @@
 mod common;
 
 use common::{audited, builtin_with, one_gap, GapWall};
+use shapeshift::baselines::grid::{run_grid, GridOptions};
 use shapeshift::baselines::reference::{shortest_path, ReferenceOptions};
 use shapeshift::record::{Outcome, RunRecord};
 use shapeshift::run::oracle::RunOptions;
+use shapeshift::run::verify::{verify_with, BodyModel};
 use shapeshift::scenario::{builtin, Scenario};
 
 fn body() -> RunOptions {
@@ -34,7 +36,7 @@ fn paper_worlds_are_reached_near_the_optimum() {
 
 #[test]
 fn traps_are_reached_without_an_escape() {
-    let mut ratios = Vec::new();
+    let (mut ratios, mut grid_ratios) = (Vec::new(), Vec::new());
     for name in builtin::TRAP_SCENARIOS {
         let sc = builtin::get(name).unwrap();
         let rec = plan(&sc);
@@ -45,8 +47,18 @@ fn traps_are_reached_without_an_escape() {
         // free, so a dead end deeper than the sensed window (8 m) is driven in and out
         assert!(rec.path_length <= 2.2 * opt, "{name}: {:.2} m against {:.2} m", rec.path_length, opt);
         ratios.push(rec.path_length / opt);
+        // the navigation stack's grid replanner with the same senses, as discs (audited so)
+        let grid = run_grid(&sc, &GridOptions::default()).unwrap();
+        assert_eq!(grid.outcome, Outcome::Reached, "{name}: grid {:?}", grid.reason);
+        let v = verify_with(&sc, &grid, BodyModel::Disc);
+        assert!(v.is_empty(), "{name}: grid {v:?}");
+        grid_ratios.push(grid.path_length / opt);
     }
     assert!(common::median(ratios.clone()) <= 1.8, "{ratios:?}");
+    // replanning over memory as the robot sees more, the bodies' route is no longer than
+    // the grid's discs at the median
+    let (ours, theirs) = (common::median(ratios.clone()), common::median(grid_ratios.clone()));
+    assert!(ours <= theirs, "{ours:.3} against the grid's {theirs:.3}: {ratios:?} {grid_ratios:?}");
 }
 
 #[test]
