@@ -107,7 +107,9 @@ pub enum SenseError {
     MemoryNotFinite(usize),
 }
 
-/// The paper's planner, trap detection and GA escape for one run (see the module docs).
+/// One run's navigator (see the module docs): the body route's memory and path, or the
+/// paper's planner with its route, trap detection and GA escape (which the body route
+/// leaves unused).
 pub struct Navigator<'s> {
     scenario: &'s Scenario,
     allowed: Vec<Configuration>,
