@@ -120,6 +120,14 @@ pub struct BodyReferenceOptions {
     /// receding horizon: the path is the real bodies' up to there, the disc's way
     /// beyond). `None`: the whole way to the goal. Default none.
     pub horizon: Option<f64>,
+    /// Estimate with the disc of the narrowest half-width rather than of the least
+    /// half-length or half-width. A body drives along its heading, so its way is its
+    /// width wide wherever it moves; only where it stands (the start, the goal, a
+    /// transformation) is its own rectangle shorter than that disc where it is shorter
+    /// than wide (T). Tighter for such bodies alone (fewer states expanded, and the way
+    /// beyond a horizon closer to theirs), but not a lower bound within that difference of
+    /// those places: a search that finds no way with it proves nothing. Default false.
+    pub width_estimate: bool,
 }
 
 impl Default for BodyReferenceOptions {
@@ -140,6 +148,7 @@ impl Default for BodyReferenceOptions {
             room: 0.0,
             room_cost: 0.5,
             horizon: None,
+            width_estimate: false,
         }
     }
 }
@@ -858,11 +867,13 @@ pub fn search(task: &BodyTask, opts: &BodyReferenceOptions) -> Result<BodyPath, 
             c0.name, g.margin
         )));
     }
-    let radius = g.cfgs.iter().map(|c| c.half_length.min(c.half_width)).fold(f64::INFINITY, f64::min) + g.margin;
+    let wide = opts.width_estimate;
+    let half = |c: &Configuration| if wide { c.half_width } else { c.half_length.min(c.half_width) };
+    let radius = g.cfgs.iter().map(|c| half(c)).fold(f64::INFINITY, f64::min) + g.margin;
     let step_cost = |len: f64| units(len * g.per_metre);
     let table = DiscDistance::new(task.world, &g.lat, g.start, g.spacing, radius, g.goal, g.tol, step_cost);
     *g.table.borrow_mut() = table;
-    if !g.hopeful(0, 0) {
+    if !wide && !g.hopeful(0, 0) {
         return Err(NoBodyPath::Unreachable { expanded: 0 });
     }
     let start = Node { i: 0, j: 0, axis: START, cfg: g.cfg0 as u8 };
@@ -1070,5 +1081,27 @@ mod tests {
         let path = body_path(&sc, &BodyReferenceOptions::default()).unwrap();
         assert!(path.exact_goal && (path.length - 7.0).abs() < 1e-9, "{}", path.length);
         assert!(crate::run::verify::verify(&sc, &plan_body_reference(&sc, &Default::default())).is_empty());
+    }
+
+    #[test]
+    fn the_width_estimate_expands_fewer_states_for_a_body_shorter_than_wide() {
+        // T alone (0.8 m long, 0.9 m wide) through a 1.1 m gap: its disc of the
+        // half-length (0.4 m) would pass a 0.84 m gap the body cannot drive through
+        let sc = Scenario::from_toml(
+            "name = \"gap\"\nbounds = [0.0, 0.0, 20.0, 10.0]\nstart = [2.0, 3.0]\ngoal = [18.0, 3.0]\n\
+             configurations = [\"T\"]\n\
+             [[obstacles]]\npoints = [[10.0, 0.0], [10.3, 0.0], [10.3, 6.0], [10.0, 6.0]]\n\
+             [[obstacles]]\npoints = [[10.0, 7.1], [10.3, 7.1], [10.3, 10.0], [10.0, 10.0]]\n",
+            "gap.toml",
+        )
+        .unwrap();
+        let exact = body_path(&sc, &BodyReferenceOptions::default()).unwrap();
+        let wide = body_path(&sc, &BodyReferenceOptions { width_estimate: true, ..Default::default() }).unwrap();
+        assert!(wide.expanded < exact.expanded, "{} {}", wide.expanded, exact.expanded);
+        // the same way through the gap, to the tie costs
+        assert!((wide.length - exact.length).abs() < 0.05, "{} {}", wide.length, exact.length);
+        assert!(wide.disc_cost > exact.disc_cost);
+        let rec = plan_body_reference(&sc, &BodyReferenceOptions { width_estimate: true, ..Default::default() });
+        assert!(crate::run::verify::verify(&sc, &rec).is_empty());
     }
 }

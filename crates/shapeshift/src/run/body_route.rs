@@ -78,9 +78,12 @@ impl BodyRoute {
     /// Searches only `horizon` metres out from the robot, the narrowest disc's way
     /// beyond (see [`BodyReferenceOptions::horizon`]), unless that path costs more than
     /// `slack` metres over the disc's whole way: then the bodies cannot follow the disc
-    /// near the robot, and the whole way is searched.
+    /// near the robot, and the whole way is searched. The horizon's search estimates with
+    /// the width's disc ([`BodyReferenceOptions::width_estimate`]); the whole way's, which
+    /// alone may prove the target closed, with the exact one.
     pub fn with_horizon(mut self, horizon: f64, slack: f64) -> Self {
         self.opts.horizon = (horizon > 0.0).then_some(horizon);
+        self.opts.width_estimate = self.opts.horizon.is_some();
         self.slack = slack;
         self
     }
@@ -178,7 +181,8 @@ impl BodyRoute {
         self.next = 0;
         self.conflict = None;
         self.at_horizon = false;
-        let whole = BodyReferenceOptions { horizon: None, ..self.opts.clone() };
+        // the whole way with the exact estimate: what it finds no way through is closed
+        let whole = BodyReferenceOptions { horizon: None, width_estimate: false, ..self.opts.clone() };
         let mut path = search(&task, &self.opts);
         if self.opts.horizon.is_some() {
             // the horizon's path stands unless the bodies fall behind the disc near the
