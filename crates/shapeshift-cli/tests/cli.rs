@@ -60,6 +60,7 @@ fn plan_writes_a_record_and_svg_and_exits_0_when_reached() {
     let s = String::from_utf8_lossy(&o.stdout);
     for k in [
         "outcome        reached",
+        "route          body (the real bodies' path over what was sensed, searched 6 m ahead)",
         "path length",
         "travel time",
         "transforms     T->d",

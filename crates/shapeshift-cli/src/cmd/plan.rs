@@ -256,6 +256,17 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let tr: Vec<String> = rec.transformations.iter().map(|t| format!("{}->{}@{}", t.from, t.to, t.step)).collect();
     outln!("scenario       {}", sc.name);
     outln!("planner        {}", rec.planner);
+    if !sonar && matches!(kind, PlannerKind::Paper | PlannerKind::Fixed) {
+        use shapeshift::planning::route::RouteMode;
+        let h = sc.params.route.horizon;
+        let route = match opts.route {
+            Some(RouteMode::Local) => "local (the paper's: the gaps in view)".to_string(),
+            Some(RouteMode::Memory) => "memory (the field along a disc route over what was sensed)".to_string(),
+            _ if h > 0.0 => format!("body (the real bodies' path over what was sensed, searched {h} m ahead)"),
+            _ => "body (the real bodies' path over what was sensed, searched the whole way)".to_string(),
+        };
+        outln!("route          {route}");
+    }
     outln!("configurations {}", sc.configurations.join(","));
     outln!("outcome        {}", rec.outcome.as_str());
     if let Some(why) = &rec.reason {
