@@ -171,7 +171,9 @@ pub struct BodyPath {
     /// ([`BodyReferenceOptions::horizon`]) rather than at the goal.
     pub at_horizon: bool,
     /// The narrowest disc's cost from the start to the goal on the lattice (metres or
-    /// seconds): a lower bound on `cost` when the path reaches the goal.
+    /// seconds): a lower bound on `cost` when the path reaches the goal. Infinite when the
+    /// disc does not fit where the body starts (with
+    /// [`BodyReferenceOptions::width_estimate`]).
     pub disc_cost: f64,
 }
 
@@ -906,7 +908,9 @@ pub fn search(task: &BodyTask, opts: &BodyReferenceOptions) -> Result<BodyPath, 
     let length = steps.windows(2).map(|w| w[0].pos().dist(w[1].pos())).sum();
     let exact_goal = path.last().is_some_and(|n| n.axis == GOAL_DRIVE);
     let at_horizon = path.last().is_some_and(|n| n.axis == HORIZON);
-    let disc_cost = g.heuristic(&start) as f64 / UNITS;
+    // the width's disc may not stand where the body does (see width_estimate)
+    let h0 = g.heuristic(&start);
+    let disc_cost = if h0 >= 1 << 60 { f64::INFINITY } else { h0 as f64 / UNITS };
     Ok(BodyPath { steps, length, cost: cost as f64 / UNITS, exact_goal, expanded, at_horizon, disc_cost })
 }
 
@@ -1103,5 +1107,45 @@ mod tests {
         assert!(wide.disc_cost > exact.disc_cost);
         let rec = plan_body_reference(&sc, &BodyReferenceOptions { width_estimate: true, ..Default::default() });
         assert!(crate::run::verify::verify(&sc, &rec).is_empty());
+    }
+
+    #[test]
+    fn with_the_width_estimate_a_body_that_starts_where_the_disc_does_not_fit_backs_out() {
+        // T faces a wall 0.425 m ahead of its centre (a pose a run can reach, not a
+        // scenario's start): its front keeps 0.025 m, more than the margin, but the disc of
+        // its half-width and the margin (0.47 m) does not fit there, nor can it turn (its
+        // half-diagonal is 0.6 m): it backs away first
+        let robot = crate::world::robot::Robot::default();
+        let wall = crate::world::Obstacle::new(vec![
+            Vec2::new(6.0, 1.0),
+            Vec2::new(6.5, 1.0),
+            Vec2::new(6.5, 7.0),
+            Vec2::new(6.0, 7.0),
+        ]);
+        let world = World::new(Aabb { min: Vec2::new(0.0, 0.0), max: Vec2::new(12.0, 8.0) }, vec![wall]);
+        let task = BodyTask {
+            world: &world,
+            configurations: vec![robot.get("T").unwrap()],
+            start: Pose { pos: Vec2::new(5.575, 4.0), heading: 0.0 },
+            start_configuration: 0,
+            goal: Vec2::new(1.5, 4.0),
+            goal_tolerance: 0.05,
+            margin: 0.02,
+            narrow_cost: 0.0,
+            step_lengths: None,
+        };
+        let wide = search(&task, &BodyReferenceOptions { width_estimate: true, ..Default::default() }).unwrap();
+        assert!(wide.disc_cost.is_infinite() && wide.exact_goal);
+        let exact = search(&task, &BodyReferenceOptions::default()).unwrap();
+        assert!(
+            exact.disc_cost.is_finite() && (wide.length - exact.length).abs() < 0.05,
+            "{} {}",
+            wide.length,
+            exact.length
+        );
+        // it drives straight back (away from the wall) before any turn
+        let first_move = wide.steps.iter().position(|s| s.pos().dist(task.start.pos) > 1e-9).unwrap();
+        assert!(wide.steps[..first_move].iter().all(|s| (s.heading - 0.0).abs() < 1e-9));
+        assert!(wide.steps[first_move].x < 5.575);
     }
 }

@@ -188,7 +188,7 @@ impl BodyRoute {
             // the horizon's path stands unless the bodies fall behind the disc near the
             // robot (or find no way out of the horizon): then the whole way decides
             let behind = match &path {
-                Ok(p) => p.at_horizon && p.cost - p.disc_cost > self.slack,
+                Ok(p) => p.at_horizon && (p.cost - p.disc_cost > self.slack || p.disc_cost.is_infinite()),
                 Err(e) => matches!(e, NoBodyPath::Unreachable { .. }),
             };
             if behind {
