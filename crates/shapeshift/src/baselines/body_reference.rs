@@ -196,6 +196,16 @@ pub enum NoBodyPath {
     Invalid(String),
 }
 
+impl NoBodyPath {
+    /// States the search expanded before it failed.
+    pub fn expanded(&self) -> usize {
+        match self {
+            NoBodyPath::Unreachable { expanded } | NoBodyPath::Budget { expanded, .. } => *expanded,
+            NoBodyPath::Invalid(_) => 0,
+        }
+    }
+}
+
 impl std::fmt::Display for NoBodyPath {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
@@ -578,6 +588,8 @@ impl Mover<'_> {
             return;
         }
         let (p, h, c) = (g.pos(n), g.heading(n), n.cfg as usize);
+        // beyond the horizon the disc's cost ends the search (without a table, a lattice
+        // too large for one, the search goes on to the goal)
         if n.axis != START && (p - g.start).norm2() >= g.horizon2 {
             if let Some(beyond) = g.table.borrow_mut().as_mut().map(|t| t.get(n.i, n.j)) {
                 if beyond != NO_PATH {
@@ -870,8 +882,8 @@ pub fn search(task: &BodyTask, opts: &BodyReferenceOptions) -> Result<BodyPath, 
         )));
     }
     let wide = opts.width_estimate;
-    let half = |c: &Configuration| if wide { c.half_width } else { c.half_length.min(c.half_width) };
-    let radius = g.cfgs.iter().map(|c| half(c)).fold(f64::INFINITY, f64::min) + g.margin;
+    let half = |c: &&Configuration| if wide { c.half_width } else { c.half_length.min(c.half_width) };
+    let radius = g.cfgs.iter().map(half).fold(f64::INFINITY, f64::min) + g.margin;
     let step_cost = |len: f64| units(len * g.per_metre);
     let table = DiscDistance::new(task.world, &g.lat, g.start, g.spacing, radius, g.goal, g.tol, step_cost);
     *g.table.borrow_mut() = table;

@@ -183,31 +183,27 @@ impl BodyRoute {
         self.at_horizon = false;
         // the whole way with the exact estimate: what it finds no way through is closed
         let whole = BodyReferenceOptions { horizon: None, width_estimate: false, ..self.opts.clone() };
-        let mut path = search(&task, &self.opts);
-        if self.opts.horizon.is_some() {
-            // the horizon's path stands unless the bodies fall behind the disc near the
-            // robot (or find no way out of the horizon): then the whole way decides
-            let behind = match &path {
+        let expanded = &mut self.expanded;
+        let mut search_counted = |opts: &BodyReferenceOptions| {
+            let path = search(&task, opts);
+            *expanded += path.as_ref().map_or_else(NoBodyPath::expanded, |p| p.expanded);
+            path
+        };
+        let mut path = search_counted(&self.opts);
+        // the horizon's path stands unless the bodies fall behind the disc near the robot
+        // (or find no way out of the horizon): then the whole way decides
+        let behind = self.opts.horizon.is_some()
+            && match &path {
                 Ok(p) => p.at_horizon && (p.cost - p.disc_cost > self.slack || p.disc_cost.is_infinite()),
                 Err(e) => matches!(e, NoBodyPath::Unreachable { .. }),
             };
-            if behind {
-                self.expanded += match &path {
-                    Ok(p) => p.expanded,
-                    Err(NoBodyPath::Unreachable { expanded }) => *expanded,
-                    Err(_) => 0,
-                };
-                path = search(&task, &whole);
-            }
+        if behind {
+            path = search_counted(&whole);
         }
         if matches!(path, Err(NoBodyPath::Unreachable { .. })) {
             // a lattice anchored at an awkward pose may miss a tight way out (say, between
             // discs the robot squeezed in among): look again on a lattice of half the spacing
-            let fine = BodyReferenceOptions { spacing: self.opts.spacing / 2.0, ..whole };
-            path = search(&task, &fine);
-        }
-        if let Ok(p) = &path {
-            self.expanded += p.expanded;
+            path = search_counted(&BodyReferenceOptions { spacing: self.opts.spacing / 2.0, ..whole });
         }
         let path = path?;
         self.at_horizon = path.at_horizon;
