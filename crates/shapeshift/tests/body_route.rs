@@ -54,10 +54,10 @@ fn traps_are_reached_without_an_escape() {
         assert!(v.is_empty(), "{name}: grid {v:?}");
         grid_ratios.push(grid.path_length / opt);
     }
-    assert!(common::median(ratios.clone()) <= 1.8, "{ratios:?}");
+    let (ours, theirs) = (common::median(ratios.clone()), common::median(grid_ratios.clone()));
+    assert!(ours <= 1.8, "{ratios:?}");
     // replanning over memory as the robot sees more, the bodies' route is no longer than
     // the grid's discs at the median
-    let (ours, theirs) = (common::median(ratios.clone()), common::median(grid_ratios.clone()));
     assert!(ours <= theirs, "{ours:.3} against the grid's {theirs:.3}: {ratios:?} {grid_ratios:?}");
 }
 
