@@ -118,7 +118,7 @@ pub struct BodyReferenceOptions {
     /// Search only this far from the start, metres: the first state this far out ends
     /// the search, its cost to the goal taken as the narrowest disc's over the lattice (a
     /// receding horizon: the path is the real bodies' up to there, the disc's way
-    /// beyond). `None`: the whole way to the goal. Default none.
+    /// beyond). `None` (or 0): the whole way to the goal. Default none.
     pub horizon: Option<f64>,
     /// Estimate with the disc of the narrowest half-width rather than of the least
     /// half-length or half-width. A body drives along its heading, so its way is its
@@ -800,6 +800,7 @@ fn prepare<'a>(task: &BodyTask<'a>, opts: &BodyReferenceOptions) -> Result<Geo<'
         task.narrow_cost,
         opts.room,
         opts.room_cost,
+        opts.horizon.unwrap_or(0.0),
     ];
     let (start, goal) = (task.start.pos, task.goal);
     let finite = start.is_finite() && goal.is_finite() && task.start.heading.is_finite();
@@ -1077,6 +1078,11 @@ mod tests {
         assert!(near.cost <= whole.cost + 1e-6 && near.cost >= near.disc_cost - 1e-6);
         assert!(near.disc_cost > 26.0 + 0.5 && (near.disc_cost - whole.disc_cost).abs() < 1e-9);
         assert!(near.expanded < whole.expanded, "{} {}", near.expanded, whole.expanded);
+        // a horizon that is no distance is refused, as the other options are
+        for h in [-1.0, f64::NAN] {
+            let bad = body_path(&sc, &BodyReferenceOptions { horizon: Some(h), ..Default::default() });
+            assert!(matches!(bad, Err(NoBodyPath::Invalid(_))), "{h}: {bad:?}");
+        }
     }
 
     #[test]
