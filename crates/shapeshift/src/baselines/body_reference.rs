@@ -54,6 +54,7 @@
 
 use super::body_lattice::{DiscDistance, Lattice, NO_PATH};
 use super::body_search::{Astar, Blocks};
+use super::disc_field::{DiscField, FieldKey};
 use crate::baselines::reference::Objective;
 use crate::geometry::{drive_rect, wrap_angle, Aabb, Pose, Vec2};
 use crate::record::{Outcome, RunRecord, Step};
@@ -329,18 +330,40 @@ struct Geo<'a> {
     /// [`BodyReferenceOptions::room`] and the factor of a drive's cost without it.
     room: f64,
     cramped: f64,
-    /// The disc's cost to the goal on the lattice (`None`: the lattice is too large).
-    table: RefCell<Option<DiscDistance<'a>>>,
+    /// The disc's cost to the goal.
+    table: RefCell<Table<'a>>,
+}
+
+/// Where the search reads the disc's cost to the goal.
+enum Table<'a> {
+    /// Nowhere: the lattice is too large for a table.
+    None,
+    /// A table on the search's own lattice, built for it.
+    Exact(Box<DiscDistance<'a>>),
+    /// A field kept between searches, on a lattice anchored at the goal, read at the
+    /// nearest point of its lattice to each state's.
+    Kept { field: &'a mut DiscField, world: &'a World, start: Vec2, spacing: f64 },
+}
+
+impl Table<'_> {
+    /// The disc's cost to the goal from lattice point (`i`, `j`) of the search
+    /// ([`NO_PATH`]: none; `None`: no table).
+    fn get(&mut self, i: i32, j: i32) -> Option<u64> {
+        match self {
+            Table::None => None,
+            Table::Exact(t) => Some(t.get(i, j)),
+            Table::Kept { field, world, start, spacing } => {
+                Some(field.value_at(world, *start + Vec2::new(i as f64, j as f64) * *spacing))
+            }
+        }
+    }
 }
 
 impl Geo<'_> {
     /// Whether the disc relaxation can reach the goal from lattice point (`i`, `j`) (true
     /// without a table).
     fn hopeful(&self, i: i32, j: i32) -> bool {
-        match self.table.borrow_mut().as_mut() {
-            Some(t) => t.get(i, j) != NO_PATH,
-            None => true,
-        }
+        self.table.borrow_mut().get(i, j) != Some(NO_PATH)
     }
 
     fn pos(&self, n: &Node) -> Vec2 {
@@ -449,8 +472,8 @@ impl Geo<'_> {
         let lower = v.norm().max(self.lat.norm(v) - (self.lat.ratio - 1.0) * self.tol);
         let x = lower * self.per_metre * UNITS;
         let geo = if x.is_finite() && x > 0.0 { x.floor().min(1e18) as u64 } else { 0 };
-        match self.table.borrow_mut().as_mut() {
-            Some(t) => geo.max(t.get(n.i, n.j).min(1 << 60)),
+        match self.table.borrow_mut().get(n.i, n.j) {
+            Some(t) => geo.max(t.min(1 << 60)),
             None => geo,
         }
     }
@@ -591,7 +614,7 @@ impl Mover<'_> {
         // beyond the horizon the disc's cost ends the search (without a table, a lattice
         // too large for one, the search goes on to the goal)
         if n.axis != START && (p - g.start).norm2() >= g.horizon2 {
-            if let Some(beyond) = g.table.borrow_mut().as_mut().map(|t| t.get(n.i, n.j)) {
+            if let Some(beyond) = g.table.borrow_mut().get(n.i, n.j) {
                 if beyond != NO_PATH {
                     out.push((Node { axis: HORIZON, ..*n }, beyond));
                 }
@@ -831,7 +854,7 @@ fn prepare<'a>(task: &BodyTask<'a>, opts: &BodyReferenceOptions) -> Result<Geo<'
         horizon2: opts.horizon.filter(|h| *h > 0.0).map_or(f64::INFINITY, |h| h * h),
         room: opts.room,
         cramped: 1.0 + opts.room_cost,
-        table: RefCell::new(None),
+        table: RefCell::new(Table::None),
         cfgs,
     })
 }
@@ -863,6 +886,21 @@ pub fn body_path(scenario: &Scenario, opts: &BodyReferenceOptions) -> Result<Bod
 /// The path of [`body_path`] for any task: from any pose and configuration, over any
 /// world (say, the obstacles a robot remembers).
 pub fn search(task: &BodyTask, opts: &BodyReferenceOptions) -> Result<BodyPath, NoBodyPath> {
+    search_kept(task, opts, None)
+}
+
+/// A drive of `len` metres at `per_metre` (cost of a metre before rounding), in units.
+fn drive_units(len: f64, per_metre: f64) -> u64 {
+    units(len * per_metre)
+}
+
+/// [`search`], with a horizon reading the disc's cost from `kept` (made or made anew
+/// there when it is for another goal, disc or lattice) instead of a table of its own.
+pub(crate) fn search_kept(
+    task: &BodyTask,
+    opts: &BodyReferenceOptions,
+    kept: Option<&mut Option<DiscField>>,
+) -> Result<BodyPath, NoBodyPath> {
     let g = prepare(task, opts)?;
     let mut mv = Mover {
         bc: BodyClearance::new(task.world),
@@ -886,8 +924,29 @@ pub fn search(task: &BodyTask, opts: &BodyReferenceOptions) -> Result<BodyPath, 
     let half = |c: &&Configuration| if wide { c.half_width } else { c.half_length.min(c.half_width) };
     let radius = g.cfgs.iter().map(half).fold(f64::INFINITY, f64::min) + g.margin;
     let step_cost = |len: f64| units(len * g.per_metre);
-    let table = DiscDistance::new(task.world, &g.lat, g.start, g.spacing, radius, g.goal, g.tol, step_cost);
-    *g.table.borrow_mut() = table;
+    let key = FieldKey {
+        bounds: task.world.bounds,
+        goal: g.goal,
+        tol: g.tol,
+        spacing: g.spacing,
+        headings: opts.headings,
+        radius,
+        per_metre: g.per_metre,
+    };
+    let field = kept.filter(|_| opts.horizon.is_some()).and_then(|kept| {
+        if kept.as_ref().is_none_or(|f| *f.key() != key) {
+            *kept = DiscField::new(key, drive_units);
+        }
+        kept.as_mut()
+    });
+    *g.table.borrow_mut() = match field {
+        Some(field) => {
+            field.update(task.world, g.start);
+            Table::Kept { field, world: task.world, start: g.start, spacing: g.spacing }
+        }
+        None => DiscDistance::new(task.world, &g.lat, g.start, g.spacing, radius, g.goal, g.tol, step_cost)
+            .map_or(Table::None, |t| Table::Exact(Box::new(t))),
+    };
     if !wide && !g.hopeful(0, 0) {
         return Err(NoBodyPath::Unreachable { expanded: 0 });
     }

@@ -6,8 +6,10 @@ mod body_lattice;
 pub mod body_reference;
 mod body_search;
 pub mod classic;
+mod disc_field;
 pub mod grid;
 pub mod randworld;
 pub mod reference;
 
 pub use body_reference::{body_path, plan_body_reference, BodyPath, BodyReferenceOptions, NoBodyPath};
+pub(crate) use disc_field::DiscField;

@@ -14,7 +14,8 @@
 //! the memory leaves open without reaching the target, and again on a lattice of half the
 //! spacing, no allowed body can get there through what was sensed (up to that resolution).
 
-use crate::baselines::body_reference::{search, BodyReferenceOptions, BodyTask, NoBodyPath};
+use crate::baselines::body_reference::{search_kept, BodyReferenceOptions, BodyTask, NoBodyPath};
+use crate::baselines::DiscField;
 use crate::geometry::{distance2_point_segment, distance2_rect_segment, drive_rect, Aabb, Pose, Vec2};
 use crate::world::robot::Configuration;
 use crate::world::{Obstacle, World};
@@ -54,6 +55,8 @@ pub struct BodyRoute {
     /// How much more than the narrowest disc's way a path to the horizon may cost before
     /// the whole way is searched, metres.
     slack: f64,
+    /// The disc's cost to the goal, kept from one horizon search to the next.
+    field: Option<DiscField>,
     builds: usize,
     expanded: usize,
 }
@@ -70,6 +73,7 @@ impl BodyRoute {
             conflict: None,
             at_horizon: false,
             slack: f64::INFINITY,
+            field: None,
             builds: 0,
             expanded: 0,
         }
@@ -183,9 +187,9 @@ impl BodyRoute {
         self.at_horizon = false;
         // the whole way with the exact estimate: what it finds no way through is closed
         let whole = BodyReferenceOptions { horizon: None, width_estimate: false, ..self.opts.clone() };
-        let expanded = &mut self.expanded;
+        let (expanded, field) = (&mut self.expanded, &mut self.field);
         let mut search_counted = |opts: &BodyReferenceOptions| {
-            let path = search(&task, opts);
+            let path = search_kept(&task, opts, Some(&mut *field));
             *expanded += path.as_ref().map_or_else(NoBodyPath::expanded, |p| p.expanded);
             path
         };
