@@ -933,7 +933,7 @@ pub(crate) fn search_kept(
         radius,
         per_metre: g.per_metre,
     };
-    let field = kept.filter(|_| opts.horizon.is_some()).and_then(|kept| {
+    let field = kept.filter(|_| g.horizon2.is_finite()).and_then(|kept| {
         if kept.as_ref().is_none_or(|f| *f.key() != key) {
             *kept = DiscField::new(key, drive_units);
         }

@@ -13,6 +13,11 @@
 //! path, so it stays the shortest over memory. When the search goes through every state
 //! the memory leaves open without reaching the target, and again on a lattice of half the
 //! spacing, no allowed body can get there through what was sensed (up to that resolution).
+//!
+//! With a horizon ([`BodyRoute::with_horizon`]) the search's estimate, and its price of the
+//! way beyond, is the narrowest disc's cost to the target from a field the route keeps
+//! from one plan to the next (`baselines::disc_field`): between two plans only what the
+//! newly sensed edges block is searched again.
 
 use crate::baselines::body_reference::{search_kept, BodyReferenceOptions, BodyTask, NoBodyPath};
 use crate::baselines::DiscField;
