@@ -216,16 +216,10 @@ impl DiscField {
 
     /// Relaxes the moves out of settled point `u`.
     fn expand(&mut self, world: &World, u: usize) {
-        let (ux, uy) = ((u % self.nx) as i64, (u / self.nx) as i64);
         let cu = self.cost[u];
         for s in 0..self.steps.len() {
-            let ((di, dj), w) = self.steps[s];
-            let (vx, vy) = (ux + di as i64, uy + dj as i64);
-            if vx < 0 || vy < 0 || vx as usize >= self.nx || vy as usize >= self.ny {
-                continue;
-            }
-            let v = vy as usize * self.nx + vx as usize;
-            let nc = cu.saturating_add(w);
+            let Some(v) = self.neighbour(u, s) else { continue };
+            let nc = cu.saturating_add(self.steps[s].1);
             if nc < self.cost[v] && !self.closed[v] && self.free(world, v) {
                 self.cost[v] = nc;
                 self.parent[v] = u as u32;
@@ -326,14 +320,8 @@ impl DiscField {
         // the settled points beside a forgotten one relax their moves again
         for f in 0..self.forgotten.len() {
             let k = self.forgotten[f] as usize;
-            let (kx, ky) = ((k % self.nx) as i64, (k / self.nx) as i64);
             for s in 0..self.steps.len() {
-                let ((di, dj), _) = self.steps[s];
-                let (vx, vy) = (kx + di as i64, ky + dj as i64);
-                if vx < 0 || vy < 0 || vx as usize >= self.nx || vy as usize >= self.ny {
-                    continue;
-                }
-                let v = vy as usize * self.nx + vx as usize;
+                let Some(v) = self.neighbour(k, s) else { continue };
                 if self.closed[v] && !self.reopen[v] {
                     self.reopen[v] = true;
                     let c = self.cost[v];
@@ -385,6 +373,15 @@ impl DiscField {
                 f(self, y as usize * self.nx + x as usize);
             }
         }
+    }
+
+    /// The point one step `s` from point `k`, if it is on the lattice.
+    #[inline]
+    fn neighbour(&self, k: usize, s: usize) -> Option<usize> {
+        let ((di, dj), _) = self.steps[s];
+        let (x, y) = ((k % self.nx) as i64 + di as i64, (k / self.nx) as i64 + dj as i64);
+        (x >= 0 && y >= 0 && (x as usize) < self.nx && (y as usize) < self.ny)
+            .then(|| y as usize * self.nx + x as usize)
     }
 
     fn index(&self, i: i64, j: i64) -> Option<usize> {
