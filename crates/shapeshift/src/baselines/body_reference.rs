@@ -287,6 +287,9 @@ fn half_turn(angle: f64) -> f64 {
     }
 }
 
+/// The estimate of a state the disc cannot reach the goal from: above every real cost.
+const UNREACHED: u64 = 1 << 60;
+
 /// The heuristic `h` times `weight` (1 leaves it as it is).
 fn weigh(h: u64, weight: f64) -> u64 {
     if weight == 1.0 {
@@ -332,6 +335,9 @@ struct Geo<'a> {
     cramped: f64,
     /// The disc's cost to the goal.
     table: RefCell<Table<'a>>,
+    /// Each lattice point's estimate, once computed (`u64::MAX`: not yet): every state
+    /// at a point shares it.
+    estimates: RefCell<Blocks<u64>>,
 }
 
 /// Where the search reads the disc's cost to the goal.
@@ -363,7 +369,7 @@ impl Geo<'_> {
     /// Whether the disc relaxation can reach the goal from lattice point (`i`, `j`) (true
     /// without a table).
     fn hopeful(&self, i: i32, j: i32) -> bool {
-        self.table.borrow_mut().get(i, j) != Some(NO_PATH)
+        self.estimate(i, j) < UNREACHED
     }
 
     fn pos(&self, n: &Node) -> Vec2 {
@@ -430,6 +436,12 @@ impl Geo<'_> {
         Astar::new(i0, i1, j0, j1, self.slots())
     }
 
+    /// The estimates' cache over the lattice points inside `bounds`.
+    fn estimates(&self, bounds: Aabb) -> Blocks<u64> {
+        let (i0, i1, j0, j1) = self.range(bounds);
+        Blocks::new(i0, i1, j0, j1, 1, u64::MAX)
+    }
+
     /// The checks' memo over the lattice points inside `bounds`.
     fn memo(&self, bounds: Aabb) -> Blocks<u8> {
         let (i0, i1, j0, j1) = self.range(bounds);
@@ -468,14 +480,25 @@ impl Geo<'_> {
         if is_end(n) {
             return 0;
         }
-        let v = self.goal - self.pos(n);
-        let lower = v.norm().max(self.lat.norm(v) - (self.lat.ratio - 1.0) * self.tol);
-        let x = lower * self.per_metre * UNITS;
-        let geo = if x.is_finite() && x > 0.0 { x.floor().min(1e18) as u64 } else { 0 };
-        match self.table.borrow_mut().get(n.i, n.j) {
-            Some(t) => geo.max(t.min(1 << 60)),
-            None => geo,
+        self.estimate(n.i, n.j)
+    }
+
+    /// The estimate at lattice point (`i`, `j`): the larger of the free-space bound and
+    /// the disc's cost ([`UNREACHED`] where the disc has no way).
+    fn estimate(&self, i: i32, j: i32) -> u64 {
+        let mut cache = self.estimates.borrow_mut();
+        let slot = cache.get_mut(i, j, 0);
+        if *slot == u64::MAX {
+            let v = self.goal - self.point(i, j);
+            let lower = v.norm().max(self.lat.norm(v) - (self.lat.ratio - 1.0) * self.tol);
+            let x = lower * self.per_metre * UNITS;
+            let geo = if x.is_finite() && x > 0.0 { x.floor().min(1e18) as u64 } else { 0 };
+            *slot = match self.table.borrow_mut().get(i, j) {
+                Some(t) => geo.max(t.min(UNREACHED)),
+                None => geo,
+            };
         }
+        *slot
     }
 }
 
@@ -855,6 +878,7 @@ fn prepare<'a>(task: &BodyTask<'a>, opts: &BodyReferenceOptions) -> Result<Geo<'
         room: opts.room,
         cramped: 1.0 + opts.room_cost,
         table: RefCell::new(Table::None),
+        estimates: RefCell::new(Blocks::new(0, -1, 0, -1, 1, u64::MAX)),
         cfgs,
     })
 }
@@ -902,6 +926,7 @@ pub(crate) fn search_kept(
     kept: Option<&mut Option<DiscField>>,
 ) -> Result<BodyPath, NoBodyPath> {
     let g = prepare(task, opts)?;
+    *g.estimates.borrow_mut() = g.estimates(task.world.bounds);
     let mut mv = Mover {
         bc: BodyClearance::new(task.world),
         memo: g.memo(task.world.bounds),
@@ -982,7 +1007,7 @@ pub(crate) fn search_kept(
     let at_horizon = path.last().is_some_and(|n| n.axis == HORIZON);
     // the width's disc may not stand where the body does (see width_estimate)
     let h0 = g.heuristic(&start);
-    let disc_cost = if h0 >= 1 << 60 { f64::INFINITY } else { h0 as f64 / UNITS };
+    let disc_cost = if h0 >= UNREACHED { f64::INFINITY } else { h0 as f64 / UNITS };
     Ok(BodyPath { steps, length, cost: cost as f64 / UNITS, exact_goal, expanded, at_horizon, disc_cost })
 }
 
