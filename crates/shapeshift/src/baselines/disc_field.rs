@@ -468,6 +468,50 @@ mod tests {
         }
     }
 
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+        /// Walls added a few at a time (some of them extending an earlier one, as memory
+        /// merges edges) while the robot moves: after each batch the kept field has the
+        /// fresh table's cost at every point asked, wherever the earlier queries left it.
+        #[test]
+        fn the_kept_field_matches_a_fresh_table_through_any_additions(
+            walls in proptest::collection::vec((0.5..11.5f64, 0.5..7.5f64, 0.3..4.0f64, 0.0..6.3f64, proptest::bool::ANY), 1..10),
+            origins in proptest::collection::vec((0.3..11.7f64, 0.3..7.7f64), 4),
+            batch in 1..4usize,
+        ) {
+            let bounds = Aabb { min: Vec2::new(0.0, 0.0), max: Vec2::new(12.0, 8.0) };
+            let goal = Vec2::new(11.0, 4.0);
+            let key = FieldKey { bounds, goal, tol: 0.05, spacing: 0.2, headings: 16, radius: 0.25, per_metre: 1.0 };
+            let mut field = DiscField::new(key, cost).unwrap();
+            let lat = Lattice::new(16);
+            let mut obstacles: Vec<Obstacle> = Vec::new();
+            for (n, chunk) in walls.chunks(batch).enumerate() {
+                for &(x, y, len, angle, extend) in chunk {
+                    let a = Vec2::new(x, y);
+                    let b = a + Vec2::from_angle(angle) * len;
+                    match obstacles.last_mut() {
+                        // an edge seen further: the old one replaced by one that contains it
+                        Some(last) if extend => {
+                            let (p, q) = (last.points[0], last.points[1]);
+                            *last = Obstacle::new(vec![p, q + (q - p) * 0.5]);
+                        }
+                        _ => obstacles.push(Obstacle::new(vec![a, b])),
+                    }
+                }
+                let world = World::new(bounds, obstacles.clone());
+                let (ox, oy) = origins[n % origins.len()];
+                field.update(&world, Vec2::new(ox, oy));
+                let mut fresh = DiscDistance::new(&world, &lat, goal, 0.2, 0.25, goal, 0.05, |l| cost(l, 1.0)).unwrap();
+                let (oi, oj) = (((ox - goal.x) / 0.2).round() as i64, ((oy - goal.y) / 0.2).round() as i64);
+                let near = (-2..=2).flat_map(|a| (-2..=2).map(move |b| (oi + a, oj + b)));
+                let some = (-55..=5).step_by(6).flat_map(|i| (-20..=20).step_by(5).map(move |j| (i, j)));
+                for (i, j) in near.chain(some.filter(|_| n % 2 == 1)) {
+                    proptest::prop_assert_eq!(field.get(&world, i, j), fresh.get(i as i32, j as i32), "batch {}, ({}, {})", n, i, j);
+                }
+            }
+        }
+    }
+
     /// The field made to see its wall again.
     fn closed_again(field: &mut DiscField) -> World {
         let closed = World::new(field.key.bounds, vec![wall(6.0, 0.0, 8.0)]);
