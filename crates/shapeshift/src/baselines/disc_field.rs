@@ -83,6 +83,8 @@ pub(crate) struct DiscField {
     steps: Vec<((i32, i32), u64)>,
     /// Where the search heads, and the estimate's cost units per metre.
     origin: Vec2,
+    /// Whether points were queued without the estimate (they are until the next aim).
+    unaimed: bool,
     estimate_per_metre: f64,
     /// The obstacles the field was computed over (`None`: not computed yet).
     obstacles: Option<Vec<Obstacle>>,
@@ -134,6 +136,7 @@ impl DiscField {
             heap: BinaryHeap::new(),
             steps,
             origin: o,
+            unaimed: false,
             estimate_per_metre: step_cost(1.0, key.per_metre) as f64 * (1.0 - 2e-5),
             obstacles: None,
             stamp: Stamp::default(),
@@ -168,14 +171,14 @@ impl DiscField {
         if !(x.is_finite() && y.is_finite()) {
             return NO_PATH;
         }
-        let (fi, fj) = (x.floor(), y.floor());
+        let (fi, fj) = (floor(x), floor(y));
         let (tx, ty) = (x - fi, y - fj);
         let (fi, fj) = (fi as i64, fj as i64);
         let c = [(0, 0), (1, 0), (0, 1), (1, 1)].map(|(di, dj)| self.get(world, fi + di, fj + dj));
         if c.iter().all(|&v| v != NO_PATH) {
             let [a, b, d, e] = c.map(|v| v as f64);
             let v = (a * (1.0 - tx) + b * tx) * (1.0 - ty) + (d * (1.0 - tx) + e * tx) * ty;
-            return v.floor() as u64;
+            return v as u64;
         }
         c.into_iter().min().unwrap_or(NO_PATH)
     }
@@ -238,6 +241,7 @@ impl DiscField {
         self.reopen.fill(false);
         self.order.clear();
         self.heap.clear();
+        self.unaimed = true;
         let (s, tol, goal) = (self.key.spacing, self.key.tol, self.key.goal);
         let r = (tol / s).ceil().min(self.nx.max(self.ny) as f64) as i64;
         for j in -r..=r {
@@ -317,7 +321,9 @@ impl DiscField {
             let k = k as usize;
             (self.cost[k], self.parent[k], self.closed[k], self.reopen[k]) = (NO_PATH, NONE, false, false);
         }
-        // the settled points beside a forgotten one relax their moves again
+        // the settled points beside a forgotten one relax their moves again (queued at
+        // their cost alone until the field is aimed)
+        self.unaimed = true;
         for f in 0..self.forgotten.len() {
             let k = self.forgotten[f] as usize;
             for s in 0..self.steps.len() {
@@ -337,7 +343,10 @@ impl DiscField {
 
     /// Queues the open points again with the estimate to `origin`.
     fn aim(&mut self, origin: Vec2) {
-        self.origin = origin;
+        if origin == self.origin && !self.unaimed {
+            return;
+        }
+        (self.origin, self.unaimed) = (origin, false);
         let mut entries = std::mem::take(&mut self.heap).into_vec();
         entries.retain(|Reverse((_, deep, u))| {
             let u = *u as usize;
@@ -355,7 +364,7 @@ impl DiscField {
     fn estimate(&self, k: usize) -> u64 {
         let x = self.lat.norm(self.point(k) - self.origin) * self.estimate_per_metre;
         if x.is_finite() && x > 0.0 {
-            x.floor().min(1e18) as u64
+            x.min(1e18) as u64
         } else {
             0
         }
@@ -416,6 +425,18 @@ impl DiscField {
 impl std::fmt::Debug for DiscField {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("DiscField").field("key", &self.key).field("settled", &self.order.len()).finish()
+    }
+}
+
+/// `x` rounded down, for `x` within the range of `i64` (without the library call that
+/// `f64::floor` is on a baseline x86-64).
+#[inline]
+fn floor(x: f64) -> f64 {
+    let t = x as i64 as f64;
+    if t > x {
+        t - 1.0
+    } else {
+        t
     }
 }
 
