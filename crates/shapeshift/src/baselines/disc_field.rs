@@ -19,9 +19,10 @@
 //!
 //! The costs are the exact least costs on the field's lattice whatever the history, so a
 //! search that reads them gives the same path however the field got there. A body search
-//! on a lattice anchored elsewhere reads the field at the nearest lattice point
-//! ([`DiscField::value_at`]): an estimate within a spacing's worth of the table's, not a
-//! lower bound, which is why only the body route's horizon search uses it.
+//! on a lattice anchored elsewhere reads the field between the four lattice points around
+//! each of its states ([`DiscField::value_at`]): an estimate within a spacing's worth of
+//! the table's, not a lower bound, which is why only the body route's horizon search uses
+//! it.
 
 use super::body_lattice::{Lattice, NO_PATH};
 use crate::geometry::{distance2_point_segment, point_in_polygon, Aabb, Vec2};
@@ -164,8 +165,9 @@ impl DiscField {
         self.aim(origin);
     }
 
-    /// The disc's cost to the goal from the field's lattice point nearest `p` ([`NO_PATH`]:
-    /// none), or from the nearest of the four around `p` that has one.
+    /// The disc's cost to the goal from `p`: interpolated bilinearly between the four
+    /// lattice points around it when each has a way, else the least of theirs
+    /// ([`NO_PATH`]: none has one).
     pub fn value_at(&mut self, world: &World, p: Vec2) -> u64 {
         let (x, y) = ((p.x - self.key.goal.x) / self.key.spacing, (p.y - self.key.goal.y) / self.key.spacing);
         if !(x.is_finite() && y.is_finite()) {
