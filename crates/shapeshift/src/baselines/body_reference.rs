@@ -346,8 +346,8 @@ enum Table<'a> {
     None,
     /// A table on the search's own lattice, built for it.
     Exact(Box<DiscDistance<'a>>),
-    /// A field kept between searches, on a lattice anchored at the goal, read at the
-    /// nearest point of its lattice to each state's.
+    /// A field kept between searches, on a lattice anchored at the goal, read between
+    /// the four points of its lattice around each state's ([`DiscField::value_at`]).
     Kept { field: &'a mut DiscField, world: &'a World, start: Vec2, spacing: f64 },
 }
 
