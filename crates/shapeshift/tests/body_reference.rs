@@ -219,3 +219,61 @@ fn a_facing_aware_start_drives_off_along_any_of_its_axes() {
         assert!((path.cost - path.length).abs() < 1e-4, "({x}, {y}): cost {} length {}", path.cost, path.length);
     }
 }
+
+#[test]
+fn with_shortcuts_a_path_in_the_open_is_the_straight_line() {
+    let sc = Scenario::from_toml(
+        "name = \"empty\"\nbounds = [0.0, 0.0, 14.0, 9.0]\nstart = [1.5, 1.5]\ngoal = [12.0, 7.3]\nstart_heading = 1.0\n",
+        "empty.toml",
+    )
+    .unwrap();
+    let opts = BodyReferenceOptions { headings: 16, shortcut: true, ..BodyReferenceOptions::default() };
+    let rec = plan_body_reference(&sc, &opts);
+    assert_eq!(rec.outcome, Outcome::Reached);
+    let line = sc.start.dist(sc.goal);
+    assert!((rec.path_length - line).abs() < 1e-9, "{} against {line}", rec.path_length);
+    assert!(verify(&sc, &rec).is_empty());
+}
+
+/// Shortcuts replace stretches of the lattice path by straight drives between the same
+/// places, each checked with the body: never longer, still clean with the bodies, with
+/// either kind of state (facing or not) and through the changes of configuration.
+#[test]
+fn shortcuts_never_lengthen_a_path_and_keep_it_body_clean() {
+    let mut worlds: Vec<Scenario> =
+        shapeshift::scenario::builtin::names().iter().map(|n| shapeshift::scenario::builtin::get(n).unwrap()).collect();
+    for (k, (density, configs)) in [(0.10, "T,d,L"), (0.15, "T,d"), (0.15, "T,d,L")].iter().enumerate() {
+        for seed in 0..3u64 {
+            let spec = RandomSpec {
+                width: 20.0,
+                height: 10.0,
+                density: *density,
+                barriers: 1,
+                configurations: configs.split(',').map(String::from).collect(),
+                ..RandomSpec::default()
+            };
+            worlds.push(generate(&spec, seed, &format!("small-{k}-s{seed}")).unwrap().scenario);
+        }
+    }
+    let (mut shorter, mut reached) = (0, 0);
+    for sc in &worlds {
+        for reverse_cost in [None, Some(2.0)] {
+            let lattice = BodyReferenceOptions { reverse_cost, ..BodyReferenceOptions::default() };
+            let straight = BodyReferenceOptions { shortcut: true, ..lattice.clone() };
+            let (a, b) = (plan_body_reference(sc, &lattice), plan_body_reference(sc, &straight));
+            let what = format!("{} {reverse_cost:?}", sc.name);
+            assert_eq!(a.outcome, b.outcome, "{what}");
+            assert!(verify(sc, &b).is_empty(), "{what}: {:?}", verify(sc, &b));
+            if b.outcome == Outcome::Reached {
+                reached += 1;
+                assert!(b.path_length <= a.path_length + 1e-9, "{what}: {} > {}", b.path_length, a.path_length);
+                let changes = |r: &RunRecord| {
+                    r.transformations.iter().map(|t| (t.from.clone(), t.to.clone())).collect::<Vec<_>>()
+                };
+                assert_eq!(changes(&a), changes(&b), "{what}");
+                shorter += usize::from(b.path_length < a.path_length - 1e-3);
+            }
+        }
+    }
+    assert!(shorter * 2 > reached, "shorter on {shorter} of {reached}");
+}

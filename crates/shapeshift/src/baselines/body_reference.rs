@@ -54,6 +54,7 @@
 
 use super::body_lattice::{DiscDistance, Lattice, NO_PATH};
 use super::body_search::{Astar, Blocks};
+use super::body_shortcut::{shortcut, Bodies, Move};
 use super::disc_field::{DiscField, FieldKey};
 use crate::baselines::reference::Objective;
 use crate::geometry::{drive_rect, wrap_angle, Aabb, Pose, Vec2};
@@ -129,6 +130,11 @@ pub struct BodyReferenceOptions {
     /// beyond a horizon closer to theirs), but not a lower bound within that difference of
     /// those places: a search that finds no way with it proves nothing. Default false.
     pub width_estimate: bool,
+    /// Drive straight between the lattice path's corners wherever the body turns and
+    /// drives clear (`baselines::body_shortcut`), as a path follower does: shorter than
+    /// the lattice's optimum, by up to its 1.3% in the open. Default false (the lattice's
+    /// optimum).
+    pub shortcut: bool,
 }
 
 impl Default for BodyReferenceOptions {
@@ -150,6 +156,7 @@ impl Default for BodyReferenceOptions {
             room_cost: 0.5,
             horizon: None,
             width_estimate: false,
+            shortcut: false,
         }
     }
 }
@@ -726,17 +733,6 @@ impl Mover<'_> {
     }
 }
 
-/// One move of a found path, for the record.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Move {
-    /// Turn in place by this signed angle.
-    Turn(f64),
-    /// Transform to this configuration.
-    Transform(usize),
-    /// Drive straight to `to`; drives of the same `dir` in a row make one leg.
-    Drive { to: Vec2, dir: (i32, i32) },
-}
-
 /// The moves of the node chain `path`.
 fn moves_of(g: &Geo, path: &[Node]) -> Vec<Move> {
     let mut out = Vec::new();
@@ -1001,7 +997,13 @@ pub(crate) fn search_kept(
     };
     let ttime = if g.time { opts.transform_time } else { 0.0 };
     let names: Vec<String> = g.cfgs.iter().map(|c| c.name.clone()).collect();
-    let steps = steps_of(&g, &moves_of(&g, &path), &names, &step_lengths, ttime);
+    let mut moves = moves_of(&g, &path);
+    if opts.shortcut {
+        let facing = g.reverse.is_some();
+        let mut bodies = Bodies { bc: &mut mv.bc, cfgs: &g.cfgs, margin: g.margin, facing, axes: &g.lat.angle };
+        moves = shortcut(&moves, g.start, g.heading0, g.cfg0, &mut bodies);
+    }
+    let steps = steps_of(&g, &moves, &names, &step_lengths, ttime);
     let length = steps.windows(2).map(|w| w[0].pos().dist(w[1].pos())).sum();
     let exact_goal = path.last().is_some_and(|n| n.axis == GOAL_DRIVE);
     let at_horizon = path.last().is_some_and(|n| n.axis == HORIZON);

@@ -5,6 +5,7 @@
 mod body_lattice;
 pub mod body_reference;
 mod body_search;
+mod body_shortcut;
 pub mod classic;
 mod disc_field;
 pub mod grid;

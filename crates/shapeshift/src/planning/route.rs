@@ -99,6 +99,10 @@ pub struct RouteParams {
     /// robot and the whole way is searched (as it is when no way out of the horizon is
     /// found). Default 3.0.
     pub horizon_slack: f64,
+    /// With the `body` route: each plan drives straight between its lattice corners
+    /// wherever the bodies turn and drive clear, as a path follower would (the body-aware
+    /// reference's `shortcut` option). Default true.
+    pub shortcut: bool,
 }
 
 impl Default for RouteParams {
@@ -114,6 +118,7 @@ impl Default for RouteParams {
             reverse_cost: 2.0,
             horizon: 6.0,
             horizon_slack: 3.0,
+            shortcut: true,
         }
     }
 }

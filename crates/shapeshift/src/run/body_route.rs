@@ -7,7 +7,9 @@
 //! pose and configuration: turns in place, straight drives and transformations standing,
 //! each checked with the oriented rectangles keeping the safety margin. A metre in a
 //! narrower body costs a little more ([`crate::planning::route::RouteParams::narrow_cost`]),
-//! so the path keeps the widest body that fits, as Table 1 does. The robot follows the
+//! so the path keeps the widest body that fits, as Table 1 does. Between its corners the
+//! path is driven straight wherever the body reaches the later corner clear
+//! ([`BodyReferenceOptions::shortcut`], `[planner.route] shortcut`). The robot follows the
 //! path pose by pose; a newly sensed edge within the margin of the bodies along the rest
 //! of it makes it plan again from where it stands. An edge elsewhere cannot lengthen the
 //! path, so it stays the shortest over memory. When the search goes through every state

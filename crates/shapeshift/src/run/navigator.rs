@@ -202,6 +202,7 @@ impl<'s> Navigator<'s> {
                     scenario.world.bounds,
                     BodyReferenceOptions {
                         reverse_cost: Some(params.route.reverse_cost),
+                        shortcut: params.route.shortcut,
                         ..BodyReferenceOptions::default()
                     },
                 )
