@@ -13,19 +13,25 @@
 //! path pose by pose; a newly sensed edge within the margin of the bodies along the rest
 //! of it makes it plan again from where it stands. An edge elsewhere cannot lengthen the
 //! path, so it stays the shortest over memory. When the search goes through every state
-//! the memory leaves open without reaching the target, and again on a lattice of half the
-//! spacing, no allowed body can get there through what was sensed (up to that resolution).
+//! the memory leaves open without reaching the target, again on a lattice of half the
+//! spacing, and again from a few places a short straight drive along the heading away
+//! (lattices anchored there), no allowed body can get there through what was sensed (up
+//! to that resolution).
 //!
 //! With a horizon ([`BodyRoute::with_horizon`]) the search's estimate, and its price of the
 //! way beyond, is the narrowest disc's cost to the target from a field the route keeps
 //! from one plan to the next (`baselines::disc_field`): between two plans only what the
 //! newly sensed edges block is searched again.
 
-use crate::baselines::body_reference::{search_kept, BodyReferenceOptions, BodyTask, NoBodyPath};
+use crate::baselines::body_reference::{search_kept, BodyPath, BodyReferenceOptions, BodyTask, NoBodyPath};
 use crate::baselines::DiscField;
 use crate::geometry::{distance2_point_segment, distance2_rect_segment, drive_rect, Aabb, Pose, Vec2};
 use crate::world::robot::Configuration;
-use crate::world::{Obstacle, World};
+use crate::world::{BodyClearance, Obstacle, World};
+
+/// The drives along the heading, in lattice spacings, from whose ends the whole way is
+/// searched again before the target counts as closed.
+const SHIFTS: [f64; 4] = [0.3, -0.3, 0.6, -0.6];
 
 /// What the robot must reach: the target and the bodies it may take.
 #[derive(Clone, Copy, Debug)]
@@ -216,6 +222,13 @@ impl BodyRoute {
             // discs the robot squeezed in among): look again on a lattice of half the spacing
             path = search_counted(&BodyReferenceOptions { spacing: self.opts.spacing / 2.0, ..whole });
         }
+        if matches!(path, Err(NoBodyPath::Unreachable { .. })) {
+            if let Some(found) = self.search_shifted(&task, &whole) {
+                // the drive onto the shifted lattice first
+                self.plan.push((*pose, config));
+                path = Ok(found);
+            }
+        }
         let path = path?;
         self.at_horizon = path.at_horizon;
         let index = |name: &str| goal.configurations.iter().position(|c| c.name == name).unwrap_or(config);
@@ -229,6 +242,30 @@ impl BodyRoute {
         }
         self.next = 1;
         Ok(())
+    }
+
+    /// The whole way searched from a few places a straight drive along the heading away
+    /// (fractions of the lattice spacing, forward and back): a lattice anchored there
+    /// may hold a tight way that the one anchored where the robot stands does not. The
+    /// path from the first that has one (it starts there).
+    fn search_shifted(&mut self, task: &BodyTask, whole: &BodyReferenceOptions) -> Option<BodyPath> {
+        let body = task.configurations[task.start_configuration];
+        let mut bc = BodyClearance::new(task.world);
+        for f in SHIFTS {
+            let to = task.start.pos + Vec2::from_angle(task.start.heading) * (f * whole.spacing);
+            if !bc.clear(&drive_rect(task.start.pos, to, body.half_length, body.half_width), task.margin) {
+                continue;
+            }
+            let shifted = BodyTask { start: Pose { pos: to, heading: task.start.heading }, ..task.clone() };
+            let found = search_kept(&shifted, whole, None);
+            self.expanded += found.as_ref().map_or_else(NoBodyPath::expanded, |p| p.expanded);
+            match found {
+                Ok(p) => return Some(p),
+                Err(NoBodyPath::Unreachable { .. }) => continue,
+                Err(_) => return None,
+            }
+        }
+        None
     }
 
     /// The next pose to go to and its configuration, advancing along the path.
@@ -313,6 +350,35 @@ mod tests {
             }
         }
         assert!(!used.is_empty() && used.iter().all(|&c| c == 2), "{used:?}");
+    }
+
+    #[test]
+    fn a_slit_that_only_a_shifted_lattice_threads_is_not_called_closed() {
+        // a wall 1 m deep with a slit L passes lined up only with its centre line in
+        // (5.01, 5.04): no row of the lattice anchored at y = 4.95 (0.1 m) nor of the
+        // half-spacing one lies there; the one anchored 0.03 m back along the heading does
+        let bounds = Aabb { min: Vec2::new(0.0, 0.0), max: Vec2::new(20.0, 10.0) };
+        let cfgs = [bodies()[2].clone()];
+        let steps = [0.2];
+        let (lo, hi) = (4.81, 5.24);
+        let p = Vec2::new;
+        let wall = [
+            (p(9.5, 0.0), p(9.5, lo)),
+            (p(9.5, lo), p(10.5, lo)),
+            (p(10.5, lo), p(10.5, 0.0)),
+            (p(9.5, 10.0), p(9.5, hi)),
+            (p(9.5, hi), p(10.5, hi)),
+            (p(10.5, hi), p(10.5, 10.0)),
+        ];
+        let start = Pose { pos: p(2.0, 4.95), heading: std::f64::consts::FRAC_PI_2 };
+        let goal = BodyGoal { goal: p(18.0, 5.025), tolerance: 0.1, ..goal(&cfgs, &steps) };
+        let mut route = BodyRoute::new(bounds, BodyReferenceOptions { reverse_cost: Some(2.0), ..Default::default() });
+        route.plan(&wall, &start, 0, &goal).unwrap();
+        let poses: Vec<Pose> = std::iter::from_fn(|| route.advance().map(|(q, _)| q)).collect();
+        let first = poses[0].pos;
+        assert!((first.x - 2.0).abs() < 1e-9 && (first.y - 4.92).abs() < 1e-9, "{first:?}");
+        let inside: Vec<f64> = poses.iter().filter(|q| (q.pos.x - 10.0).abs() < 0.5).map(|q| q.pos.y).collect();
+        assert!(!inside.is_empty() && inside.iter().all(|y| *y > 5.01 && *y < 5.04), "{inside:?}");
     }
 
     #[test]
