@@ -44,22 +44,27 @@ fn every_builtin_scenario_gives_a_body_clean_path_no_shorter_than_the_discs() {
     }
 }
 
+/// A seeded random world of 20 x 10 m with one barrier, at `density`, for `configs`.
+fn small_world(density: f64, configs: &str, seed: u64, name: &str) -> Scenario {
+    let spec = RandomSpec {
+        width: 20.0,
+        height: 10.0,
+        density,
+        barriers: 1,
+        configurations: configs.split(',').map(String::from).collect(),
+        ..RandomSpec::default()
+    };
+    generate(&spec, seed, name).unwrap().scenario
+}
+
 #[test]
 fn seeded_random_worlds_give_body_clean_records() {
     let mut reached = 0;
     let mut runs = 0;
     for (k, (density, configs)) in [(0.05, "T,d,L"), (0.10, "T,d,L"), (0.10, "T,d"), (0.15, "T,d")].iter().enumerate() {
         for seed in 0..3u64 {
-            let spec = RandomSpec {
-                width: 20.0,
-                height: 10.0,
-                density: *density,
-                barriers: 1,
-                configurations: configs.split(',').map(String::from).collect(),
-                ..RandomSpec::default()
-            };
             let name = format!("small-{k}-s{seed}");
-            let sc = generate(&spec, seed, &name).unwrap().scenario;
+            let sc = small_world(*density, configs, seed, &name);
             let rec = plan_body_reference(&sc, &BodyReferenceOptions::default());
             runs += 1;
             match rec.outcome {
@@ -244,15 +249,7 @@ fn shortcuts_never_lengthen_a_path_and_keep_it_body_clean() {
         shapeshift::scenario::builtin::names().iter().map(|n| shapeshift::scenario::builtin::get(n).unwrap()).collect();
     for (k, (density, configs)) in [(0.10, "T,d,L"), (0.15, "T,d"), (0.15, "T,d,L")].iter().enumerate() {
         for seed in 0..3u64 {
-            let spec = RandomSpec {
-                width: 20.0,
-                height: 10.0,
-                density: *density,
-                barriers: 1,
-                configurations: configs.split(',').map(String::from).collect(),
-                ..RandomSpec::default()
-            };
-            worlds.push(generate(&spec, seed, &format!("small-{k}-s{seed}")).unwrap().scenario);
+            worlds.push(small_world(*density, configs, seed, &format!("small-{k}-s{seed}")));
         }
     }
     let (mut shorter, mut reached) = (0, 0);
