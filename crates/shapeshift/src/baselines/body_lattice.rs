@@ -2,10 +2,22 @@
 //! distance, and the distance to the goal of a disc on it (the search's heuristic).
 
 use crate::geometry::search::BestFirst;
-use crate::geometry::{distance2_point_segment, point_in_polygon, Aabb, Vec2};
+use crate::geometry::{distance2_point_segment, point_in_polygon, wrap_angle, Aabb, Vec2};
 use crate::world::{Stamp, World};
-use std::f64::consts::PI;
+use std::f64::consts::{FRAC_PI_2, PI};
 use std::rc::Rc;
+
+/// The rotation to the nearer end of the axis at `angle`: in (-pi/2, pi/2].
+pub(crate) fn half_turn(angle: f64) -> f64 {
+    let w = wrap_angle(angle);
+    if w > FRAC_PI_2 {
+        w - PI
+    } else if w <= -FRAC_PI_2 {
+        w + PI
+    } else {
+        w
+    }
+}
 
 /// The lattice's directions: `axes` over [0, pi) (each with its opposite), their angles
 /// and lengths in lattice units, and the facets of the polygon of unit directions.

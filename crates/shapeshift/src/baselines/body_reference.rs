@@ -52,7 +52,7 @@
 //! and the start is the only step, as for [`crate::baselines::reference::plan_reference`].
 //! [`body_path`] gives the same steps with the search's figures, or why it failed.
 
-use super::body_lattice::{DiscDistance, Lattice, NO_PATH};
+use super::body_lattice::{half_turn, DiscDistance, Lattice, NO_PATH};
 use super::body_search::{Astar, Blocks};
 use super::body_shortcut::{shortcut, Bodies, Move};
 use super::disc_field::{DiscField, FieldKey};
@@ -63,7 +63,7 @@ use crate::scenario::Scenario;
 use crate::world::robot::Configuration;
 use crate::world::{BodyClearance, World};
 use std::cell::RefCell;
-use std::f64::consts::{FRAC_PI_2, PI};
+use std::f64::consts::PI;
 use std::time::Instant;
 
 /// Options of the body-aware reference planner.
@@ -280,18 +280,6 @@ struct Node {
     j: i32,
     axis: u8,
     cfg: u8,
-}
-
-/// The rotation to the nearer end of the axis at `angle`: in (-pi/2, pi/2].
-fn half_turn(angle: f64) -> f64 {
-    let w = wrap_angle(angle);
-    if w > FRAC_PI_2 {
-        w - PI
-    } else if w <= -FRAC_PI_2 {
-        w + PI
-    } else {
-        w
-    }
 }
 
 /// The estimate of a state the disc cannot reach the goal from: above every real cost.
@@ -944,7 +932,7 @@ pub(crate) fn search_kept(
     let wide = opts.width_estimate;
     let half = |c: &&Configuration| if wide { c.half_width } else { c.half_length.min(c.half_width) };
     let radius = g.cfgs.iter().map(half).fold(f64::INFINITY, f64::min) + g.margin;
-    let step_cost = |len: f64| units(len * g.per_metre);
+    let step_cost = |len: f64| drive_units(len, g.per_metre);
     let key = FieldKey {
         bounds: task.world.bounds,
         goal: g.goal,
@@ -1067,6 +1055,7 @@ pub fn plan_body_reference(scenario: &Scenario, opts: &BodyReferenceOptions) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::FRAC_PI_2;
 
     #[test]
     fn half_turns_go_to_the_nearer_end_of_an_axis() {

@@ -13,6 +13,7 @@
 //! body ([`BodyClearance`]), and a transformation happens where and with the heading the
 //! search checked it.
 
+use super::body_lattice::half_turn;
 use crate::geometry::{drive_rect, wrap_angle, Vec2, TURN_GUARD};
 use crate::world::robot::Configuration;
 use crate::world::BodyClearance;
@@ -74,16 +75,10 @@ struct Place {
 /// The rotation from heading `from` to `to` for a body that drives either way along its
 /// axis (`facing` false: to the nearer end of the axis) or one that faces `to`.
 fn rotation(from: f64, to: f64, facing: bool) -> f64 {
-    let w = wrap_angle(to - from);
     if facing {
-        return w;
-    }
-    if w > FRAC_PI_2 {
-        w - PI
-    } else if w <= -FRAC_PI_2 {
-        w + PI
+        wrap_angle(to - from)
     } else {
-        w
+        half_turn(to - from)
     }
 }
 
