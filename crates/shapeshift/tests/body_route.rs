@@ -177,3 +177,44 @@ fn an_edge_seen_again_clipped_elsewhere_does_not_block_the_path() {
     let opt = shortest_path(&sc, &ReferenceOptions::default()).unwrap().length;
     assert!(rec.path_length <= 1.10 * opt, "{:.2} m against {:.2} m", rec.path_length, opt);
 }
+
+/// Drives the navigator on `sc` as `shapeshift plan` does, the horizon's estimate kept
+/// on `headings` headings: the audited record and the states its searches expanded.
+fn with_horizon_headings(sc: &Scenario, headings: usize) -> (RunRecord, usize) {
+    let mut sc = sc.clone();
+    sc.params.route.horizon_headings = headings;
+    let rec = plan(&sc);
+    let mut nav = shapeshift::run::navigator::Navigator::new(&sc, &body()).unwrap();
+    let (mut pose, mut config) = (shapeshift::geometry::Pose { pos: sc.start, heading: sc.start_heading }, 0);
+    loop {
+        let cmd = nav.step(&pose, config);
+        config = cmd.transform.unwrap_or(config);
+        pose = cmd.next.unwrap_or(pose);
+        if cmd.outcome.is_some() {
+            break;
+        }
+    }
+    (rec, nav.expanded())
+}
+
+#[test]
+fn a_coarser_horizon_estimate_plans_less_and_keeps_the_paths() {
+    let (mut coarse, mut fine) = (0, 0);
+    for name in ["paper-fig5", "trap-cup", "trap-close-pair", "trap-bay-wall"] {
+        let sc = builtin::get(name).unwrap();
+        let (exact, n32) = with_horizon_headings(&sc, 32);
+        let (rec, n16) = with_horizon_headings(&sc, 16);
+        assert_eq!(rec.outcome, Outcome::Reached, "{name}: {:?}", rec.reason);
+        // the estimate is at most 2.8% higher: the way stays the same, a little longer
+        // or shorter as the lattice path bends
+        assert!(
+            (rec.path_length / exact.path_length - 1.0).abs() < 0.03,
+            "{name}: {} against {}",
+            rec.path_length,
+            exact.path_length
+        );
+        (coarse, fine) = (coarse + n16, fine + n32);
+    }
+    // greedier searches: fewer states expanded in all
+    assert!(2 * coarse < fine, "{coarse} states against {fine}");
+}

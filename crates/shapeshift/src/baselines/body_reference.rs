@@ -122,6 +122,11 @@ pub struct BodyReferenceOptions {
     /// receding horizon: the path is the real bodies' up to there, the disc's way
     /// beyond). `None` (or 0): the whole way to the goal. Default none.
     pub horizon: Option<f64>,
+    /// With a horizon: the headings (8, 16 or 32) of the lattice on which the narrowest
+    /// disc's cost beyond it is kept between plans (see `run::body_route`); fewer make
+    /// the estimate coarser and higher, and the search faster. `None`: `headings`.
+    /// Default none.
+    pub horizon_headings: Option<usize>,
     /// Estimate with the disc of the narrowest half-width rather than of the least
     /// half-length or half-width. A body drives along its heading, so its way is its
     /// width wide wherever it moves; only where it stands (the start, the goal, a
@@ -155,6 +160,7 @@ impl Default for BodyReferenceOptions {
             room: 0.0,
             room_cost: 0.5,
             horizon: None,
+            horizon_headings: None,
             width_estimate: false,
             shortcut: false,
         }
@@ -938,7 +944,7 @@ pub(crate) fn search_kept(
         goal: g.goal,
         tol: g.tol,
         spacing: g.spacing,
-        headings: opts.headings,
+        headings: opts.horizon_headings.unwrap_or(opts.headings),
         radius,
         per_metre: g.per_metre,
     };

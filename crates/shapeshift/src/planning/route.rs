@@ -99,6 +99,13 @@ pub struct RouteParams {
     /// robot and the whole way is searched (as it is when no way out of the horizon is
     /// found). Default 3.0.
     pub horizon_slack: f64,
+    /// With the `body` route and a horizon: the headings (8, 16 or 32) of the lattice the
+    /// narrowest disc's way beyond the horizon is kept on, the horizon search's estimate.
+    /// Fewer than the bodies' 32 make it coarser and a little higher (a 16-heading way is
+    /// up to 2.8% longer than a 32-heading one, and a body search led by it turns off
+    /// the disc's way less often): plans about twice as fast, paths a few tenths of a
+    /// percent longer (see docs/experiments.md). Default 32.
+    pub horizon_headings: usize,
     /// With the `body` route: each plan drives straight between its lattice corners
     /// wherever the bodies turn and drive clear, as a path follower would (the body-aware
     /// reference's `shortcut` option). Default true.
@@ -118,6 +125,7 @@ impl Default for RouteParams {
             reverse_cost: 2.0,
             horizon: 6.0,
             horizon_slack: 3.0,
+            horizon_headings: 32,
             shortcut: true,
         }
     }
@@ -147,6 +155,9 @@ impl RouteParams {
             if !(v.is_finite() && v >= 0.0) {
                 out.push(format!("planner.route.{name} must be a finite number >= 0, got {v}"));
             }
+        }
+        if ![8, 16, 32].contains(&self.horizon_headings) {
+            out.push(format!("planner.route.horizon_headings must be 8, 16 or 32, got {}", self.horizon_headings));
         }
         if self.max_cells < 4 {
             out.push(format!("planner.route.max_cells must be at least 4, got {}", self.max_cells));
@@ -492,6 +503,12 @@ mod tests {
         assert!(p[0].contains("planner.route.horizon ") && p[1].contains("planner.route.horizon_slack"), "{p:?}");
         // 0 is no horizon: the whole way
         assert!(RouteParams { horizon: 0.0, ..Default::default() }.problems().is_empty());
+        // the estimate's lattice: one the body lattice knows
+        for (h, ok) in [(8, true), (16, true), (32, true), (0, false), (24, false)] {
+            let p = RouteParams { horizon_headings: h, ..Default::default() }.problems();
+            assert_eq!(p.is_empty(), ok, "{h}: {p:?}");
+            assert!(ok || p[0].contains("planner.route.horizon_headings must be 8, 16 or 32"), "{p:?}");
+        }
     }
 
     #[test]

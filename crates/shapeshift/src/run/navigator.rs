@@ -203,6 +203,7 @@ impl<'s> Navigator<'s> {
                     BodyReferenceOptions {
                         reverse_cost: Some(params.route.reverse_cost),
                         shortcut: params.route.shortcut,
+                        horizon_headings: Some(params.route.horizon_headings),
                         ..BodyReferenceOptions::default()
                     },
                 )
@@ -248,6 +249,12 @@ impl<'s> Navigator<'s> {
     /// Why the run ended [`Outcome::Unreachable`], if it did.
     pub fn reason(&self) -> Option<&str> {
         self.reason.as_deref()
+    }
+
+    /// How many states the body route's searches have expanded, in all (0 on another
+    /// route): the planning work of a run, as a count that does not depend on the machine.
+    pub fn expanded(&self) -> usize {
+        self.body.as_ref().map_or(0, |r| r.expanded())
     }
 
     /// How many times the route over memory has been planned (0 with the local route).
