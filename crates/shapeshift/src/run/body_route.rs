@@ -214,6 +214,8 @@ impl BodyRoute {
                 Ok(p) => p.at_horizon && (p.cost - p.disc_cost > self.slack || p.disc_cost.is_infinite()),
                 Err(e) => matches!(e, NoBodyPath::Unreachable { .. }),
             };
+        // the horizon's path, should the whole way be too large to decide
+        let near = if behind { path.as_ref().ok().filter(|p| p.at_horizon).cloned() } else { None };
         if behind {
             path = search_counted(&whole);
         }
@@ -228,6 +230,12 @@ impl BodyRoute {
                 self.plan.push((*pose, config));
                 path = Ok(found);
             }
+        }
+        if let (Err(NoBodyPath::Budget { .. }), Some(near)) = (&path, near) {
+            // no proof either way within the budget: drive the bodies' path to the horizon,
+            // see more, and plan again from there rather than give up on a target that
+            // may well be reachable
+            path = Ok(near);
         }
         let path = path?;
         self.at_horizon = path.at_horizon;
@@ -412,5 +420,25 @@ mod tests {
             last = p.pos;
         }
         assert!(last.dist(Vec2::new(18.0, 5.0)) < 1e-9);
+    }
+
+    #[test]
+    fn a_whole_way_too_large_to_decide_drives_the_horizons_path() {
+        let bounds = Aabb { min: Vec2::new(0.0, 0.0), max: Vec2::new(20.0, 10.0) };
+        let (cfgs, steps) = (bodies(), [0.3, 0.25, 0.2]);
+        // enough states for the 4 m to the horizon, not for the 16 m to the target
+        let opts = BodyReferenceOptions { reverse_cost: Some(2.0), max_expansions: 120, ..Default::default() };
+        let start = Pose { pos: Vec2::new(2.0, 5.0), heading: 0.0 };
+        let whole = BodyRoute::new(bounds, opts.clone()).plan(&[], &start, 0, &goal(&cfgs, &steps));
+        assert!(matches!(whole, Err(NoBodyPath::Budget { .. })), "{whole:?}");
+        // the whole way is searched (no slack) and runs out: the horizon's path stands
+        let mut route = BodyRoute::new(bounds, opts).with_horizon(4.0, -1.0);
+        route.plan(&[], &start, 0, &goal(&cfgs, &steps)).unwrap();
+        assert!(route.at_horizon);
+        let mut last = start.pos;
+        while let Some((p, _)) = route.advance() {
+            last = p.pos;
+        }
+        assert!((last.x - 6.0).abs() < 0.2 && (last.y - 5.0).abs() < 1e-9, "{last:?}");
     }
 }
