@@ -105,7 +105,9 @@ pub fn turn_clears(
         if spare <= TURN_GUARD {
             return false;
         }
-        if done >= total.abs() {
+        // the rest of the turn moves no point farther than rho times it: when that leaves
+        // more than the guard to spare, the end pose needs no check of its own
+        if (total.abs() - done) * rho < spare - TURN_GUARD {
             return true;
         }
         done = (done + spare / rho).min(total.abs());
