@@ -95,18 +95,31 @@ struct Holder {
     index: u32,
 }
 
+impl Holder {
+    /// The order as one number, the greater the later: the estimate, then the cost
+    /// so far, reversed.
+    #[inline]
+    fn rank(&self) -> u128 {
+        ((self.estimate as u128) << 64) | (u64::MAX - self.cost) as u128
+    }
+}
+
 impl Ord for Holder {
+    #[inline]
     fn cmp(&self, other: &Self) -> Ordering {
-        match other.estimate.cmp(&self.estimate) {
-            Ordering::Equal => self.cost.cmp(&other.cost),
-            s => s,
-        }
+        other.rank().cmp(&self.rank())
     }
 }
 
 impl PartialOrd for Holder {
+    #[inline]
     fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
         Some(self.cmp(other))
+    }
+
+    #[inline]
+    fn le(&self, other: &Self) -> bool {
+        other.rank() <= self.rank()
     }
 }
 
