@@ -90,7 +90,12 @@ fn a_wall_whose_gaps_no_body_fits_ends_unreachable_soon() {
     let sc = one_gap(0.3, 0.0, &GapWall::ACROSS);
     let rec = plan(&sc);
     assert_eq!(rec.outcome, Outcome::Unreachable);
-    assert!(rec.reason.as_deref().is_some_and(|r| r.contains("closed")), "{:?}", rec.reason);
+    // by the widths alone (the narrowest body's disc has no way), not only on the lattice
+    assert!(
+        rec.reason.as_deref().is_some_and(|r| r.contains("closed to every allowed configuration")),
+        "{:?}",
+        rec.reason
+    );
     // it walks up to the wall, sees all of it and stops: no 30 escapes over hundreds of metres
     assert!(rec.path_length < 20.0, "{:.1} m", rec.path_length);
     // a gap L fits is crossed

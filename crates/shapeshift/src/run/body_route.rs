@@ -347,7 +347,8 @@ mod tests {
         let start = Pose { pos: Vec2::new(2.0, 5.0), heading: 0.0 };
         let mut route = BodyRoute::new(bounds, BodyReferenceOptions { reverse_cost: Some(2.0), ..Default::default() });
         let err = route.plan(&wall(4.85, 5.15), &start, 0, &goal(&cfgs, &steps)).unwrap_err();
-        assert!(matches!(err, NoBodyPath::Unreachable { .. }), "{err}");
+        // the narrowest disc has no way: proved before any body state is expanded
+        assert!(matches!(err, NoBodyPath::Unreachable { expanded: 0 }), "{err}");
         assert!(!route.has_next());
         // 0.5 m: L (0.36 m wide) passes, d (0.6 m) and T do not
         route.plan(&wall(4.75, 5.25), &start, 0, &goal(&cfgs, &steps)).unwrap();
@@ -440,5 +441,22 @@ mod tests {
             last = p.pos;
         }
         assert!((last.x - 6.0).abs() < 0.2 && (last.y - 5.0).abs() < 1e-9, "{last:?}");
+    }
+
+    #[test]
+    fn a_hole_the_disc_passes_but_no_body_turns_out_of_is_closed_after_a_search() {
+        // a wall with a 0.5 m hole, and 0.5 m above it a lid: the disc goes up through
+        // the hole and along under the lid; L fits the hole but is 1.6 m long
+        let bounds = Aabb { min: Vec2::new(0.0, 0.0), max: Vec2::new(3.0, 4.0) };
+        let (cfgs, steps) = (bodies(), [0.3, 0.25, 0.2]);
+        let v = Vec2::new;
+        let walls = [(v(0.0, 2.0), v(1.25, 2.0)), (v(1.75, 2.0), v(3.0, 2.0)), (v(0.8, 2.5), v(2.3, 2.5))];
+        let target = BodyGoal { goal: v(1.5, 3.5), ..goal(&cfgs, &steps) };
+        let start = Pose { pos: v(1.5, 1.0), heading: std::f64::consts::FRAC_PI_2 };
+        let mut route = BodyRoute::new(bounds, BodyReferenceOptions { reverse_cost: Some(2.0), ..Default::default() });
+        let err = route.plan(&walls, &start, 0, &target).unwrap_err();
+        assert!(matches!(err, NoBodyPath::Unreachable { expanded } if expanded > 0), "{err}");
+        // without the lid the bodies' way is open
+        route.plan(&walls[..2], &start, 0, &target).unwrap();
     }
 }

@@ -65,6 +65,11 @@ const SAME_WAY: f64 = 0.5;
 /// The reason an unreachable run gives.
 const UNREACHABLE: &str = "every way to the target the robot has sensed is closed to every allowed configuration";
 
+/// Why a body route ends unreachable when the narrowest disc still has a way: the claim
+/// rests on the bodies' lattice from where the robot stands, not on the widths alone.
+const NO_BODY_WAY: &str = "every way to the target the robot has sensed is closed to the bodies' turns and \
+                           drives on the lattice from where it stands (the narrowest body's width would pass)";
+
 /// The exact bit patterns of segments' endpoints ([`Navigator::step_memory`]).
 type SegmentKeys = std::collections::HashSet<[u64; 4]>;
 
@@ -568,7 +573,9 @@ impl<'s> Navigator<'s> {
                     _ => Outcome::Stuck,
                 };
                 self.reason = Some(match why {
-                    NoBodyPath::Unreachable { .. } => UNREACHABLE.to_string(),
+                    // no state expanded: the narrowest disc has no way from the start
+                    NoBodyPath::Unreachable { expanded: 0 } => UNREACHABLE.to_string(),
+                    NoBodyPath::Unreachable { .. } => NO_BODY_WAY.to_string(),
                     other => format!("the body route over memory failed: {other}"),
                 });
                 return Command { transform: None, next: None, outcome: Some(outcome) };
