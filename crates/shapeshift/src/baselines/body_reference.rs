@@ -339,6 +339,9 @@ struct Geo<'a> {
     /// Each lattice point's estimate, once computed (`u64::MAX`: not yet): every state
     /// at a point shares it.
     estimates: RefCell<Blocks<u64>>,
+    /// The cost of one lattice step along each axis in each configuration
+    /// ([`Geo::drive_cost`]), at `cfg * axes + axis`.
+    step: Vec<u64>,
 }
 
 /// Where the search reads the disc's cost to the goal.
@@ -468,6 +471,14 @@ impl Geo<'_> {
         let k = self.axes();
         let a = if (n.axis as usize) < k { n.axis as usize } else { k + (u8::MAX - n.axis) as usize };
         (n.i, n.j, n.cfg as usize * (k + 4) + a)
+    }
+
+    /// With [`Geo::step`] filled in.
+    fn with_steps(mut self) -> Self {
+        let k = self.lat.axes.len();
+        self.step =
+            (0..self.cfgs.len() * k).map(|s| self.drive_cost(self.lat.len[s % k] * self.spacing, s / k)).collect();
+        self
     }
 
     /// The cost of driving `len` metres in configuration `cfg`.
@@ -669,8 +680,7 @@ impl Mover<'_> {
                 }
                 let (dir, axis) = ((sign * di, sign * dj), a % g.lat.axes.len());
                 if self.drive_clear(g, (n.i, n.j), dir, axis, c) {
-                    let len = g.lat.len[axis] * g.spacing;
-                    let mut cost = g.drive_cost(len, c);
+                    let mut cost = g.step[c * g.lat.axes.len() + axis];
                     if !self.drive_roomy(g, (n.i, n.j), dir, axis, c) {
                         cost = (cost as f64 * g.cramped).min(1e18) as u64;
                     }
@@ -869,8 +879,10 @@ fn prepare<'a>(task: &BodyTask<'a>, opts: &BodyReferenceOptions) -> Result<Geo<'
         cramped: 1.0 + opts.room_cost,
         table: RefCell::new(Table::None),
         estimates: RefCell::new(Blocks::new(0, -1, 0, -1, 1, u64::MAX)),
+        step: Vec::new(),
         cfgs,
-    })
+    }
+    .with_steps())
 }
 
 /// The shortest path of the real bodies on the lattice (see the module documentation), or

@@ -222,9 +222,16 @@ impl DiscField {
     /// Relaxes the moves out of settled point `u`.
     fn expand(&mut self, world: &World, u: usize) {
         let cu = self.cost[u];
+        let (ux, uy) = ((u % self.nx) as i64, (u / self.nx) as i64);
+        let (nx, ny) = (self.nx as i64, self.ny as i64);
         for s in 0..self.steps.len() {
-            let Some(v) = self.neighbour(u, s) else { continue };
-            let nc = cu.saturating_add(self.steps[s].1);
+            let ((di, dj), w) = self.steps[s];
+            let (x, y) = (ux + di as i64, uy + dj as i64);
+            if !(0..nx).contains(&x) || !(0..ny).contains(&y) {
+                continue;
+            }
+            let v = (y * nx + x) as usize;
+            let nc = cu.saturating_add(w);
             if nc < self.cost[v] && !self.closed[v] && self.free(world, v) {
                 self.cost[v] = nc;
                 self.parent[v] = u as u32;

@@ -77,14 +77,9 @@ impl Grid {
     }
 
     fn cell_range(&self, b: &Aabb) -> (usize, usize, usize, usize) {
-        let f = |v: f64, o: f64, n: usize| -> usize {
-            let c = ((v - o) / self.cell).floor();
-            if c < 0.0 {
-                0
-            } else {
-                (c as usize).min(n - 1)
-            }
-        };
+        // `as` rounds toward zero and takes what is below zero (or NaN) to 0: the cell
+        // rounded down, clamped, without `f64::floor`'s library call
+        let f = |v: f64, o: f64, n: usize| -> usize { (((v - o) / self.cell) as usize).min(n - 1) };
         (
             f(b.min.x, self.origin.x, self.nx),
             f(b.min.y, self.origin.y, self.ny),
