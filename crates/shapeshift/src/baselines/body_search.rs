@@ -20,7 +20,8 @@ pub(crate) struct Blocks<T: Copy> {
     j0: i64,
     nx: usize,
     ny: usize,
-    /// Per point of the dense range: its block's first item, or [`NONE`].
+    /// Per point of the dense range: its block's first item plus one, or 0 (zeroed
+    /// memory, which the allocator hands out without writing it).
     dense: Vec<u32>,
     /// The blocks of points when the range is too large to index densely.
     sparse: HashMap<(i32, i32), u32>,
@@ -34,7 +35,7 @@ impl<T: Copy> Blocks<T> {
     /// until written.
     pub fn new(i0: i64, i1: i64, j0: i64, j1: i64, block: usize, empty: T) -> Self {
         let (nx, ny) = ((i1 - i0 + 1).max(0) as usize, (j1 - j0 + 1).max(0) as usize);
-        let dense = if nx.saturating_mul(ny) <= MAX_DENSE { vec![NONE; nx * ny] } else { Vec::new() };
+        let dense = if nx.saturating_mul(ny) <= MAX_DENSE { vec![0; nx * ny] } else { Vec::new() };
         Blocks { i0, j0, nx, ny, dense, sparse: HashMap::new(), block, items: Vec::new(), empty }
     }
 
@@ -49,11 +50,10 @@ impl<T: Copy> Blocks<T> {
     /// The first item of the point's block, if it has one.
     #[inline]
     fn first(&self, i: i32, j: i32) -> Option<usize> {
-        let b = match self.cell(i, j) {
-            Some(c) => self.dense[c],
-            None => *self.sparse.get(&(i, j))?,
-        };
-        (b != NONE).then_some(b as usize)
+        match self.cell(i, j) {
+            Some(c) => self.dense[c].checked_sub(1).map(|b| b as usize),
+            None => self.sparse.get(&(i, j)).map(|&b| b as usize),
+        }
     }
 
     /// The value at slot `s` of point (`i`, `j`).
@@ -74,7 +74,7 @@ impl<T: Copy> Blocks<T> {
                 let b = self.items.len();
                 self.items.resize(b + self.block, self.empty);
                 match self.cell(i, j) {
-                    Some(c) => self.dense[c] = b as u32,
+                    Some(c) => self.dense[c] = b as u32 + 1,
                     None => {
                         self.sparse.insert((i, j), b as u32);
                     }
