@@ -2,7 +2,7 @@
 //! distance, and the distance to the goal of a disc on it (the search's heuristic).
 
 use crate::geometry::search::BestFirst;
-use crate::geometry::{distance2_point_segment, point_in_polygon, wrap_angle, Aabb, Vec2};
+use crate::geometry::{distance2_point_segment, distance2_segment_segment, point_in_polygon, wrap_angle, Aabb, Vec2};
 use crate::world::{Stamp, World};
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::rc::Rc;
@@ -86,6 +86,34 @@ impl Lattice {
     }
 }
 
+/// Whether the disc of radius `r` at `p` stays inside the walls and keeps `r` from every
+/// obstacle of `world` (outside it, at least `r` from each edge).
+pub(crate) fn disc_clear_of(world: &World, stamp: &mut Stamp, p: Vec2, r: f64) -> bool {
+    if world.bounds.inner_distance(p) < r {
+        return false;
+    }
+    let obstacles = &world.obstacles;
+    let mut ok = true;
+    world.for_each_obstacle_in(&Aabb { min: p, max: p }.inflated(r), stamp, |o| {
+        let o = &obstacles[o];
+        ok = ok && !point_in_polygon(p, &o.points) && o.edges().all(|(a, b)| distance2_point_segment(p, a, b) >= r * r);
+    });
+    ok
+}
+
+/// Whether the disc of radius `r` keeps `r` from every obstacle edge of `world` all along
+/// the straight move from `a` to `b`, both ends already clear (so the move stays inside
+/// the walls and outside every obstacle).
+pub(crate) fn move_clear_of(world: &World, stamp: &mut Stamp, a: Vec2, b: Vec2, r: f64) -> bool {
+    let obstacles = &world.obstacles;
+    let span = Aabb { min: Vec2::new(a.x.min(b.x), a.y.min(b.y)), max: Vec2::new(a.x.max(b.x), a.y.max(b.y)) };
+    let mut ok = true;
+    world.for_each_obstacle_in(&span.inflated(r), stamp, |o| {
+        ok = ok && obstacles[o].edges().all(|(p, q)| distance2_segment_segment(a, b, p, q) >= r * r);
+    });
+    ok
+}
+
 /// Most lattice points the disc distance table covers; a larger lattice goes without it.
 const MAX_TABLE: usize = 8_000_000;
 
@@ -95,7 +123,7 @@ const FREE: u8 = 1;
 const BLOCKED: u8 = 2;
 
 /// The cost to the goal of a disc of radius `radius` driving the lattice's straight moves
-/// between lattice points whose clearance is at least that radius, finishing by a
+/// that keep that clearance all along them, finishing by a
 /// straight line from a lattice point within the tolerance: a relaxation of every body
 /// that contains the disc. A backward A* from the goal toward the table's origin (the
 /// body search's start), resumed on demand (Silver's reverse resumable A*): a query runs
@@ -113,6 +141,11 @@ pub(crate) struct DiscDistance<'a> {
     nx: usize,
     ny: usize,
     state: Vec<u8>,
+    /// Per lattice point, whether the disc grown by `half_move` is clear there (unknown,
+    /// free or blocked): a move between two such points needs no check along it.
+    room: Vec<u8>,
+    /// Half the longest move's length, metres.
+    half_move: f64,
     /// The backward search: its cost is the table, its closed nodes the settled points.
     search: BestFirst<u64>,
     /// Cost of each direction's step (both ends of every axis), with its offsets.
@@ -170,6 +203,8 @@ impl<'a> DiscDistance<'a> {
             nx,
             ny,
             state: vec![UNKNOWN; nx * ny],
+            room: vec![UNKNOWN; nx * ny],
+            half_move: lat.len.iter().fold(0.0, |m: f64, &l| m.max(l)) * spacing / 2.0,
             search: BestFirst::new(nx * ny),
             steps,
             lat: Rc::new(lat.clone()),
@@ -206,22 +241,23 @@ impl<'a> DiscDistance<'a> {
     /// Whether the disc at lattice point `k` (at `p`) keeps its radius from everything.
     fn free(&mut self, k: usize, p: Vec2) -> bool {
         if self.state[k] == UNKNOWN {
-            let r = self.radius;
-            let mut ok = self.world.bounds.inner_distance(p) >= r;
-            if ok {
-                let obstacles = &self.world.obstacles;
-                let region = Aabb { min: p, max: p }.inflated(r);
-                self.world.for_each_obstacle_in(&region, &mut self.stamp, |o| {
-                    let o = &obstacles[o];
-                    if ok {
-                        ok = !point_in_polygon(p, &o.points)
-                            && o.edges().all(|(a, b)| distance2_point_segment(p, a, b) >= r * r);
-                    }
-                });
-            }
+            let ok = disc_clear_of(self.world, &mut self.stamp, p, self.radius);
             self.state[k] = if ok { FREE } else { BLOCKED };
         }
         self.state[k] == FREE
+    }
+
+    /// Whether the disc keeps its radius all along the move between the free lattice
+    /// points `u` (at `a`) and `v` (at `b`): at once where both have room for the disc
+    /// grown by half the longest move, else checked along it.
+    fn move_free(&mut self, u: usize, a: Vec2, v: usize, b: Vec2) -> bool {
+        let grown = self.radius + self.half_move;
+        for (k, p) in [(u, a), (v, b)] {
+            if self.room[k] == UNKNOWN {
+                self.room[k] = if disc_clear_of(self.world, &mut self.stamp, p, grown) { FREE } else { BLOCKED };
+            }
+        }
+        (self.room[u] == FREE && self.room[v] == FREE) || move_clear_of(self.world, &mut self.stamp, a, b, self.radius)
     }
 
     /// The disc's cost to the goal from lattice point (`i`, `j`) (offsets from the
@@ -254,7 +290,8 @@ impl<'a> DiscDistance<'a> {
                     let (vi, vj) = (ui + di as i64, uj + dj as i64);
                     let Some(v) = self.index(vi, vj) else { continue };
                     let nc = c.saturating_add(w);
-                    if e.improves(v as u32, nc) && self.free(v, self.point(vi, vj)) {
+                    let (pu, pv) = (self.point(ui, uj), self.point(vi, vj));
+                    if e.improves(v as u32, nc) && self.free(v, pv) && self.move_free(u, pu, v, pv) {
                         e.set(v as u32, nc);
                     }
                 }
@@ -348,6 +385,23 @@ mod tests {
         let lat = Lattice::new(8);
         let v = Vec2::new(2.0, 1.0);
         assert!((lat.norm(v) - (1.0 + 2f64.sqrt())).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_disc_does_not_hop_through_a_slit_narrower_than_itself() {
+        // a wall of no thickness with a 0.3 m slit, for a disc 0.36 m across: the lattice
+        // points (9.8, 4.9) and (10.1, 5.0) on either side are each clear of the slit's
+        // ends, and the (3, 1) move between them passes 0.11 m from one
+        let v = Vec2::new;
+        let wall = |y0: f64, y1: f64| crate::world::Obstacle::new(vec![v(10.0, y0), v(10.0, y1)]);
+        let bounds = Aabb { min: v(0.0, 0.0), max: v(20.0, 10.0) };
+        let lat = Lattice::new(32);
+        let cost = |len: f64| (len * 1e6).round() as u64;
+        for (gap, open) in [(0.3, false), (0.4, true)] {
+            let world = World::new(bounds, vec![wall(0.0, 5.0 - gap / 2.0), wall(5.0 + gap / 2.0, 10.0)]);
+            let mut d = DiscDistance::new(&world, &lat, v(2.0, 5.0), 0.1, 0.18, v(18.0, 5.0), 0.05, cost).unwrap();
+            assert_eq!(d.get(0, 0) != NO_PATH, open, "{gap} m");
+        }
     }
 
     #[test]

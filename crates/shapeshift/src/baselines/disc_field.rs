@@ -11,11 +11,13 @@
 //!   distance to where it is now; a settled point's cost does not depend on the estimate,
 //!   so everything settled stays.
 //! - **Repaired.** An added obstacle blocks the free points within the disc's radius of
-//!   it. Every settled or queued point whose way to the goal went through a blocked point
-//!   (its descendants in the search tree) is forgotten, and the settled points next to a
-//!   forgotten one are expanded again. Added obstacles only lengthen ways, so every other
-//!   settled point keeps its cost. A removed obstacle that frees a point (a way may have
-//!   shortened) starts the field over.
+//!   it, and may block the moves (each checked along its length) from the points within
+//!   that radius plus half the longest move. Those points, and every settled or queued
+//!   point whose way to the goal went through one (its descendants in the search tree),
+//!   are forgotten, and the settled points next to a forgotten one are expanded again.
+//!   Added obstacles only lengthen ways, so every other settled point keeps its cost. A
+//!   removed obstacle that does not lie on one still there (an edge seen longer) may free
+//!   a point or a move (a way may have shortened): the field starts over.
 //!
 //! The costs are the exact least costs on the field's lattice whatever the history, so a
 //! search that reads them gives the same path however the field got there. A body search
@@ -24,7 +26,7 @@
 //! the table's, not a lower bound, which is why only the body route's horizon search uses
 //! it.
 
-use super::body_lattice::{Lattice, NO_PATH};
+use super::body_lattice::{disc_clear_of, move_clear_of, Lattice, NO_PATH};
 use crate::geometry::{distance2_point_segment, point_in_polygon, Aabb, Vec2};
 use crate::world::{Obstacle, Stamp, World};
 use std::cmp::Reverse;
@@ -72,6 +74,11 @@ pub(crate) struct DiscField {
     nx: usize,
     ny: usize,
     state: Vec<u8>,
+    /// Per point, whether the disc grown by `half_move` is clear there: a move between
+    /// two such points needs no check along it.
+    room: Vec<u8>,
+    /// Half the longest move's length, metres.
+    half_move: f64,
     cost: Vec<u64>,
     parent: Vec<u32>,
     closed: Vec<bool>,
@@ -112,6 +119,7 @@ impl DiscField {
         let (nx, ny) = (nx as usize, ny as usize);
         let n = nx * ny;
         let lat = Lattice::new(key.headings);
+        let half_move = lat.len.iter().fold(0.0, |m: f64, &l| m.max(l)) * s / 2.0;
         let steps = lat
             .axes
             .iter()
@@ -129,6 +137,8 @@ impl DiscField {
             nx,
             ny,
             state: vec![UNKNOWN; n],
+            room: vec![UNKNOWN; n],
+            half_move,
             cost: vec![NO_PATH; n],
             parent: vec![NONE; n],
             closed: vec![false; n],
@@ -232,7 +242,7 @@ impl DiscField {
             }
             let v = (y * nx + x) as usize;
             let nc = cu.saturating_add(w);
-            if nc < self.cost[v] && !self.closed[v] && self.free(world, v) {
+            if nc < self.cost[v] && !self.closed[v] && self.free(world, v) && self.move_free(world, u, v) {
                 self.cost[v] = nc;
                 self.parent[v] = u as u32;
                 let f = nc.saturating_add(self.estimate(v));
@@ -244,6 +254,7 @@ impl DiscField {
     /// Forgets everything and queues the goal's points.
     fn restart(&mut self, world: &World) {
         self.state.fill(UNKNOWN);
+        self.room.fill(UNKNOWN);
         self.cost.fill(NO_PATH);
         self.parent.fill(NONE);
         self.closed.fill(false);
@@ -251,6 +262,12 @@ impl DiscField {
         self.order.clear();
         self.heap.clear();
         self.unaimed = true;
+        self.seed(world);
+    }
+
+    /// Queues the free points within the goal's tolerance, each at the cost of the
+    /// straight line onto the goal where it has none lower.
+    fn seed(&mut self, world: &World) {
         let (s, tol, goal) = (self.key.spacing, self.key.tol, self.key.goal);
         let r = (tol / s).ceil().min(self.nx.max(self.ny) as f64) as i64;
         for j in -r..=r {
@@ -272,30 +289,38 @@ impl DiscField {
         let bits = |o: &Obstacle| o.points.iter().flat_map(|p| [p.x.to_bits(), p.y.to_bits()]).collect::<Vec<u64>>();
         let before: HashSet<Vec<u64>> = old.iter().map(bits).collect();
         let now: HashSet<Vec<u64>> = world.obstacles.iter().map(bits).collect();
-        let r = self.key.radius;
-        for o in old.iter().filter(|o| !now.contains(&bits(o))) {
-            let mut freed = false;
-            self.for_each_point_near(o, |f, k| {
-                if f.state[k] == BLOCKED {
-                    f.state[k] = UNKNOWN;
-                    freed |= f.free(world, k);
-                }
-            });
-            if freed {
-                return false;
-            }
+        let (r, grown) = (self.key.radius, self.key.radius + self.half_move);
+        // an obstacle gone may free a point or a move near it, and ways may shorten: the
+        // field starts over, unless the obstacle lies on one still there (an edge seen
+        // longer), which frees nothing
+        let covered = |o: &Obstacle| {
+            world
+                .obstacles
+                .iter()
+                .any(|n| o.points.iter().all(|&p| n.edges().any(|(a, b)| distance2_point_segment(p, a, b) < 1e-18)))
+        };
+        if old.iter().any(|o| !now.contains(&bits(o)) && !covered(o)) {
+            return false;
         }
         self.forgotten.clear();
         for o in world.obstacles.iter().filter(|o| !before.contains(&bits(o))) {
             self.for_each_point_near(o, |f, k| {
-                if f.state[k] == FREE && !disc_clear(f.point(k), r, o) {
-                    f.state[k] = BLOCKED;
+                if f.state[k] == FREE && !disc_clear(f.point(k), grown, o) {
+                    // a move from here may now pass too near it: this point's way is
+                    // searched again (and it is blocked if the disc itself no longer fits)
+                    f.room[k] = UNKNOWN;
+                    if !disc_clear(f.point(k), r, o) {
+                        f.state[k] = BLOCKED;
+                    }
                     f.forgotten.push(k as u32);
                 }
             });
         }
         if !self.forgotten.is_empty() {
             self.forget();
+            // a point of the goal forgotten though the disc still fits there: its own
+            // cost again, the way onto the goal being no move of the lattice
+            self.seed(world);
         }
         true
     }
@@ -379,9 +404,10 @@ impl DiscField {
         }
     }
 
-    /// Calls `f(self, k)` for each point `k` whose disc an obstacle could touch.
+    /// Calls `f(self, k)` for each point `k` whose disc an obstacle could touch, or the
+    /// moves from it (within the radius and half the longest move).
     fn for_each_point_near(&mut self, o: &Obstacle, mut f: impl FnMut(&mut Self, usize)) {
-        let b = o.aabb.inflated(self.key.radius);
+        let b = o.aabb.inflated(self.key.radius + self.half_move);
         let (s, g) = (self.key.spacing, self.key.goal);
         let lo = |v: f64, o: f64, base: i64| (((v - o) / s).floor() as i64 - base).max(0);
         let (x0, x1) = (lo(b.min.x, g.x, self.i0), lo(b.max.x, g.x, self.i0) + 1);
@@ -416,18 +442,27 @@ impl DiscField {
     /// Whether the disc at point `k` keeps its radius from everything in `world`.
     fn free(&mut self, world: &World, k: usize) -> bool {
         if self.state[k] == UNKNOWN {
-            let (p, r) = (self.point(k), self.key.radius);
-            let mut ok = world.bounds.inner_distance(p) >= r;
-            if ok {
-                let obstacles = &world.obstacles;
-                let region = Aabb { min: p, max: p }.inflated(r);
-                world.for_each_obstacle_in(&region, &mut self.stamp, |o| {
-                    ok = ok && disc_clear(p, r, &obstacles[o]);
-                });
-            }
+            let p = self.point(k);
+            let ok = disc_clear_of(world, &mut self.stamp, p, self.key.radius);
             self.state[k] = if ok { FREE } else { BLOCKED };
         }
         self.state[k] == FREE
+    }
+
+    /// Whether the disc keeps its radius all along the move between the free points `u`
+    /// and `v`: at once where both have room for the disc grown by half the longest move,
+    /// else checked along it.
+    fn move_free(&mut self, world: &World, u: usize, v: usize) -> bool {
+        let grown = self.key.radius + self.half_move;
+        for k in [u, v] {
+            if self.room[k] == UNKNOWN {
+                let p = self.point(k);
+                let ok = disc_clear_of(world, &mut self.stamp, p, grown);
+                self.room[k] = if ok { FREE } else { BLOCKED };
+            }
+        }
+        let (a, b) = (self.point(u), self.point(v));
+        (self.room[u] == FREE && self.room[v] == FREE) || move_clear_of(world, &mut self.stamp, a, b, self.key.radius)
     }
 }
 
