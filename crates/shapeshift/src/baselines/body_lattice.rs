@@ -1,9 +1,10 @@
 //! The pose lattice of the body-aware reference planner: its directions, its free-space
 //! distance, and the distance to the goal of a disc on it (the search's heuristic).
 
+use super::disc_checks::DiscChecks;
 use crate::geometry::search::BestFirst;
-use crate::geometry::{distance2_point_segment, distance2_segment_segment, point_in_polygon, wrap_angle, Aabb, Vec2};
-use crate::world::{Stamp, World};
+use crate::geometry::{wrap_angle, Vec2};
+use crate::world::World;
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::rc::Rc;
 
@@ -86,41 +87,8 @@ impl Lattice {
     }
 }
 
-/// Whether the disc of radius `r` at `p` stays inside the walls and keeps `r` from every
-/// obstacle of `world` (outside it, at least `r` from each edge).
-pub(crate) fn disc_clear_of(world: &World, stamp: &mut Stamp, p: Vec2, r: f64) -> bool {
-    if world.bounds.inner_distance(p) < r {
-        return false;
-    }
-    let obstacles = &world.obstacles;
-    let mut ok = true;
-    world.for_each_obstacle_in(&Aabb { min: p, max: p }.inflated(r), stamp, |o| {
-        let o = &obstacles[o];
-        ok = ok && !point_in_polygon(p, &o.points) && o.edges().all(|(a, b)| distance2_point_segment(p, a, b) >= r * r);
-    });
-    ok
-}
-
-/// Whether the disc of radius `r` keeps `r` from every obstacle edge of `world` all along
-/// the straight move from `a` to `b`, both ends already clear (so the move stays inside
-/// the walls and outside every obstacle).
-pub(crate) fn move_clear_of(world: &World, stamp: &mut Stamp, a: Vec2, b: Vec2, r: f64) -> bool {
-    let obstacles = &world.obstacles;
-    let span = Aabb { min: Vec2::new(a.x.min(b.x), a.y.min(b.y)), max: Vec2::new(a.x.max(b.x), a.y.max(b.y)) };
-    let mut ok = true;
-    world.for_each_obstacle_in(&span.inflated(r), stamp, |o| {
-        ok = ok && obstacles[o].edges().all(|(p, q)| distance2_segment_segment(a, b, p, q) >= r * r);
-    });
-    ok
-}
-
 /// Most lattice points the disc distance table covers; a larger lattice goes without it.
 const MAX_TABLE: usize = 8_000_000;
-
-/// Unknown, free or blocked, per lattice point.
-const UNKNOWN: u8 = 0;
-const FREE: u8 = 1;
-const BLOCKED: u8 = 2;
 
 /// The cost to the goal of a disc of radius `radius` driving the lattice's straight moves
 /// that keep that clearance all along them, finishing by a
@@ -131,21 +99,15 @@ const BLOCKED: u8 = 2;
 /// it, so the table is a consistent heuristic of that search.
 pub(crate) struct DiscDistance<'a> {
     world: &'a World,
-    stamp: Stamp,
     origin: Vec2,
     spacing: f64,
-    radius: f64,
     /// Lattice offsets of the table's first point, and its size.
     i0: i64,
     j0: i64,
     nx: usize,
     ny: usize,
-    state: Vec<u8>,
-    /// Per lattice point, whether the disc grown by `half_move` is clear there (unknown,
-    /// free or blocked): a move between two such points needs no check along it.
-    room: Vec<u8>,
-    /// Half the longest move's length, metres.
-    half_move: f64,
+    /// Where the disc fits, point by point and move by move.
+    checks: DiscChecks,
     /// The backward search: its cost is the table, its closed nodes the settled points.
     search: BestFirst<u64>,
     /// Cost of each direction's step (both ends of every axis), with its offsets.
@@ -194,17 +156,13 @@ impl<'a> DiscDistance<'a> {
             .collect();
         let mut d = DiscDistance {
             world,
-            stamp: Stamp::default(),
             origin,
             spacing,
-            radius,
             i0: i0 as i64,
             j0: j0 as i64,
             nx,
             ny,
-            state: vec![UNKNOWN; nx * ny],
-            room: vec![UNKNOWN; nx * ny],
-            half_move: lat.len.iter().fold(0.0, |m: f64, &l| m.max(l)) * spacing / 2.0,
+            checks: DiscChecks::new(lat, spacing, radius, nx * ny),
             search: BestFirst::new(nx * ny),
             steps,
             lat: Rc::new(lat.clone()),
@@ -240,24 +198,7 @@ impl<'a> DiscDistance<'a> {
 
     /// Whether the disc at lattice point `k` (at `p`) keeps its radius from everything.
     fn free(&mut self, k: usize, p: Vec2) -> bool {
-        if self.state[k] == UNKNOWN {
-            let ok = disc_clear_of(self.world, &mut self.stamp, p, self.radius);
-            self.state[k] = if ok { FREE } else { BLOCKED };
-        }
-        self.state[k] == FREE
-    }
-
-    /// Whether the disc keeps its radius all along the move between the free lattice
-    /// points `u` (at `a`) and `v` (at `b`): at once where both have room for the disc
-    /// grown by half the longest move, else checked along it.
-    fn move_free(&mut self, u: usize, a: Vec2, v: usize, b: Vec2) -> bool {
-        let grown = self.radius + self.half_move;
-        for (k, p) in [(u, a), (v, b)] {
-            if self.room[k] == UNKNOWN {
-                self.room[k] = if disc_clear_of(self.world, &mut self.stamp, p, grown) { FREE } else { BLOCKED };
-            }
-        }
-        (self.room[u] == FREE && self.room[v] == FREE) || move_clear_of(self.world, &mut self.stamp, a, b, self.radius)
+        self.checks.free(self.world, k, || p)
     }
 
     /// The disc's cost to the goal from lattice point (`i`, `j`) (offsets from the
@@ -285,13 +226,19 @@ impl<'a> DiscDistance<'a> {
             search.expand(u, &mut back, |u, c, e| {
                 let u = u as usize;
                 let (ui, uj) = ((u % self.nx) as i64 + self.i0, (u / self.nx) as i64 + self.j0);
+                let (origin, spacing, (i0, j0, nx)) = (self.origin, self.spacing, (self.i0, self.j0, self.nx));
+                let at = |k: usize| {
+                    origin + Vec2::new(((k % nx) as i64 + i0) as f64, ((k / nx) as i64 + j0) as f64) * spacing
+                };
                 for s in 0..self.steps.len() {
                     let ((di, dj), w) = self.steps[s];
                     let (vi, vj) = (ui + di as i64, uj + dj as i64);
                     let Some(v) = self.index(vi, vj) else { continue };
                     let nc = c.saturating_add(w);
-                    let (pu, pv) = (self.point(ui, uj), self.point(vi, vj));
-                    if e.improves(v as u32, nc) && self.free(v, pv) && self.move_free(u, pu, v, pv) {
+                    if e.improves(v as u32, nc)
+                        && self.checks.free(self.world, v, || at(v))
+                        && self.checks.move_free(self.world, u, v, at)
+                    {
                         e.set(v as u32, nc);
                     }
                 }
@@ -336,6 +283,7 @@ impl Frame {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::Aabb;
 
     #[test]
     fn the_lattice_norm_lies_between_the_line_and_its_direction_error() {

@@ -26,16 +26,12 @@
 //! the table's, not a lower bound, which is why only the body route's horizon search uses
 //! it.
 
-use super::body_lattice::{disc_clear_of, move_clear_of, Lattice, NO_PATH};
-use crate::geometry::{distance2_point_segment, point_in_polygon, Aabb, Vec2};
-use crate::world::{Obstacle, Stamp, World};
+use super::body_lattice::{Lattice, NO_PATH};
+use super::disc_checks::DiscChecks;
+use crate::geometry::{distance2_point_segment, Aabb, Vec2};
+use crate::world::{Obstacle, World};
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashSet};
-
-/// Unknown, free or blocked, per lattice point.
-const UNKNOWN: u8 = 0;
-const FREE: u8 = 1;
-const BLOCKED: u8 = 2;
 
 /// No point: a seed's parent.
 const NONE: u32 = u32::MAX;
@@ -73,12 +69,8 @@ pub(crate) struct DiscField {
     j0: i64,
     nx: usize,
     ny: usize,
-    state: Vec<u8>,
-    /// Per point, whether the disc grown by `half_move` is clear there: a move between
-    /// two such points needs no check along it.
-    room: Vec<u8>,
-    /// Half the longest move's length, metres.
-    half_move: f64,
+    /// Where the disc fits, point by point and move by move.
+    checks: DiscChecks,
     cost: Vec<u64>,
     parent: Vec<u32>,
     closed: Vec<bool>,
@@ -96,7 +88,6 @@ pub(crate) struct DiscField {
     estimate_per_metre: f64,
     /// The obstacles the field was computed over (`None`: not computed yet).
     obstacles: Option<Vec<Obstacle>>,
-    stamp: Stamp,
     /// Scratch: forgotten points, and their marks.
     forgotten: Vec<u32>,
     mark: Vec<bool>,
@@ -119,7 +110,7 @@ impl DiscField {
         let (nx, ny) = (nx as usize, ny as usize);
         let n = nx * ny;
         let lat = Lattice::new(key.headings);
-        let half_move = lat.len.iter().fold(0.0, |m: f64, &l| m.max(l)) * s / 2.0;
+        let checks = DiscChecks::new(&lat, s, key.radius, n);
         let steps = lat
             .axes
             .iter()
@@ -136,9 +127,7 @@ impl DiscField {
             j0: j0 as i64,
             nx,
             ny,
-            state: vec![UNKNOWN; n],
-            room: vec![UNKNOWN; n],
-            half_move,
+            checks,
             cost: vec![NO_PATH; n],
             parent: vec![NONE; n],
             closed: vec![false; n],
@@ -150,7 +139,6 @@ impl DiscField {
             unaimed: false,
             estimate_per_metre: step_cost(1.0, key.per_metre) as f64 * (1.0 - 2e-5),
             obstacles: None,
-            stamp: Stamp::default(),
             forgotten: Vec::new(),
             mark: vec![false; n],
             step_cost,
@@ -253,8 +241,7 @@ impl DiscField {
 
     /// Forgets everything and queues the goal's points.
     fn restart(&mut self, world: &World) {
-        self.state.fill(UNKNOWN);
-        self.room.fill(UNKNOWN);
+        self.checks.reset();
         self.cost.fill(NO_PATH);
         self.parent.fill(NONE);
         self.closed.fill(false);
@@ -289,7 +276,6 @@ impl DiscField {
         let bits = |o: &Obstacle| o.points.iter().flat_map(|p| [p.x.to_bits(), p.y.to_bits()]).collect::<Vec<u64>>();
         let before: HashSet<Vec<u64>> = old.iter().map(bits).collect();
         let now: HashSet<Vec<u64>> = world.obstacles.iter().map(bits).collect();
-        let (r, grown) = (self.key.radius, self.key.radius + self.half_move);
         // an obstacle gone may free a point or a move near it, and ways may shorten: the
         // field starts over, unless the obstacle lies on one still there (an edge seen
         // longer), which frees nothing
@@ -305,13 +291,10 @@ impl DiscField {
         self.forgotten.clear();
         for o in world.obstacles.iter().filter(|o| !before.contains(&bits(o))) {
             self.for_each_point_near(o, |f, k| {
-                if f.state[k] == FREE && !disc_clear(f.point(k), grown, o) {
-                    // a move from here may now pass too near it: this point's way is
-                    // searched again (and it is blocked if the disc itself no longer fits)
-                    f.room[k] = UNKNOWN;
-                    if !disc_clear(f.point(k), r, o) {
-                        f.state[k] = BLOCKED;
-                    }
+                // the disc here or a move from here may now pass too near it: this
+                // point's way is searched again
+                let p = f.point(k);
+                if f.checks.touched_by(k, p, o) {
                     f.forgotten.push(k as u32);
                 }
             });
@@ -407,7 +390,7 @@ impl DiscField {
     /// Calls `f(self, k)` for each point `k` whose disc an obstacle could touch, or the
     /// moves from it (within the radius and half the longest move).
     fn for_each_point_near(&mut self, o: &Obstacle, mut f: impl FnMut(&mut Self, usize)) {
-        let b = o.aabb.inflated(self.key.radius + self.half_move);
+        let b = o.aabb.inflated(self.checks.reach());
         let (s, g) = (self.key.spacing, self.key.goal);
         let lo = |v: f64, o: f64, base: i64| (((v - o) / s).floor() as i64 - base).max(0);
         let (x0, x1) = (lo(b.min.x, g.x, self.i0), lo(b.max.x, g.x, self.i0) + 1);
@@ -435,34 +418,20 @@ impl DiscField {
     }
 
     fn point(&self, k: usize) -> Vec2 {
-        let (i, j) = ((k % self.nx) as i64 + self.i0, (k / self.nx) as i64 + self.j0);
-        self.key.goal + Vec2::new(i as f64, j as f64) * self.key.spacing
+        point_at(self.key.goal, self.key.spacing, self.i0, self.j0, self.nx, k)
     }
 
     /// Whether the disc at point `k` keeps its radius from everything in `world`.
     fn free(&mut self, world: &World, k: usize) -> bool {
-        if self.state[k] == UNKNOWN {
-            let p = self.point(k);
-            let ok = disc_clear_of(world, &mut self.stamp, p, self.key.radius);
-            self.state[k] = if ok { FREE } else { BLOCKED };
-        }
-        self.state[k] == FREE
+        let (goal, spacing, (i0, j0, nx)) = (self.key.goal, self.key.spacing, (self.i0, self.j0, self.nx));
+        self.checks.free(world, k, || point_at(goal, spacing, i0, j0, nx, k))
     }
 
     /// Whether the disc keeps its radius all along the move between the free points `u`
-    /// and `v`: at once where both have room for the disc grown by half the longest move,
-    /// else checked along it.
+    /// and `v`.
     fn move_free(&mut self, world: &World, u: usize, v: usize) -> bool {
-        let grown = self.key.radius + self.half_move;
-        for k in [u, v] {
-            if self.room[k] == UNKNOWN {
-                let p = self.point(k);
-                let ok = disc_clear_of(world, &mut self.stamp, p, grown);
-                self.room[k] = if ok { FREE } else { BLOCKED };
-            }
-        }
-        let (a, b) = (self.point(u), self.point(v));
-        (self.room[u] == FREE && self.room[v] == FREE) || move_clear_of(world, &mut self.stamp, a, b, self.key.radius)
+        let (goal, spacing, (i0, j0, nx)) = (self.key.goal, self.key.spacing, (self.i0, self.j0, self.nx));
+        self.checks.move_free(world, u, v, |k| point_at(goal, spacing, i0, j0, nx, k))
     }
 }
 
@@ -484,10 +453,11 @@ fn floor(x: f64) -> f64 {
     }
 }
 
-/// Whether the disc of radius `r` at `p` keeps clear of obstacle `o` (outside it, at least
-/// `r` from each edge).
-fn disc_clear(p: Vec2, r: f64, o: &Obstacle) -> bool {
-    !point_in_polygon(p, &o.points) && o.edges().all(|(a, b)| distance2_point_segment(p, a, b) >= r * r)
+/// Point `k` of a field whose rows are `nx` points long, its first at lattice offsets
+/// (`i0`, `j0`) from `goal` at `spacing`.
+fn point_at(goal: Vec2, spacing: f64, i0: i64, j0: i64, nx: usize, k: usize) -> Vec2 {
+    let (i, j) = ((k % nx) as i64 + i0, (k / nx) as i64 + j0);
+    goal + Vec2::new(i as f64, j as f64) * spacing
 }
 
 #[cfg(test)]

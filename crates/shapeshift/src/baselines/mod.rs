@@ -7,6 +7,7 @@ pub mod body_reference;
 mod body_search;
 mod body_shortcut;
 pub mod classic;
+mod disc_checks;
 mod disc_field;
 pub mod grid;
 pub mod randworld;
