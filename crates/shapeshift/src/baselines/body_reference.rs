@@ -434,22 +434,28 @@ impl Geo<'_> {
         }
     }
 
-    /// The search over the lattice points inside `bounds`.
-    fn astar(&self, bounds: Aabb) -> Astar<Node> {
+    /// The search over the lattice points inside `bounds` (`reuse`'s memory, if given).
+    fn astar(&self, bounds: Aabb, reuse: Option<Astar<Node>>) -> Astar<Node> {
         let (i0, i1, j0, j1) = self.range(bounds);
-        Astar::new(i0, i1, j0, j1, self.slots())
+        match reuse {
+            Some(mut a) => {
+                a.reset(i0, i1, j0, j1, self.slots());
+                a
+            }
+            None => Astar::new(i0, i1, j0, j1, self.slots()),
+        }
     }
 
     /// The estimates' cache over the lattice points inside `bounds`.
-    fn estimates(&self, bounds: Aabb) -> Blocks<u64> {
+    fn estimates(&self, bounds: Aabb, reuse: Option<Blocks<u64>>) -> Blocks<u64> {
         let (i0, i1, j0, j1) = self.range(bounds);
-        Blocks::new(i0, i1, j0, j1, 1, u64::MAX)
+        blocks(reuse, (i0, i1, j0, j1), 1, u64::MAX)
     }
 
     /// The checks' memo over the lattice points inside `bounds`.
-    fn memo(&self, bounds: Aabb) -> Blocks<u8> {
+    fn memo(&self, bounds: Aabb, reuse: Option<Blocks<u8>>) -> Blocks<u8> {
         let (i0, i1, j0, j1) = self.range(bounds);
-        Blocks::new(i0, i1, j0, j1, self.lat.axes.len() * self.cfgs.len(), 0)
+        blocks(reuse, (i0, i1, j0, j1), self.lat.axes.len() * self.cfgs.len(), 0)
     }
 
     /// The lattice offsets of the points inside `bounds` (and the start's).
@@ -912,7 +918,7 @@ pub fn body_path(scenario: &Scenario, opts: &BodyReferenceOptions) -> Result<Bod
 /// The path of [`body_path`] for any task: from any pose and configuration, over any
 /// world (say, the obstacles a robot remembers).
 pub fn search(task: &BodyTask, opts: &BodyReferenceOptions) -> Result<BodyPath, NoBodyPath> {
-    search_kept(task, opts, None)
+    search_kept(task, opts, None, &mut SearchScratch::default())
 }
 
 /// A drive of `len` metres at `per_metre` (cost of a metre before rounding), in units.
@@ -920,18 +926,63 @@ fn drive_units(len: f64, per_metre: f64) -> u64 {
     units(len * per_metre)
 }
 
+/// `reuse` emptied for `range` (`(i0, i1, j0, j1)`), or new blocks.
+fn blocks<T: Copy>(reuse: Option<Blocks<T>>, range: (i64, i64, i64, i64), block: usize, empty: T) -> Blocks<T> {
+    let (i0, i1, j0, j1) = range;
+    match reuse {
+        Some(mut b) => {
+            b.reset(i0, i1, j0, j1, block, empty);
+            b
+        }
+        None => Blocks::new(i0, i1, j0, j1, block, empty),
+    }
+}
+
+/// A search's per-state tables, kept between the searches of one robot so that each
+/// search clears what the last one wrote instead of allocating (and zeroing) tables over
+/// the whole world.
+#[derive(Default)]
+pub(crate) struct SearchScratch {
+    astar: Option<Astar<Node>>,
+    memo: Option<Blocks<u8>>,
+    estimates: Option<Blocks<u64>>,
+}
+
+/// A copy starts empty: the tables are memory only, no search reads what the last wrote.
+impl Clone for SearchScratch {
+    fn clone(&self) -> Self {
+        SearchScratch::default()
+    }
+}
+
+impl std::fmt::Debug for SearchScratch {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("SearchScratch")
+    }
+}
+
 /// [`search`], with a horizon reading the disc's cost from `kept` (made or made anew
-/// there when it is for another goal, disc or lattice) instead of a table of its own.
+/// there when it is for another goal, disc or lattice) instead of a table of its own, and
+/// its tables in `scratch`'s memory.
 pub(crate) fn search_kept(
     task: &BodyTask,
     opts: &BodyReferenceOptions,
     kept: Option<&mut Option<DiscField>>,
+    scratch: &mut SearchScratch,
 ) -> Result<BodyPath, NoBodyPath> {
     let g = prepare(task, opts)?;
-    *g.estimates.borrow_mut() = g.estimates(task.world.bounds);
+    let mut bc = BodyClearance::new(task.world);
+    let c0 = g.cfgs[g.cfg0];
+    if !bc.stands_clear(g.start, g.heading0, c0.half_length, c0.half_width, g.margin) {
+        return Err(NoBodyPath::Invalid(format!(
+            "the start pose's body ({}) does not keep the margin of {} m from obstacles and walls",
+            c0.name, g.margin
+        )));
+    }
+    *g.estimates.borrow_mut() = g.estimates(task.world.bounds, scratch.estimates.take());
     let mut mv = Mover {
-        bc: BodyClearance::new(task.world),
-        memo: g.memo(task.world.bounds),
+        bc,
+        memo: g.memo(task.world.bounds, scratch.memo.take()),
         expanded: 0,
         max_expansions: opts.max_expansions,
         deadline: opts
@@ -940,13 +991,6 @@ pub(crate) fn search_kept(
             .and_then(|s| Instant::now().checked_add(std::time::Duration::from_secs_f64(s.min(1e9)))),
         stopped: None,
     };
-    let c0 = g.cfgs[g.cfg0];
-    if !mv.bc.stands_clear(g.start, g.heading0, c0.half_length, c0.half_width, g.margin) {
-        return Err(NoBodyPath::Invalid(format!(
-            "the start pose's body ({}) does not keep the margin of {} m from obstacles and walls",
-            c0.name, g.margin
-        )));
-    }
     let wide = opts.width_estimate;
     let half = |c: &&Configuration| if wide { c.half_width } else { c.half_length.min(c.half_width) };
     let radius = g.cfgs.iter().map(half).fold(f64::INFINITY, f64::min) + g.margin;
@@ -975,11 +1019,13 @@ pub(crate) fn search_kept(
             .map_or(Table::None, |t| Table::Exact(Box::new(t))),
     };
     if !wide && !g.hopeful(0, 0) {
+        scratch.memo = Some(mv.memo);
+        scratch.estimates = Some(g.estimates.into_inner());
         return Err(NoBodyPath::Unreachable { expanded: 0 });
     }
     let start = Node { i: 0, j: 0, axis: START, cfg: g.cfg0 as u8 };
     let weight = if opts.heuristic_weight.is_finite() { opts.heuristic_weight.clamp(1.0, 10.0) } else { 1.0 };
-    let mut astar = g.astar(task.world.bounds);
+    let mut astar = g.astar(task.world.bounds, scratch.astar.take());
     let found = astar.run(
         start,
         |n| g.locate(n),
@@ -987,6 +1033,11 @@ pub(crate) fn search_kept(
         |n| weigh(g.heuristic(n), weight),
         is_end,
     );
+    // the start's estimate, before the tables go back to the scratch
+    let h0 = g.heuristic(&start);
+    scratch.astar = Some(astar);
+    scratch.memo = Some(std::mem::replace(&mut mv.memo, Blocks::new(0, -1, 0, -1, 1, 0)));
+    scratch.estimates = Some(g.estimates.replace(Blocks::new(0, -1, 0, -1, 1, u64::MAX)));
     let expanded = mv.expanded;
     let Some((path, cost)) = found else {
         return Err(match mv.stopped {
@@ -1014,7 +1065,6 @@ pub(crate) fn search_kept(
     let exact_goal = path.last().is_some_and(|n| n.axis == GOAL_DRIVE);
     let at_horizon = path.last().is_some_and(|n| n.axis == HORIZON);
     // the width's disc may not stand where the body does (see width_estimate)
-    let h0 = g.heuristic(&start);
     let disc_cost = if h0 >= UNREACHED { f64::INFINITY } else { h0 as f64 / UNITS };
     Ok(BodyPath { steps, length, cost: cost as f64 / UNITS, exact_goal, expanded, at_horizon, disc_cost })
 }

@@ -23,6 +23,8 @@ pub(crate) struct Blocks<T: Copy> {
     /// Per point of the dense range: its block's first item plus one, or 0 (zeroed
     /// memory, which the allocator hands out without writing it).
     dense: Vec<u32>,
+    /// The dense index's entries that hold a block (to clear them for another search).
+    cells: Vec<u32>,
     /// The blocks of points when the range is too large to index densely.
     sparse: HashMap<(i32, i32), u32>,
     block: usize,
@@ -36,7 +38,26 @@ impl<T: Copy> Blocks<T> {
     pub fn new(i0: i64, i1: i64, j0: i64, j1: i64, block: usize, empty: T) -> Self {
         let (nx, ny) = ((i1 - i0 + 1).max(0) as usize, (j1 - j0 + 1).max(0) as usize);
         let dense = if nx.saturating_mul(ny) <= MAX_DENSE { vec![0; nx * ny] } else { Vec::new() };
-        Blocks { i0, j0, nx, ny, dense, sparse: HashMap::new(), block, items: Vec::new(), empty }
+        Blocks { i0, j0, nx, ny, dense, cells: Vec::new(), sparse: HashMap::new(), block, items: Vec::new(), empty }
+    }
+
+    /// These blocks emptied and laid over another range, as [`Blocks::new`] makes them,
+    /// keeping their memory: only the dense entries that held a block are cleared.
+    pub fn reset(&mut self, i0: i64, i1: i64, j0: i64, j1: i64, block: usize, empty: T) {
+        let (nx, ny) = ((i1 - i0 + 1).max(0) as usize, (j1 - j0 + 1).max(0) as usize);
+        for &c in &self.cells {
+            self.dense[c as usize] = 0;
+        }
+        self.cells.clear();
+        let n = nx.saturating_mul(ny);
+        if n > MAX_DENSE {
+            self.dense = Vec::new();
+        } else if n > self.dense.len() {
+            self.dense = vec![0; n];
+        }
+        (self.i0, self.j0, self.nx, self.ny, self.block, self.empty) = (i0, j0, nx, ny, block, empty);
+        self.sparse.clear();
+        self.items.clear();
     }
 
     /// The point's place in the dense index (`None`: outside it, or hashed).
@@ -74,7 +95,10 @@ impl<T: Copy> Blocks<T> {
                 let b = self.items.len();
                 self.items.resize(b + self.block, self.empty);
                 match self.cell(i, j) {
-                    Some(c) => self.dense[c] = b as u32 + 1,
+                    Some(c) => {
+                        self.dense[c] = b as u32 + 1;
+                        self.cells.push(c as u32);
+                    }
                     None => {
                         self.sparse.insert((i, j), b as u32);
                     }
@@ -143,6 +167,13 @@ impl<N: Copy> Astar<N> {
     /// A search whose states lie on the points `i0..=i1` x `j0..=j1`, `block` slots a point.
     pub fn new(i0: i64, i1: i64, j0: i64, j1: i64, block: usize) -> Self {
         Astar { index: Blocks::new(i0, i1, j0, j1, block, NONE), reached: Vec::new() }
+    }
+
+    /// This search emptied for the points `i0..=i1` x `j0..=j1`, as [`Astar::new`] makes
+    /// it, keeping its memory.
+    pub fn reset(&mut self, i0: i64, i1: i64, j0: i64, j1: i64, block: usize) {
+        self.index.reset(i0, i1, j0, j1, block, NONE);
+        self.reached.clear();
     }
 
     /// The least-cost path from `start` to a state where `success` holds, and its cost.
@@ -239,6 +270,34 @@ mod tests {
             *b.get_mut(hi as i32, hi as i32, 2) = 9;
             assert_eq!((b.get(2, 3, 1), b.get(2, 3, 0), b.get(hi as i32, hi as i32, 2)), (7, 0, 9));
             assert_eq!(b.get(-5, 2, 0), 0);
+            // emptied over another range: nothing written before is left, and the
+            // blocks work there as new ones do
+            b.reset(lo - 3, hi + 5, lo - 1, hi, 2, 4);
+            assert_eq!((b.get(2, 3, 1), b.get(hi as i32, hi as i32, 1)), (4, 4));
+            *b.get_mut(hi as i32 + 5, lo as i32 - 1, 1) = 8;
+            *b.get_mut(2, 3, 0) = 6;
+            assert_eq!((b.get(hi as i32 + 5, lo as i32 - 1, 1), b.get(2, 3, 0), b.get(2, 3, 1)), (8, 6, 4));
         }
+    }
+
+    /// A search run again after a reset finds what a new one finds.
+    #[test]
+    fn a_reset_search_finds_what_a_new_one_does() {
+        let succ = |&(i, j): &(i32, i32), out: &mut Vec<((i32, i32), u64)>| {
+            for (di, dj) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
+                let (a, b) = (i + di, j + dj);
+                if (0..10).contains(&a) && (0..10).contains(&b) && !(a == 4 && b < 8) {
+                    out.push(((a, b), 1));
+                }
+            }
+        };
+        let mut a = Astar::new(0, 9, 0, 9, 1);
+        let first = a.run((0, 0), |&(i, j)| (i, j, 0), succ, |_| 0, |&n| n == (9, 0));
+        a.reset(-2, 9, 0, 12, 1);
+        let again = a.run((0, 0), |&(i, j)| (i, j, 0), succ, |_| 0, |&n| n == (9, 0));
+        let fresh = Astar::new(-2, 9, 0, 12, 1).run((0, 0), |&(i, j)| (i, j, 0), succ, |_| 0, |&n| n == (9, 0));
+        assert_eq!(first.as_ref().map(|p| p.1), Some(25));
+        assert_eq!(again, fresh);
+        assert_eq!(again, first);
     }
 }

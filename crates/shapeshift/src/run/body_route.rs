@@ -23,7 +23,9 @@
 //! from one plan to the next (`baselines::disc_field`): between two plans only what the
 //! newly sensed edges block is searched again.
 
-use crate::baselines::body_reference::{search_kept, BodyPath, BodyReferenceOptions, BodyTask, NoBodyPath};
+use crate::baselines::body_reference::{
+    search_kept, BodyPath, BodyReferenceOptions, BodyTask, NoBodyPath, SearchScratch,
+};
 use crate::baselines::DiscField;
 use crate::geometry::{distance2_point_segment, distance2_rect_segment, drive_rect, Aabb, Pose, Vec2};
 use crate::world::robot::Configuration;
@@ -70,6 +72,8 @@ pub struct BodyRoute {
     slack: f64,
     /// The disc's cost to the goal, kept from one horizon search to the next.
     field: Option<DiscField>,
+    /// The searches' tables, kept from one search to the next.
+    scratch: SearchScratch,
     builds: usize,
     expanded: usize,
 }
@@ -87,6 +91,7 @@ impl BodyRoute {
             at_horizon: false,
             slack: f64::INFINITY,
             field: None,
+            scratch: SearchScratch::default(),
             builds: 0,
             expanded: 0,
         }
@@ -200,9 +205,9 @@ impl BodyRoute {
         self.at_horizon = false;
         // the whole way with the exact estimate: what it finds no way through is closed
         let whole = BodyReferenceOptions { horizon: None, width_estimate: false, ..self.opts.clone() };
-        let (expanded, field) = (&mut self.expanded, &mut self.field);
+        let (expanded, field, scratch) = (&mut self.expanded, &mut self.field, &mut self.scratch);
         let mut search_counted = |opts: &BodyReferenceOptions| {
-            let path = search_kept(&task, opts, Some(&mut *field));
+            let path = search_kept(&task, opts, Some(&mut *field), scratch);
             *expanded += path.as_ref().map_or_else(NoBodyPath::expanded, |p| p.expanded);
             path
         };
@@ -265,7 +270,7 @@ impl BodyRoute {
                 continue;
             }
             let shifted = BodyTask { start: Pose { pos: to, heading: task.start.heading }, ..task.clone() };
-            let found = search_kept(&shifted, whole, None);
+            let found = search_kept(&shifted, whole, None, &mut self.scratch);
             self.expanded += found.as_ref().map_or_else(NoBodyPath::expanded, |p| p.expanded);
             match found {
                 Ok(p) => return Some(p),
