@@ -343,8 +343,9 @@ impl DiscField {
         self.unaimed = true;
         for f in 0..self.forgotten.len() {
             let k = self.forgotten[f] as usize;
+            let at = self.coords(k);
             for s in 0..self.steps.len() {
-                let Some(v) = self.neighbour(k, s) else { continue };
+                let Some(v) = self.neighbour(at, s) else { continue };
                 if self.closed[v] && !self.reopen[v] {
                     self.reopen[v] = true;
                     let c = self.cost[v];
@@ -402,11 +403,18 @@ impl DiscField {
         }
     }
 
-    /// The point one step `s` from point `k`, if it is on the lattice.
+    /// Point `k`'s column and row.
     #[inline]
-    fn neighbour(&self, k: usize, s: usize) -> Option<usize> {
+    fn coords(&self, k: usize) -> (i64, i64) {
+        ((k % self.nx) as i64, (k / self.nx) as i64)
+    }
+
+    /// The point one step `s` from the point at column and row `at`, if it is on the
+    /// lattice.
+    #[inline]
+    fn neighbour(&self, at: (i64, i64), s: usize) -> Option<usize> {
         let ((di, dj), _) = self.steps[s];
-        let (x, y) = ((k % self.nx) as i64 + di as i64, (k / self.nx) as i64 + dj as i64);
+        let (x, y) = (at.0 + di as i64, at.1 + dj as i64);
         (x >= 0 && y >= 0 && (x as usize) < self.nx && (y as usize) < self.ny)
             .then(|| y as usize * self.nx + x as usize)
     }
