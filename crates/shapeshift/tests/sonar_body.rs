@@ -34,7 +34,7 @@ fn arrives_clean(sc: &Scenario, seed: u64, so: &SonarOptions) {
 
 // Not every seed is clean: the long bodies touch walls the rangers had not seen when the
 // path went there, or that the memory holds some centimetres off, on about one run in
-// eight of the built-ins (docs/experiments.md, "Sonar mode on the body route"); these are
+// ten of the built-ins (docs/experiments.md, "Sonar mode on the body route"); these are
 // seeds measured clean.
 
 #[test]
@@ -61,14 +61,16 @@ fn the_body_route_widens_only_where_the_rangers_looked() {
     arrives_clean(&builtin::get("clutter").unwrap(), 3, &so);
 }
 
-/// paper-fig2 seed 1: the L body's side met the corner of the block it drove past; the
-/// memory held the block's face 9 cm inside the truth, and the shortest path hugged the
-/// memory at the margin. With room (`route_room`) the path keeps clear where going round
-/// costs little, and the run arrives clean; without, the same run touches.
+/// paper-fig2 seed 1, with the margin of 0.09 m and narrow bodies priced as the oracle's
+/// route prices them (0.001): the L body's side met the corner of the block it drove
+/// past; the memory held the block's face 9 cm inside the truth, and the shortest path
+/// hugged the memory at the margin. With room (`route_room`) the path keeps clear where
+/// going round costs little, and the run arrives clean; without, the same run touches.
 #[test]
 fn the_body_route_keeps_room_where_it_can() {
     let sc = builtin::get("paper-fig2").unwrap();
-    let so = SonarOptions { route_room: 0.2, ..body_route(SensorNoise::realistic()) };
+    let hugging = SonarOptions { route_margin: 0.09, route_narrow_cost: 0.001, ..body_route(SensorNoise::realistic()) };
+    let so = SonarOptions { route_room: 0.2, ..hugging };
     arrives_clean(&sc, 1, &so);
     let tight = SonarOptions { route_room: 0.0, ..so };
     let run = run_sonar_with(&sc, &RunOptions { seed: 1, ..Default::default() }, &tight);
@@ -92,6 +94,11 @@ fn the_body_route_needs_the_body_route_mode_and_plans_with_the_bodies() {
     assert!(SonarOptions::from_toml("route_margin = -1.0\n", "t.toml").is_err());
     assert!(SonarOptions::from_toml("route_room = nan\n", "t.toml").is_err());
     assert!(SonarOptions::from_toml("route_room_cost = 20.0\n", "t.toml").is_err());
+    let read = SonarOptions::from_toml("route_narrow_cost = 0.3\n", "t.toml").unwrap();
+    assert!(read.route_narrow_cost == 0.3 && SonarOptions::default().route_narrow_cost == 0.1);
+    for bad in ["-0.1", "11.0", "inf"] {
+        assert!(SonarOptions::from_toml(&format!("route_narrow_cost = {bad}\n"), "t.toml").is_err(), "{bad}");
+    }
 }
 
 /// The navigator's whole-memory entry: what is new is what was not in the last snapshot,

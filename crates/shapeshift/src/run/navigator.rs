@@ -481,6 +481,14 @@ impl<'s> Navigator<'s> {
         }
     }
 
+    /// Prices a metre of the body route in a body at `1 + cost` per allowed body wider than
+    /// it (at least 0) instead of the scenario's `[planner.route] narrow_cost`, from the
+    /// next plan on: a robot less sure of its long narrow bodies than of its wide ones
+    /// keeps the widest that fits unless a narrower one saves more than that.
+    pub fn set_narrow_cost(&mut self, cost: f64) {
+        self.params.route.narrow_cost = if cost.is_finite() { cost.max(0.0) } else { 0.0 };
+    }
+
     /// Plans the body route again when something new blocks its path within `distance`
     /// ahead along it (metres, at least 0; infinite: wherever it blocks it), instead of
     /// the scenario's `[planner.route] replan_ahead`.

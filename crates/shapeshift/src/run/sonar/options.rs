@@ -108,8 +108,16 @@ pub struct SonarOptions {
     /// memory's spill beside surfaces and the estimate's drift come out of it, the true
     /// clearance is what the auditor checks. Where the robot stands closer, or no path
     /// keeps it, the route keeps down to [`SonarHeuristics::recovery_margin`] for a while.
-    /// Default 0.09.
+    /// Default 0.12 (with 0.09, as the field step's `safety_margin`, more runs touched;
+    /// see docs/experiments.md, "Sonar mode on the body route").
     pub route_margin: f64,
+    /// The extra cost of a metre the body route drives in a body, as a fraction, for each
+    /// allowed body wider than it ([`crate::planning::route::RouteParams::narrow_cost`],
+    /// instead of the scenario's): the route keeps the widest body that fits unless a
+    /// narrower one saves more than this. A long narrow body is where the sonar robot
+    /// touches: its ends carry the heading's error and sweep, turning, space its rangers
+    /// do not face. Default 0.1 (a metre in the narrowest of three costs 1.2).
+    pub route_narrow_cost: f64,
     /// The clearance beyond `route_margin` the body route keeps where it has room,
     /// metres: a metre driven closer than that to what the memory holds costs
     /// `route_room_cost` more ([`BodyReferenceOptions::room`]), so the path hugs an
@@ -157,7 +165,8 @@ impl Default for SonarOptions {
             no_echo_free: true,
             bodies: false,
             body_route: false,
-            route_margin: 0.09,
+            route_margin: 0.12,
+            route_narrow_cost: 0.1,
             route_room: 0.0,
             route_room_cost: 0.5,
             route_horizon: 0.0,
@@ -278,6 +287,7 @@ impl SonarOptions {
             &[
                 ("safety_margin", self.safety_margin),
                 ("route_margin", self.route_margin),
+                ("route_narrow_cost", self.route_narrow_cost),
                 ("route_room", self.route_room),
                 ("route_room_cost", self.route_room_cost),
                 ("route_horizon", self.route_horizon),
@@ -292,6 +302,7 @@ impl SonarOptions {
             &[
                 ("safety_margin", self.safety_margin, 1.0, " m"),
                 ("route_margin", self.route_margin, 1.0, " m"),
+                ("route_narrow_cost", self.route_narrow_cost, 10.0, ""),
                 ("route_room", self.route_room, 1.0, " m"),
                 ("route_room_cost", self.route_room_cost, 10.0, ""),
                 ("route_horizon", self.route_horizon, 100.0, " m"),

@@ -81,13 +81,15 @@ const SUSPECT_TRAVEL: f64 = 1.0;
 impl<'w> BodyDrive<'w> {
     /// The body route of a run on `scenario` with `opts`, before its first plan: the
     /// navigator, keeping [`SonarOptions::route_margin`] (and where it has room
-    /// [`SonarOptions::route_room`]) and searching with [`BODY_EXPANSIONS`] and
+    /// [`SonarOptions::route_room`]), pricing narrow bodies at
+    /// [`SonarOptions::route_narrow_cost`] and searching with [`BODY_EXPANSIONS`] and
     /// [`BODY_HEURISTIC_WEIGHT`].
     pub(super) fn new(scenario: &'w Scenario, opts: &RunOptions, so: &SonarOptions) -> Self {
         let margin = so.route_margin;
         let nav_opts = RunOptions { max_steps: Some(usize::MAX / 2), ..opts.clone() };
         let mut nav = Navigator::new(scenario, &nav_opts).expect("the scenario was validated");
         nav.set_margin(margin);
+        nav.set_narrow_cost(so.route_narrow_cost);
         // the memory's obstacles move by centimetres from plan to plan: only what
         // comes within half the margin of the path blocks it
         nav.set_check_margin(Some(0.5 * margin));
