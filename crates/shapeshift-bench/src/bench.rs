@@ -55,11 +55,16 @@ pub enum PlannerKind {
     /// ([`shapeshift::run::sonar::run_sonar`]; its records say planner `paper`, perception
     /// `sonar`). Not in the default benchmark: a run takes about a thousand times longer.
     Sonar,
+    /// The sonar robot on the navigator's body route over its whole memory
+    /// (`SonarOptions::body_route`), realistic sensor noise: the real bodies' shortest
+    /// path over what its rangers returned, replanned; its records say planner `body`,
+    /// perception `sonar`. Not in the default benchmark, as `paper-sonar`.
+    BodySonar,
 }
 
 impl PlannerKind {
     /// Every planner, in the benchmark's order.
-    pub const ALL: [PlannerKind; 9] = [
+    pub const ALL: [PlannerKind; 10] = [
         PlannerKind::Paper,
         PlannerKind::Fixed,
         PlannerKind::PaperMemory,
@@ -69,6 +74,7 @@ impl PlannerKind {
         PlannerKind::Reference,
         PlannerKind::ReferenceBody,
         PlannerKind::Sonar,
+        PlannerKind::BodySonar,
     ];
 
     /// The name used on the command line and in records.
@@ -83,6 +89,7 @@ impl PlannerKind {
             PlannerKind::Reference => "reference",
             PlannerKind::ReferenceBody => "reference-body",
             PlannerKind::Sonar => "paper-sonar",
+            PlannerKind::BodySonar => "body-sonar",
         }
     }
 
@@ -97,7 +104,8 @@ impl PlannerKind {
             | PlannerKind::Fixed
             | PlannerKind::PaperMemory
             | PlannerKind::Body
-            | PlannerKind::ReferenceBody => shapeshift::run::verify::BodyModel::Rectangle,
+            | PlannerKind::ReferenceBody
+            | PlannerKind::BodySonar => shapeshift::run::verify::BodyModel::Rectangle,
             // a lower bound, Khatib's field of a disc robot, the sonar robot planning as
             // discs (`SonarOptions::bodies` off)
             PlannerKind::Reference | PlannerKind::Classic | PlannerKind::Grid | PlannerKind::Sonar => {
@@ -209,6 +217,14 @@ pub fn run_planner(kind: PlannerKind, scenario: &Scenario, o: &PlanOptions) -> R
             &sim_opts("paper"),
             &shapeshift::sensing::sensors::SensorNoise::realistic(),
         ),
+        PlannerKind::BodySonar => {
+            use shapeshift::run::sonar::{run_sonar_with, SonarOptions};
+            let so = SonarOptions {
+                body_route: true,
+                ..SonarOptions::with_noise(shapeshift::sensing::sensors::SensorNoise::realistic())
+            };
+            run_sonar_with(scenario, &sim_opts("body"), &so).record
+        }
     }
 }
 
@@ -1064,6 +1080,16 @@ pub fn ompl_log(rows: &[&Row], meta: &LogMeta, instance: &Instance) -> String {
                 ("perception", "sonar".into()),
                 ("noise", "realistic".into()),
             ],
+            PlannerKind::BodySonar => {
+                let so = shapeshift::run::sonar::SonarOptions::default();
+                vec![
+                    ("route", "body".into()),
+                    ("route margin", so.route_margin.to_string()),
+                    ("narrow cost", so.route_narrow_cost.to_string()),
+                    ("perception", "sonar".into()),
+                    ("noise", "realistic".into()),
+                ]
+            }
         };
         writeln!(s, "{} common properties", common.len()).unwrap();
         for (k, v) in common {
@@ -1160,6 +1186,8 @@ mod tests {
             let rec = run_planner(p, &sc, &PlanOptions::default());
             if p == PlannerKind::Sonar {
                 assert_eq!((rec.planner.as_str(), rec.perception.as_deref()), ("paper", Some("sonar")));
+            } else if p == PlannerKind::BodySonar {
+                assert_eq!((rec.planner.as_str(), rec.perception.as_deref()), ("body", Some("sonar")));
             } else {
                 assert_eq!(rec.planner, p.name());
             }

@@ -44,8 +44,9 @@ pub struct Args {
     /// default route: the real bodies' shortest path over what was sensed, replanned),
     /// paper and fixed (the paper's method as published, its local route), classic,
     /// reference, reference-body (the body-aware reference: a lattice search, not in the
-    /// default) and paper-sonar (the paper's method on its own sonar memory, realistic
-    /// noise; slow, so not in the default).
+    /// default), paper-sonar (the paper's method on its own sonar memory, realistic
+    /// noise) and body-sonar (the body route on the sonar memory; these two are slow, so
+    /// not in the default).
     #[arg(long, default_value = "body,paper,fixed,classic,reference")]
     planners: String,
     /// A configuration set (e.g. T,d,L) to use on every world instead of the suite's own;
