@@ -298,7 +298,18 @@ fn our_log_follows_the_grammar_and_carries_every_run() {
     let names: Vec<&str> = log.planners.iter().map(|p| p.name.as_str()).collect();
     assert_eq!(
         names,
-        ["paper", "fixed", "paper-memory", "body", "classic", "grid", "reference", "reference-body", "paper-sonar"]
+        [
+            "paper",
+            "fixed",
+            "paper-memory",
+            "body",
+            "classic",
+            "grid",
+            "reference",
+            "reference-body",
+            "paper-sonar",
+            "body-sonar"
+        ]
     );
     for p in &log.planners {
         let props: Vec<(&str, &str)> = p.properties.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
