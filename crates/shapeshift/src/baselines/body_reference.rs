@@ -434,28 +434,25 @@ impl Geo<'_> {
         }
     }
 
-    /// The search over the lattice points inside `bounds` (`reuse`'s memory, if given).
-    fn astar(&self, bounds: Aabb, reuse: Option<Astar<Node>>) -> Astar<Node> {
+    /// `a`, emptied for a search over the lattice points inside `bounds`.
+    fn astar(&self, bounds: Aabb, mut a: Astar<Node>) -> Astar<Node> {
         let (i0, i1, j0, j1) = self.range(bounds);
-        match reuse {
-            Some(mut a) => {
-                a.reset(i0, i1, j0, j1, self.slots());
-                a
-            }
-            None => Astar::new(i0, i1, j0, j1, self.slots()),
-        }
+        a.reset(i0, i1, j0, j1, self.slots());
+        a
     }
 
-    /// The estimates' cache over the lattice points inside `bounds`.
-    fn estimates(&self, bounds: Aabb, reuse: Option<Blocks<u64>>) -> Blocks<u64> {
+    /// `b`, emptied for the estimates' cache over the lattice points inside `bounds`.
+    fn estimates(&self, bounds: Aabb, mut b: Blocks<u64>) -> Blocks<u64> {
         let (i0, i1, j0, j1) = self.range(bounds);
-        blocks(reuse, (i0, i1, j0, j1), 1, u64::MAX)
+        b.reset(i0, i1, j0, j1, 1, u64::MAX);
+        b
     }
 
-    /// The checks' memo over the lattice points inside `bounds`.
-    fn memo(&self, bounds: Aabb, reuse: Option<Blocks<u8>>) -> Blocks<u8> {
+    /// `b`, emptied for the checks' memo over the lattice points inside `bounds`.
+    fn memo(&self, bounds: Aabb, mut b: Blocks<u8>) -> Blocks<u8> {
         let (i0, i1, j0, j1) = self.range(bounds);
-        blocks(reuse, (i0, i1, j0, j1), self.lat.axes.len() * self.cfgs.len(), 0)
+        b.reset(i0, i1, j0, j1, self.lat.axes.len() * self.cfgs.len(), 0);
+        b
     }
 
     /// The lattice offsets of the points inside `bounds` (and the start's).
@@ -884,7 +881,7 @@ fn prepare<'a>(task: &BodyTask<'a>, opts: &BodyReferenceOptions) -> Result<Geo<'
         room: opts.room,
         cramped: 1.0 + opts.room_cost,
         table: RefCell::new(Table::None),
-        estimates: RefCell::new(Blocks::new(0, -1, 0, -1, 1, u64::MAX)),
+        estimates: RefCell::new(Blocks::default()),
         step: Vec::new(),
         cfgs,
     }
@@ -926,26 +923,14 @@ fn drive_units(len: f64, per_metre: f64) -> u64 {
     units(len * per_metre)
 }
 
-/// `reuse` emptied for `range` (`(i0, i1, j0, j1)`), or new blocks.
-fn blocks<T: Copy>(reuse: Option<Blocks<T>>, range: (i64, i64, i64, i64), block: usize, empty: T) -> Blocks<T> {
-    let (i0, i1, j0, j1) = range;
-    match reuse {
-        Some(mut b) => {
-            b.reset(i0, i1, j0, j1, block, empty);
-            b
-        }
-        None => Blocks::new(i0, i1, j0, j1, block, empty),
-    }
-}
-
 /// A search's per-state tables, kept between the searches of one robot so that each
 /// search clears what the last one wrote instead of allocating (and zeroing) tables over
 /// the whole world.
 #[derive(Default)]
 pub(crate) struct SearchScratch {
-    astar: Option<Astar<Node>>,
-    memo: Option<Blocks<u8>>,
-    estimates: Option<Blocks<u64>>,
+    astar: Astar<Node>,
+    memo: Blocks<u8>,
+    estimates: Blocks<u64>,
 }
 
 /// A copy starts empty: the tables are memory only, no search reads what the last wrote.
@@ -979,10 +964,10 @@ pub(crate) fn search_kept(
             c0.name, g.margin
         )));
     }
-    *g.estimates.borrow_mut() = g.estimates(task.world.bounds, scratch.estimates.take());
+    *g.estimates.borrow_mut() = g.estimates(task.world.bounds, std::mem::take(&mut scratch.estimates));
     let mut mv = Mover {
         bc,
-        memo: g.memo(task.world.bounds, scratch.memo.take()),
+        memo: g.memo(task.world.bounds, std::mem::take(&mut scratch.memo)),
         expanded: 0,
         max_expansions: opts.max_expansions,
         deadline: opts
@@ -1019,13 +1004,13 @@ pub(crate) fn search_kept(
             .map_or(Table::None, |t| Table::Exact(Box::new(t))),
     };
     if !wide && !g.hopeful(0, 0) {
-        scratch.memo = Some(mv.memo);
-        scratch.estimates = Some(g.estimates.into_inner());
+        scratch.memo = mv.memo;
+        scratch.estimates = g.estimates.into_inner();
         return Err(NoBodyPath::Unreachable { expanded: 0 });
     }
     let start = Node { i: 0, j: 0, axis: START, cfg: g.cfg0 as u8 };
     let weight = if opts.heuristic_weight.is_finite() { opts.heuristic_weight.clamp(1.0, 10.0) } else { 1.0 };
-    let mut astar = g.astar(task.world.bounds, scratch.astar.take());
+    let mut astar = g.astar(task.world.bounds, std::mem::take(&mut scratch.astar));
     let found = astar.run(
         start,
         |n| g.locate(n),
@@ -1035,9 +1020,9 @@ pub(crate) fn search_kept(
     );
     // the start's estimate, before the tables go back to the scratch
     let h0 = g.heuristic(&start);
-    scratch.astar = Some(astar);
-    scratch.memo = Some(std::mem::replace(&mut mv.memo, Blocks::new(0, -1, 0, -1, 1, 0)));
-    scratch.estimates = Some(g.estimates.replace(Blocks::new(0, -1, 0, -1, 1, u64::MAX)));
+    scratch.astar = astar;
+    scratch.memo = std::mem::take(&mut mv.memo);
+    scratch.estimates = g.estimates.take();
     let expanded = mv.expanded;
     let Some((path, cost)) = found else {
         return Err(match mv.stopped {

@@ -32,17 +32,41 @@ pub(crate) struct Blocks<T: Copy> {
     empty: T,
 }
 
+/// Blocks over no points, holding no memory (to [`Blocks::reset`] over a range).
+impl<T: Copy + Default> Default for Blocks<T> {
+    fn default() -> Self {
+        let (dense, cells, items) = (Vec::new(), Vec::new(), Vec::new());
+        Blocks {
+            i0: 0,
+            j0: 0,
+            nx: 0,
+            ny: 0,
+            dense,
+            cells,
+            sparse: HashMap::new(),
+            block: 1,
+            items,
+            empty: T::default(),
+        }
+    }
+}
+
 impl<T: Copy> Blocks<T> {
     /// Blocks of `block` slots for the points `i0..=i1` x `j0..=j1`, each slot `empty`
     /// until written.
-    pub fn new(i0: i64, i1: i64, j0: i64, j1: i64, block: usize, empty: T) -> Self {
-        let (nx, ny) = ((i1 - i0 + 1).max(0) as usize, (j1 - j0 + 1).max(0) as usize);
-        let dense = if nx.saturating_mul(ny) <= MAX_DENSE { vec![0; nx * ny] } else { Vec::new() };
-        Blocks { i0, j0, nx, ny, dense, cells: Vec::new(), sparse: HashMap::new(), block, items: Vec::new(), empty }
+    #[cfg(test)]
+    pub fn new(i0: i64, i1: i64, j0: i64, j1: i64, block: usize, empty: T) -> Self
+    where
+        T: Default,
+    {
+        let mut b = Blocks::default();
+        b.reset(i0, i1, j0, j1, block, empty);
+        b
     }
 
-    /// These blocks emptied and laid over another range, as [`Blocks::new`] makes them,
-    /// keeping their memory: only the dense entries that held a block are cleared.
+    /// These blocks emptied and laid over the points `i0..=i1` x `j0..=j1`, `block` slots
+    /// a point, each slot `empty` until written. They keep their memory: only the dense
+    /// entries that held a block are cleared.
     pub fn reset(&mut self, i0: i64, i1: i64, j0: i64, j1: i64, block: usize, empty: T) {
         let (nx, ny) = ((i1 - i0 + 1).max(0) as usize, (j1 - j0 + 1).max(0) as usize);
         for &c in &self.cells {
@@ -163,14 +187,24 @@ pub(crate) struct Astar<N: Copy> {
     reached: Vec<Reached<N>>,
 }
 
+/// A search over no points, holding no memory (to [`Astar::reset`] over a range).
+impl<N: Copy> Default for Astar<N> {
+    fn default() -> Self {
+        Astar { index: Blocks::default(), reached: Vec::new() }
+    }
+}
+
 impl<N: Copy> Astar<N> {
     /// A search whose states lie on the points `i0..=i1` x `j0..=j1`, `block` slots a point.
+    #[cfg(test)]
     pub fn new(i0: i64, i1: i64, j0: i64, j1: i64, block: usize) -> Self {
-        Astar { index: Blocks::new(i0, i1, j0, j1, block, NONE), reached: Vec::new() }
+        let mut a = Astar::default();
+        a.reset(i0, i1, j0, j1, block);
+        a
     }
 
-    /// This search emptied for the points `i0..=i1` x `j0..=j1`, as [`Astar::new`] makes
-    /// it, keeping its memory.
+    /// This search emptied for states on the points `i0..=i1` x `j0..=j1`, `block` slots a
+    /// point, keeping its memory.
     pub fn reset(&mut self, i0: i64, i1: i64, j0: i64, j1: i64, block: usize) {
         self.index.reset(i0, i1, j0, j1, block, NONE);
         self.reached.clear();

@@ -117,6 +117,7 @@ impl World {
 
     /// Calls `f` once with the index of every obstacle whose box overlaps `region`.
     /// `stamp` is scratch space kept by the caller between calls (no allocation once warm).
+    #[inline]
     pub fn for_each_obstacle_in(&self, region: &Aabb, stamp: &mut Stamp, mut f: impl FnMut(usize)) {
         stamp.next(self.obstacles.len());
         if !region.overlaps(&self.bounds) {
