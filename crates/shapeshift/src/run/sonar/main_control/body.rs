@@ -127,7 +127,6 @@ impl<'w> MainControl<'w> {
     /// gives up after [`BODY_FAILURES`] plans in a row so.
     pub(super) fn plan_body(&mut self, now: f64, out: &mut Vec<Message>) {
         let est = self.est.pose();
-        let offset = est.pos - self.local.pos;
         self.clear_footprint(now);
         self.gather(now, None);
         self.plans += 1;
@@ -205,19 +204,7 @@ impl<'w> MainControl<'w> {
             }
             None => {
                 body.failures = 0;
-                let from = body.last.unwrap_or(est);
-                let pursuit = match (cmd.transform, cmd.next) {
-                    (Some(c), _) => Some(Pursuit::Transform(c)),
-                    (None, Some(next)) if next.pos.dist(from.pos) < 1e-6 => {
-                        let heading = wrap_angle(self.local.heading + (next.heading - est.heading));
-                        let look = wrap_angle(heading - self.local.heading).abs() > self.look_turn;
-                        Some(Pursuit::Turn { heading, look })
-                    }
-                    (None, Some(next)) => {
-                        Some(Pursuit::Drive { from: self.local.pos, to: next.pos - offset, heading: next.heading })
-                    }
-                    (None, None) => None,
-                };
+                let pursuit = pursuit_of(&cmd, body.last, &est, &self.local, self.look_turn);
                 if let Some(next) = cmd.next {
                     body.last = Some(next);
                 }
@@ -405,5 +392,61 @@ impl<'w> MainControl<'w> {
                 self.track_step(now, to, heading);
             }
         }
+    }
+}
+
+/// What carrying out the navigator's command `cmd` means for the robot standing at `local`
+/// (odometry frame) with the estimate `est`, the navigator's last pose handed out being
+/// `last`: a change of configuration, a turn in place (and a look when larger than
+/// `look_turn`, radians), a drive, or nothing. A next pose where the last one was (on a
+/// path being followed) or where the estimate is (a new plan starts at the robot) is a
+/// turn in place; the estimate moves with each fix while the robot stands, so the two
+/// differ after a plan.
+fn pursuit_of(cmd: &Command, last: Option<Pose>, est: &Pose, local: &Pose, look_turn: f64) -> Option<Pursuit> {
+    let from = last.unwrap_or(*est);
+    match (cmd.transform, cmd.next) {
+        (Some(c), _) => Some(Pursuit::Transform(c)),
+        (None, Some(next)) if next.pos.dist(from.pos) < 1e-6 || next.pos.dist(est.pos) < 1e-6 => {
+            let heading = wrap_angle(local.heading + (next.heading - est.heading));
+            let look = wrap_angle(heading - local.heading).abs() > look_turn;
+            Some(Pursuit::Turn { heading, look })
+        }
+        (None, Some(next)) => {
+            Some(Pursuit::Drive { from: local.pos, to: next.pos - (est.pos - local.pos), heading: next.heading })
+        }
+        (None, None) => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn next(x: f64, y: f64, heading: f64) -> Command {
+        Command { transform: None, next: Some(Pose::new(x, y, heading)), outcome: None }
+    }
+
+    #[test]
+    fn a_new_plans_turn_at_the_estimate_is_a_turn_though_the_last_pose_was_elsewhere() {
+        // the estimate moved by 5 cm since the last pose handed out (a fix while standing)
+        let last = Some(Pose::new(8.19, 11.85, -1.17));
+        let est = Pose::new(8.175, 11.832, -1.172);
+        let local = Pose::new(1.0, 2.0, -1.1);
+        let p = pursuit_of(&next(8.175, 11.832, 0.32), last, &est, &local, 0.5);
+        let Some(Pursuit::Turn { heading, look }) = p else { panic!("{p:?}") };
+        assert!((heading - (-1.1 + 0.32 + 1.172)).abs() < 1e-12 && look);
+        // and from the last pose handed out, as on a path being followed
+        let p = pursuit_of(&next(8.19, 11.85, -1.0), last, &est, &local, 0.5);
+        assert!(matches!(p, Some(Pursuit::Turn { look: false, .. })), "{p:?}");
+    }
+
+    #[test]
+    fn a_next_pose_elsewhere_is_a_drive_in_the_odometry_frame() {
+        let est = Pose::new(5.0, 5.0, 0.0);
+        let local = Pose::new(1.0, 2.0, 0.1);
+        let p = pursuit_of(&next(5.5, 5.0, 0.0), None, &est, &local, 0.5);
+        assert_eq!(p, Some(Pursuit::Drive { from: local.pos, to: Vec2::new(1.5, 2.0), heading: 0.0 }));
+        let change = Command { transform: Some(2), next: None, outcome: None };
+        assert_eq!(pursuit_of(&change, None, &est, &local, 0.5), Some(Pursuit::Transform(2)));
     }
 }
