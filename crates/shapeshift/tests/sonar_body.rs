@@ -7,7 +7,7 @@ mod common;
 
 use common::{one_gap, GapWall};
 use shapeshift::geometry::{Pose, Vec2};
-use shapeshift::record::Outcome;
+use shapeshift::record::{Outcome, RunRecord};
 use shapeshift::run::navigator::{Navigator, SenseError};
 use shapeshift::run::oracle::RunOptions;
 use shapeshift::run::sonar::{run_sonar_with, SonarOptions};
@@ -23,13 +23,14 @@ fn body_route(noise: SensorNoise) -> SonarOptions {
 }
 
 /// Runs `sc` on the body route with seed `seed` and asserts arrival and a clean audit
-/// with the real bodies on the true poses.
-fn arrives_clean(sc: &Scenario, seed: u64, so: &SonarOptions) {
+/// with the real bodies on the true poses; the record.
+fn arrives_clean(sc: &Scenario, seed: u64, so: &SonarOptions) -> RunRecord {
     let run = run_sonar_with(sc, &RunOptions { seed, ..Default::default() }, so);
     let rec = &run.record;
     assert_eq!(rec.outcome, Outcome::Reached, "{} seed {seed}: {:?}", sc.name, rec.reason);
     let v = verify_with(sc, rec, BodyModel::Rectangle);
     assert!(v.is_empty(), "{} seed {seed}: {} violations, first: {}", sc.name, v.len(), v[0]);
+    run.record
 }
 
 // Not every seed is clean: the long bodies touch walls the rangers had not seen when the
@@ -50,6 +51,16 @@ fn the_body_route_in_sonar_mode_arrives_on_two_gaps() {
     arrives_clean(&sc, 3, &body_route(SensorNoise::realistic()));
 }
 
+/// paper-fig2 seed 9 stood below l1 changing T -> d -> T -> L until its time ran out: a
+/// turn in place that a new plan started with (at the estimate, which had moved since the
+/// last pose handed out) was taken for a drive of no length, so the robot never turned and
+/// the next plan changed body instead. It arrives clean.
+#[test]
+fn the_body_route_turns_where_a_new_plan_starts_with_a_turn() {
+    let sc = builtin::get("paper-fig2").unwrap();
+    arrives_clean(&sc, 9, &body_route(SensorNoise::realistic()));
+}
+
 /// paper-complex seed 0 and clutter seed 3 touched when the robot changed to a wider body
 /// standing where its side rangers had not looked along the wider body's sides (L -> d -> T
 /// in contact); the route now refuses such a widening until the space is looked at, and
@@ -61,20 +72,33 @@ fn the_body_route_widens_only_where_the_rangers_looked() {
     arrives_clean(&builtin::get("clutter").unwrap(), 3, &so);
 }
 
+/// The median over a run's steps of the true body's clearance from the world, metres.
+fn median_clearance(sc: &Scenario, rec: &RunRecord) -> f64 {
+    use shapeshift::geometry::{body_rect, distance2_rect_segment};
+    let edges: Vec<_> = sc.world.obstacles.iter().flat_map(|o| o.edges()).collect();
+    let per_step = rec.steps.iter().map(|st| {
+        let c = sc.robot.get(&st.configuration).unwrap();
+        let r = body_rect(st.pos(), st.heading, c.half_length, c.half_width);
+        edges.iter().map(|&(a, b)| distance2_rect_segment(&r, a, b)).fold(f64::INFINITY, f64::min).sqrt()
+    });
+    common::median(per_step.collect())
+}
+
 /// paper-fig2 seed 1, with the margin of 0.09 m and narrow bodies priced as the oracle's
-/// route prices them (0.001): the L body's side met the corner of the block it drove
-/// past; the memory held the block's face 9 cm inside the truth, and the shortest path
-/// hugged the memory at the margin. With room (`route_room`) the path keeps clear where
-/// going round costs little, and the run arrives clean; without, the same run touches.
+/// route prices them (0.001): the memory held the block's face below l2 some centimetres
+/// inside the truth, and the shortest path hugs the memory at the margin. With room
+/// (`route_room`) the path keeps clear where going round costs little: the run arrives
+/// clean, and its bodies keep more from the world than without room.
 #[test]
 fn the_body_route_keeps_room_where_it_can() {
     let sc = builtin::get("paper-fig2").unwrap();
     let hugging = SonarOptions { route_margin: 0.09, route_narrow_cost: 0.001, ..body_route(SensorNoise::realistic()) };
     let so = SonarOptions { route_room: 0.2, ..hugging };
-    arrives_clean(&sc, 1, &so);
+    let roomy = arrives_clean(&sc, 1, &so);
     let tight = SonarOptions { route_room: 0.0, ..so };
-    let run = run_sonar_with(&sc, &RunOptions { seed: 1, ..Default::default() }, &tight);
-    assert!(!verify_with(&sc, &run.record, BodyModel::Rectangle).is_empty());
+    let tight = run_sonar_with(&sc, &RunOptions { seed: 1, ..Default::default() }, &tight);
+    let (a, b) = (median_clearance(&sc, &roomy), median_clearance(&sc, &tight.record));
+    assert!(a > b + 0.02, "with room {a:.3} m, without {b:.3} m");
 }
 
 #[test]

@@ -88,13 +88,16 @@
 //! closed by spill seen long ago), then the recovery margin (2 m too), then looks around
 //! and plans again, and gives up after six plans in a row without a path.
 //!
-//! A change to a wider configuration standing is refused while the wider body's margin
-//! would newly reach cells no ranger has looked through (and the robot never stood on)
-//! near what the memory holds: the narrower body's side rangers face sideways from its own
-//! sides and cover next to nothing of the strip the wider sides take. Those cells are
-//! obstacles to the route until a cone looks through them, the robot stands on them or it
-//! has travelled 1 m, and the route plans again (narrow on, or widening where it has
-//! looked); when no path avoids them they are dropped.
+//! A command is refused while the body it moves would newly reach cells no ranger has
+//! looked through (and the robot never stood on) near what the memory holds: a change to
+//! a wider or longer configuration standing (the narrower body's side rangers face
+//! sideways from its own sides and cover next to nothing of the strip the wider sides
+//! take), or a drive to the next pose (a stretch of wall that gave no echo is a hole in
+//! the memory that the route would take). Those cells are obstacles to the route until a
+//! cone looks through them, the robot stands on them or it has travelled 1 m, and the
+//! route plans again (round them, or changing body where it has looked); when no path
+//! avoids them they are dropped, and nothing is refused so until the robot has travelled
+//! 1 m.
 //!
 //! # Safety
 //!

@@ -2,7 +2,8 @@
 
 use super::{MainControl, MainEvent, State};
 use crate::baselines::body_reference::BodyReferenceOptions;
-use crate::geometry::{body_rect, distance2_rect_segment, wrap_angle, Pose, Vec2};
+use crate::geometry::{body_rect, distance2_rect_segment, drive_rect, wrap_angle, OrientedRect, Pose, Vec2};
+use crate::perception::SonarMemory;
 use crate::record::Outcome;
 use crate::run::navigator::{Command, Navigator};
 use crate::run::oracle::RunOptions;
@@ -33,13 +34,16 @@ pub(super) struct BodyDrive<'w> {
     failures: usize,
     /// Scratch: the memory's obstacles handed to the navigator.
     segments: Vec<(Vec2, Vec2)>,
-    /// Cells (their centres, local frame) no ranger had looked through that a change to a
-    /// wider configuration standing would have brought inside the wider body's margin:
+    /// Cells (their centres, local frame) no ranger had looked through that a refused
+    /// command would have brought inside its body's margin ([`MainControl::unlooked_reach`]):
     /// obstacles to the route until a ranger looks through them, the robot stands on them
     /// or it has travelled to `suspects_until`.
     suspects: Vec<Vec2>,
     /// See `suspects`, metres of travel.
     suspects_until: f64,
+    /// Until the robot has travelled this far, no command is refused for unlooked space
+    /// (no path avoided the suspects), metres.
+    unlooked_ok_until: f64,
 }
 
 /// A command of the navigator being carried out.
@@ -73,9 +77,10 @@ const SURFACE_BAND: f64 = 0.1;
 /// An unlooked cell farther than this from every hit the memory holds is open space the
 /// rangers have not reached, not the unseen part of something they found, metres.
 const NEAR_KNOWN: f64 = 0.7;
-/// Widenings refused for unlooked space per plan, at most; the next is carried out.
+/// Commands refused for unlooked space per plan, at most; the next is carried out.
 const REFUSALS: usize = 3;
-/// Refused widenings' cells stay obstacles for this much travel, metres.
+/// Refused commands' cells stay obstacles for this much travel, metres (and after no path avoided
+/// them, nothing is refused for this much travel).
 const SUSPECT_TRAVEL: f64 = 1.0;
 
 impl<'w> BodyDrive<'w> {
@@ -113,6 +118,7 @@ impl<'w> BodyDrive<'w> {
             segments: Vec::new(),
             suspects: Vec::new(),
             suspects_until: f64::NEG_INFINITY,
+            unlooked_ok_until: f64::NEG_INFINITY,
         }
     }
 }
@@ -161,16 +167,16 @@ impl<'w> MainControl<'w> {
         }
         let mut cmd = self.next_command(now, &est, &mut body);
         for _ in 0..REFUSALS {
-            if cmd.outcome.is_some() {
+            if cmd.outcome.is_some() || self.travelled < body.unlooked_ok_until {
                 break;
             }
-            let unlooked = self.unlooked_widening(now, &cmd, &body);
+            let unlooked = self.unlooked_reach(now, &cmd, &body);
             if unlooked.is_empty() {
                 break;
             }
-            // a change to a wider body whose new sides reach space no ranger has looked
-            // through near what the memory holds: that space is an obstacle to the route
-            // until seen (the route plans on narrow, or widens where it has looked)
+            // a command whose body newly reaches space no ranger has looked through near
+            // what the memory holds: that space is an obstacle to the route until seen
+            // (the route goes round, or changes body where it has looked)
             body.suspects.extend(unlooked);
             body.suspects_until = self.travelled + SUSPECT_TRAVEL;
             body.nav.replan();
@@ -251,8 +257,10 @@ impl<'w> MainControl<'w> {
             let cmd = body.nav.step_memory(est, cfg, &body.segments).unwrap_or(stop);
             let failed = matches!(cmd.outcome, Some(Outcome::Unreachable | Outcome::Stuck));
             if failed && !body.suspects.is_empty() {
-                // no way round the unlooked space: the route takes it as free again
+                // no way round the unlooked space: the route takes it as free again, and
+                // does not refuse a command for unlooked space until the robot has moved on
                 body.suspects.clear();
+                body.unlooked_ok_until = self.travelled + SUSPECT_TRAVEL;
                 body.nav.replan();
                 continue;
             }
@@ -287,7 +295,7 @@ impl<'w> MainControl<'w> {
         body.segments.extend(
             self.segs.iter().filter(|&&(_, a, b)| distance2_rect_segment(&rect, a, b) > f2).map(|&(_, a, b)| (a, b)),
         );
-        // the unlooked space a refused widening would have covered, until looked at
+        // the unlooked space a refused command would have covered, until looked at
         if self.travelled >= body.suspects_until {
             body.suspects.clear();
         }
@@ -305,41 +313,38 @@ impl<'w> MainControl<'w> {
         self.gather(now, None);
     }
 
-    /// The cells (centres, local frame) that a change to a wider configuration standing
-    /// (`cmd`'s) would newly bring within the wider body's margin, that no ranger has
-    /// looked through and the robot never stood on, near what the memory holds
-    /// ([`SURFACE_BAND`], [`NEAR_KNOWN`]): the side rangers of the narrower body look along
-    /// its own sides, not along the wider one's. None for any other command.
-    fn unlooked_widening(&self, now: f64, cmd: &Command, body: &BodyDrive) -> Vec<Vec2> {
-        let Some(c) = cmd.transform else { return vec![] };
-        let (from, to) = (&self.allowed[self.config], &self.allowed[c]);
-        if to.half_width <= from.half_width + 1e-9 {
-            return vec![];
-        }
-        let m = body.nav.margin();
+    /// The cells (centres, local frame) that `cmd`'s body with the route's margin would newly
+    /// reach beyond the body where the robot stands (a change of configuration standing: the
+    /// new body; a drive: the body swept to the next pose), that no ranger has looked
+    /// through and the robot never stood on, near what the memory holds ([`SURFACE_BAND`],
+    /// [`NEAR_KNOWN`]): most likely the unseen part of a surface the rangers found (a
+    /// wider body's sides, which the narrower body's side rangers do not look along; a
+    /// stretch of wall that gave no echo). None for a turn in place or the end.
+    fn unlooked_reach(&self, now: f64, cmd: &Command, body: &BodyDrive) -> Vec<Vec2> {
         let here = self.local;
+        let from = &self.allowed[self.config];
+        let m = body.nav.margin();
         let grow = 0.5 * self.memory.params().cell;
-        // the cells whose centres the wider body's margin reaches (grown by half a cell: a
-        // cell it overlaps), but not the narrower one's
-        let wide = body_rect(here.pos, here.heading, to.half_length + m + grow, to.half_width + m + grow);
-        let narrow = body_rect(here.pos, here.heading, from.half_length + m + 0.01, from.half_width + m + 0.01);
-        let region = wide.aabb();
-        let centre = (region.min + region.max) * 0.5;
-        let radius = 0.5 * (region.max - region.min).norm() + NEAR_KNOWN;
-        let hits: Vec<Vec2> = self.memory.hits_near(now, centre, radius).into_iter().map(|h| h.0).collect();
-        if hits.is_empty() {
-            return vec![];
-        }
-        self.memory
-            .unlooked_in(&region)
-            .into_iter()
-            .filter(|&p| wide.contains(p) && !narrow.contains(p))
-            .filter(|&p| {
-                let near = hits.iter().map(|&h| (h - p).norm2()).fold(f64::INFINITY, f64::min);
-                near > SURFACE_BAND * SURFACE_BAND && near <= NEAR_KNOWN * NEAR_KNOWN
-            })
-            .filter(|&p| !body.suspects.iter().any(|&s| (s - p).norm2() < 1e-6))
-            .collect()
+        // the cells whose centres the new body's margin reaches (grown by half a cell: a
+        // cell it overlaps), but not the current body's
+        let reach = match (cmd.transform, cmd.next) {
+            (Some(c), _) => {
+                let to = &self.allowed[c];
+                body_rect(here.pos, here.heading, to.half_length + m + grow, to.half_width + m + grow)
+            }
+            (None, Some(next)) => {
+                let to = next.pos - (self.est.pose().pos - here.pos);
+                if to.dist(here.pos) < 1e-6 {
+                    return vec![];
+                }
+                drive_rect(here.pos, to, from.half_length + m + grow, from.half_width + m + grow)
+            }
+            (None, None) => return vec![],
+        };
+        let now_rect = body_rect(here.pos, here.heading, from.half_length + m + 0.01, from.half_width + m + 0.01);
+        let mut out = unlooked_near_hits(&self.memory, now, &reach, &now_rect);
+        out.retain(|&p| !body.suspects.iter().any(|&s| (s - p).norm2() < 1e-6));
+        out
     }
 
     /// The body's clearance from `body.segments` where the robot stands, metres.
@@ -395,6 +400,28 @@ impl<'w> MainControl<'w> {
     }
 }
 
+/// The centres of `memory`'s cells (local frame) inside `reach` and outside `here` that
+/// no ranger has looked through and the robot never stood on, farther than
+/// [`SURFACE_BAND`] from every hit alive at `now` and within [`NEAR_KNOWN`] of one.
+fn unlooked_near_hits(memory: &SonarMemory, now: f64, reach: &OrientedRect, here: &OrientedRect) -> Vec<Vec2> {
+    let region = reach.aabb();
+    let centre = (region.min + region.max) * 0.5;
+    let radius = 0.5 * (region.max - region.min).norm() + NEAR_KNOWN;
+    let hits: Vec<Vec2> = memory.hits_near(now, centre, radius).into_iter().map(|h| h.0).collect();
+    if hits.is_empty() {
+        return vec![];
+    }
+    memory
+        .unlooked_in(&region)
+        .into_iter()
+        .filter(|&p| reach.contains(p) && !here.contains(p))
+        .filter(|&p| {
+            let near = hits.iter().map(|&h| (h - p).norm2()).fold(f64::INFINITY, f64::min);
+            near > SURFACE_BAND * SURFACE_BAND && near <= NEAR_KNOWN * NEAR_KNOWN
+        })
+        .collect()
+}
+
 /// What carrying out the navigator's command `cmd` means for the robot standing at `local`
 /// (odometry frame) with the estimate `est`, the navigator's last pose handed out being
 /// `last`: a change of configuration, a turn in place (and a look when larger than
@@ -438,6 +465,44 @@ mod tests {
         // and from the last pose handed out, as on a path being followed
         let p = pursuit_of(&next(8.19, 11.85, -1.0), last, &est, &local, 0.5);
         assert!(matches!(p, Some(Pursuit::Turn { look: false, .. })), "{p:?}");
+    }
+
+    /// A wall at x = 2 seen by rangers 0.5 m in front of it, but for a stretch of it that
+    /// gave no echo: the stretch is unlooked near the hits, so a body reaching into it
+    /// meets suspects; one reaching only where the rangers looked does not.
+    #[test]
+    fn a_stretch_of_wall_without_echo_is_suspect_where_a_body_would_reach_it() {
+        use crate::geometry::Aabb;
+        use crate::perception::MemoryParams;
+        let bounds = Aabb { min: Vec2::new(-1.0, -3.0), max: Vec2::new(4.0, 3.0) };
+        let mut memory = SonarMemory::new(bounds, MemoryParams::default());
+        let half = 15f64.to_radians();
+        for k in -20..=20 {
+            let y = 0.1 * k as f64;
+            if y.abs() < 0.45 {
+                continue; // no echo
+            }
+            for t in [0.0, 0.1] {
+                memory.insert(t, Vec2::new(1.5, y), Vec2::new(1.0, 0.0), half, Some(0.5));
+            }
+        }
+        // and one from farther off, whose cone looks through the space before the wall
+        for t in [0.0, 0.1] {
+            memory.insert(t, Vec2::new(0.5, 1.0), Vec2::new(1.0, 0.0), half, Some(1.5));
+        }
+        let here = body_rect(Vec2::new(1.0, 0.0), 0.0, 0.2, 0.2);
+        let into_hole = body_rect(Vec2::new(1.95, 0.0), 0.0, 0.2, 0.2);
+        let suspects = unlooked_near_hits(&memory, 0.2, &into_hole, &here);
+        assert!(!suspects.is_empty());
+        assert!(suspects.iter().all(|p| into_hole.contains(*p) && !here.contains(*p)));
+        let near_hits = memory.hits(0.2);
+        for p in &suspects {
+            let d = near_hits.iter().map(|h| h.dist(*p)).fold(f64::INFINITY, f64::min);
+            assert!(d > SURFACE_BAND && d <= NEAR_KNOWN, "{p:?} at {d}");
+        }
+        // short of the wall, where the cones looked
+        let looked = body_rect(Vec2::new(1.6, 1.0), 0.0, 0.1, 0.1);
+        assert_eq!(unlooked_near_hits(&memory, 0.2, &looked, &here), vec![]);
     }
 
     #[test]
