@@ -133,7 +133,7 @@ pub struct PlanOptions {
     pub ga: Option<GaMode>,
     /// What the reference planner minimises.
     pub objective: Objective,
-    /// A wall-clock bound on each run (paper, fixed): see `RunOptions::time_limit`.
+    /// A wall-clock bound on each run (paper, fixed, body-sonar): see `RunOptions::time_limit`.
     pub time_limit: Option<std::time::Duration>,
     /// Override of the route mode (paper, fixed; `None`: the paper's local route): see
     /// `RunOptions::route`.
@@ -534,7 +534,7 @@ pub fn run_job(instances: &[Instance], job: &Job) -> Row {
     run_job_with(instances, job, None)
 }
 
-/// [`run_job`] with a wall-clock bound on the paper and fixed planners' runs (a run cut
+/// [`run_job`] with a wall-clock bound on the paper, fixed and body-sonar runs (a run cut
 /// by it ends `timeout`; see `RunOptions::time_limit`).
 pub fn run_job_with(instances: &[Instance], job: &Job, time_limit: Option<std::time::Duration>) -> Row {
     let inst = &instances[job.instance];

@@ -62,7 +62,7 @@ pub struct Args {
     /// No progress bar (there is none anyway when stderr is not a terminal).
     #[arg(long)]
     quiet: bool,
-    /// A wall-clock bound on each paper and fixed run, seconds: a run cut by it ends
+    /// A wall-clock bound on each paper, fixed and body-sonar run, seconds: a run cut by it ends
     /// `timeout` (the results then depend on the machine).
     #[arg(long, value_name = "SECONDS")]
     time_limit: Option<f64>,
