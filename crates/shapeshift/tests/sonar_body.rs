@@ -51,10 +51,10 @@ fn the_body_route_in_sonar_mode_arrives_on_two_gaps() {
     arrives_clean(&sc, 3, &body_route(SensorNoise::realistic()));
 }
 
-/// paper-fig2 seed 9 stood below l1 changing T -> d -> T -> L until its time ran out: a
-/// turn in place that a new plan started with (at the estimate, which had moved since the
-/// last pose handed out) was taken for a drive of no length, so the robot never turned and
-/// the next plan changed body instead. It arrives clean.
+/// A new plan that starts with a turn in place at the estimate (which moves with each fix
+/// while the robot stands, away from the last pose handed out) is carried out as a turn:
+/// taken for a drive of no length, the robot would never turn, and the next plan would
+/// change body instead, standing below l1 until its time ran out.
 #[test]
 fn the_body_route_turns_where_a_new_plan_starts_with_a_turn() {
     let sc = builtin::get("paper-fig2").unwrap();

@@ -170,7 +170,7 @@ impl<'w> MainControl<'w> {
             if cmd.outcome.is_some() || self.travelled < body.unlooked_ok_until {
                 break;
             }
-            let unlooked = self.unlooked_reach(now, &cmd, &body);
+            let unlooked = self.unlooked_reach(now, &est, &cmd, &body);
             if unlooked.is_empty() {
                 break;
             }
@@ -319,8 +319,9 @@ impl<'w> MainControl<'w> {
     /// through and the robot never stood on, near what the memory holds ([`SURFACE_BAND`],
     /// [`NEAR_KNOWN`]): most likely the unseen part of a surface the rangers found (a
     /// wider body's sides, which the narrower body's side rangers do not look along; a
-    /// stretch of wall that gave no echo). None for a turn in place or the end.
-    fn unlooked_reach(&self, now: f64, cmd: &Command, body: &BodyDrive) -> Vec<Vec2> {
+    /// stretch of wall that gave no echo). None for a turn in place or the end. `est` is the
+    /// estimate the command was planned from.
+    fn unlooked_reach(&self, now: f64, est: &Pose, cmd: &Command, body: &BodyDrive) -> Vec<Vec2> {
         let here = self.local;
         let from = &self.allowed[self.config];
         let m = body.nav.margin();
@@ -333,7 +334,7 @@ impl<'w> MainControl<'w> {
                 body_rect(here.pos, here.heading, to.half_length + m + grow, to.half_width + m + grow)
             }
             (None, Some(next)) => {
-                let to = next.pos - (self.est.pose().pos - here.pos);
+                let to = next.pos - (est.pos - here.pos);
                 if to.dist(here.pos) < 1e-6 {
                     return vec![];
                 }
