@@ -84,9 +84,12 @@
 //! memory holds now lies across the rest of a drive (then the robot stops and the route is
 //! planned again). The route keeps [`SonarOptions::route_margin`]; where the robot stands
 //! closer, it keeps what there is, down to the recovery margin. When the navigator finds
-//! no path, the module tries the memory's recent hits only (for 2 m of travel: a way
-//! closed by spill seen long ago), then the recovery margin (2 m too), then looks around
-//! and plans again, and gives up after six plans in a row without a path.
+//! no path, the module tries the recovery margin (for 2 m of travel: a narrow gap whose
+//! edges the memory's spill narrows), then the memory's recent hits only (2 m too: a way
+//! closed by spill seen long ago), then looks around and plans again, and gives up after
+//! six plans in a row without a path. The recovery margin comes first because forgetting
+//! is the riskier fallback: a wall seen long ago whose recent echoes have gaps shows
+//! holes that are not there, and the robot goes to try each one.
 //!
 //! A command is refused while the body it moves would newly reach cells no ranger has
 //! looked through (and the robot never stood on) near what the memory holds: a change to

@@ -67,7 +67,7 @@ const BODY_HEURISTIC_WEIGHT: f64 = 1.0;
 
 /// After this many plans in a row without a path, the body route gives up.
 const BODY_FAILURES: usize = 6;
-/// How far the robot travels on a fallback (recent hits only, the recovery margin) before
+/// How far the robot travels on a fallback (the recovery margin, recent hits only) before
 /// the route plans on the whole memory with its full margin again, metres.
 const FALLBACK_TRAVEL: f64 = 2.0;
 /// An unlooked cell this near a hit the memory holds is the surface's own (the band in
@@ -128,8 +128,8 @@ impl<'w> MainControl<'w> {
     /// being carried out continued until done, else the navigator asked for the next one
     /// on the whole memory, and its answer turned into the next state (a change of
     /// configuration, a turn in place, a tracked drive, the end). When no path keeps the
-    /// margin through what the memory holds, the route tries the memory's recent hits
-    /// only, then the recovery margin, then the robot looks around and plans again; it
+    /// margin through what the memory holds, the route tries the recovery margin, then
+    /// the memory's recent hits only, then the robot looks around and plans again; it
     /// gives up after [`BODY_FAILURES`] plans in a row so.
     pub(super) fn plan_body(&mut self, now: f64, out: &mut Vec<Message>) {
         let est = self.est.pose();
@@ -268,12 +268,14 @@ impl<'w> MainControl<'w> {
                 return cmd;
             }
             tries += 1;
-            if recall {
-                // a way closed by what the robot saw a while ago: plan on what it sees now
-                body.short_memory_until = self.travelled + FALLBACK_TRAVEL;
-            } else if body.nav.margin() > floor {
+            if body.nav.margin() > floor {
+                // a way closed by a few centimetres (a narrow gap and the memory's spill
+                // at its edges): keep everything seen, closer to it
                 body.nav.set_margin(floor);
                 body.low_margin_until = self.travelled + FALLBACK_TRAVEL;
+            } else if recall {
+                // a way closed by what the robot saw a while ago: plan on what it sees now
+                body.short_memory_until = self.travelled + FALLBACK_TRAVEL;
             } else {
                 return cmd;
             }
