@@ -4,6 +4,8 @@
 //! (default run options).
 //!
 //! `cargo run --release -p shapeshift --example sonar_gap_width -- [SEEDS] [OFFSET_M] [WIDTH...]`
+//! (other sonar options as TOML in the environment's OPTS, newlines as ';', e.g.
+//! `OPTS="body_route = true"`; the realistic noise either way)
 //!
 //! The default robot: T 0.9 m wide, d 0.6 m, L 0.36 m; sonar mode keeps 0.09 m from what it
 //! has sensed, so L needs a gap that its memory shows at least 0.54 m wide.
@@ -45,7 +47,11 @@ fn main() {
         let oracle_clean = shapeshift::run::verify::verify(&sc, &oracle).is_empty();
         let (mut ok, mut hit, mut lens, mut times) = (0, 0, Vec::new(), Vec::new());
         for seed in 0..seeds {
-            let so = SonarOptions::with_noise(SensorNoise::realistic());
+            let mut so = match std::env::var("OPTS") {
+                Ok(t) => SonarOptions::from_toml(&t.replace(';', "\n"), "OPTS").expect("valid sonar options in OPTS"),
+                Err(_) => SonarOptions::default(),
+            };
+            so.sensors.noise = SensorNoise::realistic();
             let run = run_sonar_with(&sc, &RunOptions { seed, ..Default::default() }, &so);
             let violations = shapeshift::run::verify::verify(&sc, &run.record);
             let clean = violations.is_empty();
