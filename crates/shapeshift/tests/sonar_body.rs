@@ -72,6 +72,16 @@ fn the_body_route_widens_only_where_the_rangers_looked() {
     arrives_clean(&builtin::get("clutter").unwrap(), 3, &so);
 }
 
+/// gap-ladder's 0.65 m gap is closed by a few centimetres at the route's margin once the
+/// memory's spill at its edges is in: the route keeps everything it has seen and plans
+/// closer to it (the recovery margin) before it plans on its recent hits alone. The other
+/// way round, the recent hits showed holes in walls seen long ago, the robot went to try
+/// each, and seed 0 ran out of its plans in front of the wall.
+#[test]
+fn the_body_route_tries_a_lower_margin_before_forgetting() {
+    arrives_clean(&builtin::get("gap-ladder").unwrap(), 0, &body_route(SensorNoise::realistic()));
+}
+
 /// The median over a run's steps of the true body's clearance from the world, metres.
 fn median_clearance(sc: &Scenario, rec: &RunRecord) -> f64 {
     use shapeshift::geometry::{body_rect, distance2_rect_segment};
