@@ -321,25 +321,28 @@ impl<'w> MainControl<'w> {
     /// through and the robot never stood on, near what the memory holds ([`SURFACE_BAND`],
     /// [`NEAR_KNOWN`]): most likely the unseen part of a surface the rangers found (a
     /// wider body's sides, which the narrower body's side rangers do not look along; a
-    /// stretch of wall that gave no echo). None for a turn in place (as [`pursuit_of`] reads
-    /// the command) or the end. `est` is the estimate the command was planned from.
+    /// stretch of wall that gave no echo). None for a turn in place or the end. `est` is the
+    /// estimate the command was planned from.
     fn unlooked_reach(&self, now: f64, est: &Pose, cmd: &Command, body: &BodyDrive) -> Vec<Vec2> {
         let here = self.local;
         let from = &self.allowed[self.config];
         let m = body.nav.margin();
         let grow = 0.5 * self.memory.params().cell;
         // the cells whose centres the new body's margin reaches (grown by half a cell: a
-        // cell it overlaps), but not the current body's, for the command as `plan_body`
-        // carries it out (`pursuit_of`)
-        let reach = match pursuit_of(cmd, body.last, est, &here, self.look_turn) {
-            Some(Pursuit::Transform(c)) => {
+        // cell it overlaps), but not the current body's
+        let reach = match (cmd.transform, cmd.next) {
+            (Some(c), _) => {
                 let to = &self.allowed[c];
                 body_rect(here.pos, here.heading, to.half_length + m + grow, to.half_width + m + grow)
             }
-            Some(Pursuit::Drive { from: start, to, .. }) if to.dist(start) >= 1e-6 => {
-                drive_rect(start, to, from.half_length + m + grow, from.half_width + m + grow)
+            (None, Some(next)) => {
+                let to = next.pos - (est.pos - here.pos);
+                if to.dist(here.pos) < 1e-6 {
+                    return vec![];
+                }
+                drive_rect(here.pos, to, from.half_length + m + grow, from.half_width + m + grow)
             }
-            _ => return vec![],
+            (None, None) => return vec![],
         };
         let now_rect = body_rect(here.pos, here.heading, from.half_length + m + 0.01, from.half_width + m + 0.01);
         let mut out = unlooked_near_hits(&self.memory, now, &reach, &now_rect);
