@@ -10,11 +10,9 @@
 //! letter one inside an obstacle (`a` for 0), `#` an obstacle, `.` space a ranger looked
 //! through, a blank space none did, `R` the robot's true position.
 
-use shapeshift::baselines::body_reference::BodyReferenceOptions;
 use shapeshift::geometry::{Pose, Vec2};
-use shapeshift::run::navigator::Navigator;
 use shapeshift::run::oracle::RunOptions;
-use shapeshift::run::sonar::{SonarOptions, SonarSim};
+use shapeshift::run::sonar::{body_route_navigator, SonarOptions, SonarSim};
 use shapeshift::scenario::Scenario;
 use shapeshift::sensing::sensors::SensorNoise;
 
@@ -92,9 +90,9 @@ fn draw(sim: &SonarSim, sc: &Scenario, centre: Vec2, offset: Vec2, robot: Vec2) 
     }
 }
 
-/// The first commands of a navigator set up as the body route's in sonar mode, planning on
-/// `segs` from `est` in `config` with `margin`, the memory held still: each change of body,
-/// and the poses more than 0.3 m apart or within 2 m of `centre` in x.
+/// The first commands of the body route's navigator ([`body_route_navigator`]) planning
+/// on `segs` from `est` in `config`, with `margin`, the memory held still: each change of
+/// body, and the poses more than 0.3 m apart or within 2 m of `centre` in x.
 #[allow(clippy::too_many_arguments)]
 fn route(
     sc: &Scenario,
@@ -106,19 +104,8 @@ fn route(
     config: usize,
     centre: Vec2,
 ) -> String {
-    let mut nav = Navigator::new(sc, &RunOptions { max_steps: Some(usize::MAX / 2), ..ro.clone() }).expect("valid");
+    let mut nav = body_route_navigator(sc, ro, so);
     nav.set_margin(margin);
-    nav.set_narrow_cost(so.route_narrow_cost);
-    nav.set_check_margin(Some(0.5 * so.route_margin));
-    nav.set_body_search(BodyReferenceOptions {
-        max_expansions: 400_000,
-        heuristic_weight: 1.0,
-        room: so.route_room,
-        room_cost: so.route_room_cost,
-        horizon: Some(so.route_horizon),
-        ..Default::default()
-    });
-    nav.set_replan_ahead(so.route_replan_ahead);
     let (mut pose, mut c, mut out) = (est, config, String::new());
     for _ in 0..60 {
         let cmd = nav.step_memory(&pose, c, segs).expect("finite memory");

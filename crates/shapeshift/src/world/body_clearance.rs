@@ -116,6 +116,7 @@ fn clearance_within(world: &World, near: &[usize], r: &OrientedRect, reach: f64)
     }
     d
 }
+
 /// The edges of `o` as a solid's boundary: a polygon's edges, but a segment (two points)
 /// once rather than there and back.
 fn solid_edges(o: &Obstacle) -> impl Iterator<Item = (Vec2, Vec2)> + '_ {

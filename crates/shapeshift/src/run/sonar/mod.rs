@@ -127,7 +127,7 @@ mod options;
 mod sim;
 
 pub use heuristics::SonarHeuristics;
-pub use main_control::{MainControl, MainEvent, ACTIVITIES, ACTIVITY_NAMES};
+pub use main_control::{body_route_navigator, MainControl, MainEvent, ACTIVITIES, ACTIVITY_NAMES};
 pub use options::{noise_name, sensing_body, Perception, SonarOptions, MAX_MEMORY_CELLS, MAX_TIME_LIMIT};
 pub use sim::{node, run_sonar, run_sonar_with, SonarRun, SonarSim};
 

@@ -85,28 +85,10 @@ const SUSPECT_TRAVEL: f64 = 1.0;
 
 impl<'w> BodyDrive<'w> {
     /// The body route of a run on `scenario` with `opts`, before its first plan: the
-    /// navigator, keeping [`SonarOptions::route_margin`] (and where it has room
-    /// [`SonarOptions::route_room`]), pricing narrow bodies at
-    /// [`SonarOptions::route_narrow_cost`] and searching with [`BODY_EXPANSIONS`] and
-    /// [`BODY_HEURISTIC_WEIGHT`].
+    /// navigator of [`body_route_navigator`].
     pub(super) fn new(scenario: &'w Scenario, opts: &RunOptions, so: &SonarOptions) -> Self {
         let margin = so.route_margin;
-        let nav_opts = RunOptions { max_steps: Some(usize::MAX / 2), ..opts.clone() };
-        let mut nav = Navigator::new(scenario, &nav_opts).expect("the scenario was validated");
-        nav.set_margin(margin);
-        nav.set_narrow_cost(so.route_narrow_cost);
-        // the memory's obstacles move by centimetres from plan to plan: only what
-        // comes within half the margin of the path blocks it
-        nav.set_check_margin(Some(0.5 * margin));
-        nav.set_body_search(BodyReferenceOptions {
-            max_expansions: BODY_EXPANSIONS,
-            heuristic_weight: BODY_HEURISTIC_WEIGHT,
-            room: so.route_room,
-            room_cost: so.route_room_cost,
-            horizon: Some(so.route_horizon),
-            ..BodyReferenceOptions::default()
-        });
-        nav.set_replan_ahead(so.route_replan_ahead);
+        let nav = body_route_navigator(scenario, opts, so);
         BodyDrive {
             nav,
             margin,
@@ -121,6 +103,35 @@ impl<'w> BodyDrive<'w> {
             unlooked_ok_until: f64::NEG_INFINITY,
         }
     }
+}
+
+/// The navigator as the sonar run's body route ([`SonarOptions::body_route`]) sets it up
+/// for `scenario` with `opts`: keeping [`SonarOptions::route_margin`] (and where it has room
+/// [`SonarOptions::route_room`]), pricing narrow bodies at
+/// [`SonarOptions::route_narrow_cost`], searching within the body route's budget of states, and no step budget of its own (the run keeps its own). Hand
+/// it the sonar memory through [`Navigator::step_memory`] to see what the route would do.
+///
+/// # Panics
+/// When `scenario` is not valid (the sonar run validates it first).
+pub fn body_route_navigator<'w>(scenario: &'w Scenario, opts: &RunOptions, so: &SonarOptions) -> Navigator<'w> {
+    let margin = so.route_margin;
+    let nav_opts = RunOptions { max_steps: Some(usize::MAX / 2), ..opts.clone() };
+    let mut nav = Navigator::new(scenario, &nav_opts).expect("the scenario was validated");
+    nav.set_margin(margin);
+    nav.set_narrow_cost(so.route_narrow_cost);
+    // the memory's obstacles move by centimetres from plan to plan: only what
+    // comes within half the margin of the path blocks it
+    nav.set_check_margin(Some(0.5 * margin));
+    nav.set_body_search(BodyReferenceOptions {
+        max_expansions: BODY_EXPANSIONS,
+        heuristic_weight: BODY_HEURISTIC_WEIGHT,
+        room: so.route_room,
+        room_cost: so.route_room_cost,
+        horizon: Some(so.route_horizon),
+        ..BodyReferenceOptions::default()
+    });
+    nav.set_replan_ahead(so.route_replan_ahead);
+    nav
 }
 
 impl<'w> MainControl<'w> {

@@ -3,6 +3,8 @@
 mod body;
 mod field;
 
+pub use body::body_route_navigator;
+
 use super::node;
 use super::options::{sensing_body, SonarOptions, MEMORY_MARGIN};
 use crate::geometry::{body_rect, distance2_rect_segment, turn_clears, wrap_angle, Aabb, OrientedRect, Pose, Vec2};
