@@ -2,8 +2,8 @@
 //! a fresh navigator plans on that memory from the robot's estimate, in each body.
 //!
 //! `cargo run --release -p shapeshift --example sonar_memory_view -- NAME SEED X Y T...`
-//! (a built-in scenario; sonar options as TOML in the environment's OPTS, newlines as ';';
-//! the realistic noise; MARGIN overrides the route's margin, metres)
+//! (a built-in scenario or a scenario file; sonar options as TOML in the environment's
+//! OPTS, newlines as ';'; the realistic noise; MARGIN overrides the route's margin, metres)
 //!
 //! Each cell of the drawing is 5 cm, 3.5 x 2.5 m around (X, Y): a digit is a hit the
 //! memory holds in free space (how often it was seen again from elsewhere, at most 9), a
@@ -27,7 +27,7 @@ fn main() {
         eprintln!("usage: sonar_memory_view NAME SEED X Y T...");
         std::process::exit(2);
     }
-    let sc = shapeshift::scenario::builtin::get(&a[0]).expect("a built-in scenario");
+    let sc = shapeshift::scenario::builtin::load(&a[0]).unwrap_or_else(|e| panic!("{e}"));
     let seed: u64 = a[1].parse().expect("a seed");
     let centre = Vec2::new(a[2].parse().expect("X, metres"), a[3].parse().expect("Y, metres"));
     let times: Vec<f64> = a[4..].iter().map(|s| s.parse().expect("a time, seconds")).collect();
