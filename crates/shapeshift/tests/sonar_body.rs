@@ -82,22 +82,6 @@ fn the_body_route_tries_a_lower_margin_before_forgetting() {
     arrives_clean(&builtin::get("gap-ladder").unwrap(), 0, &body_route(SensorNoise::realistic()));
 }
 
-/// The east end of a random world: arcs of far returns off the blocks' oblique faces
-/// cross one another in the corridor to the target and are seen again there from
-/// elsewhere. On the whole memory, on its recent hits and at the recovery margin alike the
-/// way is closed, and the robot gave up (seed 0 `stuck`, seed 1 too); planning on what
-/// near returns laid and what lies near the robot, it goes to look, the look removes the
-/// arcs, and both arrive.
-#[test]
-fn the_body_route_goes_to_look_at_what_only_far_returns_laid() {
-    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/random-d10-s1-east.toml");
-    let sc = Scenario::from_file(std::path::Path::new(file)).unwrap();
-    let so = body_route(SensorNoise::realistic());
-    for seed in [0, 1] {
-        arrives_clean(&sc, seed, &so);
-    }
-}
-
 /// The median over a run's steps of the true body's clearance from the world, metres.
 fn median_clearance(sc: &Scenario, rec: &RunRecord) -> f64 {
     use shapeshift::geometry::{body_rect, distance2_rect_segment};

@@ -202,10 +202,6 @@ struct Hit {
     ay: f32,
     /// How often it was seen again from elsewhere (0: tentative).
     seen: u8,
-    /// The least range of the returns whose arcs put a sample on it, in
-    /// [`NEAR_UNIT`]s rounded up: an arc's width grows with its range, so a hit laid only
-    /// by far returns may be where no surface is.
-    near: u8,
 }
 
 /// The times since which hits seen again twice or more, once, and never are alive.
@@ -229,15 +225,7 @@ const SLOTS: usize = 1;
 /// Cells a side of the blocks whose hits are counted (to skip empty ones).
 const BLOCK: usize = 8;
 
-const EMPTY: Hit = Hit { x: 0.0, y: 0.0, t: f32::NEG_INFINITY, ax: 0.0, ay: 0.0, seen: 0, near: u8::MAX };
-
-/// The unit of a hit's least range, metres.
-const NEAR_UNIT: f64 = 0.05;
-
-/// Range `r` in [`NEAR_UNIT`]s, rounded up (at most `u8::MAX`).
-fn near_units(r: f64) -> u8 {
-    (r / NEAR_UNIT).ceil().clamp(0.0, u8::MAX as f64) as u8
-}
+const EMPTY: Hit = Hit { x: 0.0, y: 0.0, t: f32::NEG_INFINITY, ax: 0.0, ay: 0.0, seen: 0 };
 
 #[derive(Clone, Copy, Debug)]
 struct Cell {
@@ -622,7 +610,6 @@ impl SonarMemory {
         let merge2 = merge * merge;
         let base2 = (p.confirm_baseline * p.confirm_baseline) as f32;
         let (ax, ay) = (apex.x as f32, apex.y as f32);
-        let near = near_units(r);
         let nx = self.nx;
         let (contradicted, explained) = self.judge_arc(arc_points(apex, base, half, r, n), free_since, merge2, sn);
         if contradicted {
@@ -651,7 +638,7 @@ impl SonarMemory {
             let h = match found {
                 Some((c, s, _)) => &mut self.cells[c].hits[s],
                 None => {
-                    self.add_hit(i, j, Hit { x: q.x as f32, y: q.y as f32, t: tf, ax, ay, seen: 0, near }, sn);
+                    self.add_hit(i, j, Hit { x: q.x as f32, y: q.y as f32, t: tf, ax, ay, seen: 0 }, sn);
                     continue;
                 }
             };
@@ -662,7 +649,6 @@ impl SonarMemory {
                 h.ay = ay;
             }
             h.t = h.t.max(tf);
-            h.near = h.near.min(near);
         }
     }
 
@@ -799,30 +785,13 @@ impl SonarMemory {
         recall: bool,
         out: &mut Vec<(u64, Vec2, Vec2)>,
     ) -> u64 {
-        self.segments_near(now, region, offset, recall, (Vec2::new(0.0, 0.0), f64::INFINITY), out)
-    }
-
-    /// [`SonarMemory::segments`] of the hits within `near.1` metres of `near.0` (local
-    /// coordinates) and those elsewhere on which a return within `near.1` put an arc
-    /// sample (ranges rounded up to 5 cm): a return's arc spans its cone at its range
-    /// (0.55 m across at 1 m, 1.65 m at 3 m), and the arcs of far returns off an oblique
-    /// wall cross one another in front of it, where no surface is.
-    pub fn segments_near(
-        &mut self,
-        now: f64,
-        region: &Aabb,
-        offset: Vec2,
-        recall: bool,
-        near: (Vec2, f64),
-        out: &mut Vec<(u64, Vec2, Vec2)>,
-    ) -> u64 {
         let local = Aabb { min: region.min - offset, max: region.max - offset };
-        let Some(cells) = self.cell_range(&local) else { return 0 };
+        let Some(range) = self.cell_range(&local) else { return 0 };
         let mut sn = self.since(now);
         if recall {
             sn.0 = (now - self.params.recall_lifetime) as f32;
         }
-        let (w, h) = self.collect_hits(sn, &local, offset, cells, near);
+        let (w, h) = self.collect_hits(sn, &local, offset, range);
         if self.pts.is_empty() {
             return 0;
         }
@@ -830,9 +799,8 @@ impl SonarMemory {
         self.chain_obstacles(w as i64, h as i64, out)
     }
 
-    /// The hits alive (`sn`) in the cells (x0, y0, x1, y1) and inside `local`
-    /// (local coordinates), within `near.1` of `near.0` or laid by a return no farther
-    /// than `near.1`, into `pts` (world coordinates: plus `offset`) with each one's
+    /// The hits alive (`sn`) in the cells `range` (x0, y0, x1, y1) and inside `local`
+    /// (local coordinates), into `pts` (world coordinates: plus `offset`) with each one's
     /// cell of a local grid over the range (`pt_cell`) and each cell's hit
     /// (`local_start`). Returns the local grid's width and height.
     fn collect_hits(
@@ -841,14 +809,7 @@ impl SonarMemory {
         local: &Aabb,
         offset: Vec2,
         (x0, y0, x1, y1): (usize, usize, usize, usize),
-        (around, range): (Vec2, f64),
     ) -> (usize, usize) {
-        let near = near_units(range.min(1e3));
-        let kept = |h: &Hit| {
-            near == u8::MAX
-                || h.near <= near
-                || (h.x as f64 - around.x).powi(2) + (h.y as f64 - around.y).powi(2) <= range * range
-        };
         let (w, h) = (x1 - x0 + 1, y1 - y0 + 1);
         self.pts.clear();
         self.pt_cell.clear();
@@ -860,7 +821,7 @@ impl SonarMemory {
                     continue;
                 }
                 let hh = &self.cells[j * self.nx + i].hits[0];
-                if hh.t > f32::NEG_INFINITY && hh.alive(sn) && kept(hh) {
+                if hh.t > f32::NEG_INFINITY && hh.alive(sn) {
                     let p = Vec2::new(hh.x as f64, hh.y as f64);
                     if local.contains(p) {
                         let c = (j - y0) * w + (i - x0);
@@ -1345,47 +1306,6 @@ mod tests {
         assert!(far(&m, t) * 2 < spill, "spill forgotten: {} of {spill}", far(&m, t));
         assert!(near_post(&m, 0.2 + p.hit_lifetime - 1.0) > 0);
         assert_eq!(m.hits(0.2 + p.recall_lifetime + 1.0).len(), 0);
-    }
-
-    #[test]
-    fn segments_near_keep_the_hits_a_near_return_laid() {
-        let mut m = mem();
-        // the wall at y = 2 seen from 2 m, the one at y = -1 from 1 m, and a stretch of
-        // the far wall from 1.2 m too
-        let mut t = 0.0;
-        for k in 0..60 {
-            let x = k as f64 * 0.1;
-            m.insert(t, v(x, 0.0), v(0.0, 1.0), H, Some(2.0));
-            m.insert(t, v(x, 0.0), v(0.0, -1.0), H, Some(1.0));
-            t += 0.05;
-        }
-        for k in 0..10 {
-            m.insert(t, v(2.0 + 0.1 * k as f64, 0.8), v(0.0, 1.0), H, Some(1.2));
-            t += 0.05;
-        }
-        let region = Aabb { min: v(-3.0, -3.0), max: v(9.0, 5.0) };
-        let ends = |range: f64, m: &mut SonarMemory| {
-            let mut out = Vec::new();
-            m.segments_near(t, &region, v(0.0, 0.0), false, (v(-10.0, 0.0), range), &mut out);
-            out.iter().flat_map(|s| [s.1, s.2]).collect::<Vec<Vec2>>()
-        };
-        let (all, near) = (ends(f64::INFINITY, &mut m), ends(1.5, &mut m));
-        assert!(all.iter().any(|p| p.y > 1.5 && (p.x < 1.5 || p.x > 4.5)));
-        assert!(near.iter().any(|p| p.y < -0.5) && near.iter().any(|p| p.y > 1.5));
-        // of the far wall, only what the return from 1.2 m refreshed (arcs 0.55 m across)
-        assert!(near.iter().filter(|p| p.y > 1.5).all(|p| p.x > 1.4 && p.x < 3.5), "{near:?}");
-        // and within 0.5 m, none
-        assert!(ends(0.5, &mut m).is_empty());
-        // but what lies near the robot, wherever it was seen from
-        let mut around = Vec::new();
-        m.segments_near(t, &region, v(0.0, 0.0), false, (v(5.5, 1.5), 1.0), &mut around);
-        let around: Vec<Vec2> = around.iter().flat_map(|s| [s.1, s.2]).collect();
-        let far_wall: Vec<&Vec2> = around.iter().filter(|p| p.y > 1.5).collect();
-        assert!(far_wall.iter().any(|p| p.x > 4.6), "{far_wall:?}");
-        assert!(far_wall.iter().all(|p| (p.x > 1.4 && p.x < 3.5) || p.x > 4.6), "{far_wall:?}");
-        let mut plain = Vec::new();
-        m.segments(t, &region, v(0.0, 0.0), false, &mut plain);
-        assert_eq!(plain.iter().flat_map(|s| [s.1, s.2]).collect::<Vec<Vec2>>(), all);
     }
 
     #[test]

@@ -27,9 +27,6 @@ pub(super) struct BodyDrive<'w> {
     /// Until the robot has travelled this far, the route plans on the memory's recent
     /// hits only (a way it found closed by what it saw earlier), metres.
     short_memory_until: f64,
-    /// Until the robot has travelled this far, the route plans on the hits some near
-    /// return laid ([`NEAR_RANGE`]): every other way found none, metres.
-    near_only_until: f64,
     /// Until the robot has travelled this far, the route keeps only the recovery margin
     /// (no path kept the full one), metres.
     low_margin_until: f64,
@@ -73,14 +70,6 @@ const BODY_FAILURES: usize = 6;
 /// How far the robot travels on a fallback (the recovery margin, recent hits only) before
 /// the route plans on the whole memory with its full margin again, metres.
 const FALLBACK_TRAVEL: f64 = 2.0;
-/// When no way is open on the whole memory, nor on its recent hits, the route plans on the
-/// hits within this distance of the robot and those on which a return within this range
-/// put an arc sample, metres. An arc spans the cone at its range (0.8 m across at 1.5 m,
-/// 2.8 m at 5 m); the arcs of far returns off an oblique wall cross one another in front
-/// of it, are seen again there from elsewhere and close ways where no surface is. From
-/// nearer than the free sectors' reach, a look removes them; what is near the robot stays
-/// (it lies where the cones do not reach, or the look would have removed it).
-const NEAR_RANGE: f64 = 1.5;
 /// An unlooked cell this near a hit the memory holds is the surface's own (the band in
 /// front of a surface that no free sector reaches, [`crate::perception::MemoryParams::free_tolerance`]):
 /// the route already keeps its margin from the hit, metres.
@@ -106,7 +95,6 @@ impl<'w> BodyDrive<'w> {
             pursuit: None,
             last: None,
             short_memory_until: f64::NEG_INFINITY,
-            near_only_until: f64::NEG_INFINITY,
             low_margin_until: f64::NEG_INFINITY,
             failures: 0,
             segments: Vec::new(),
@@ -152,9 +140,8 @@ impl<'w> MainControl<'w> {
     /// on the whole memory, and its answer turned into the next state (a change of
     /// configuration, a turn in place, a tracked drive, the end). When no path keeps the
     /// margin through what the memory holds, the route tries the recovery margin, then
-    /// the memory's recent hits only, then the robot looks around and plans again, now
-    /// with what near returns laid ([`NEAR_RANGE`]) as the last fallback; it gives up
-    /// after [`BODY_FAILURES`] plans in a row without a path.
+    /// the memory's recent hits only, then the robot looks around and plans again; it
+    /// gives up after [`BODY_FAILURES`] plans in a row so.
     pub(super) fn plan_body(&mut self, now: f64, out: &mut Vec<Message>) {
         let est = self.est.pose();
         self.clear_footprint(now);
@@ -169,11 +156,6 @@ impl<'w> MainControl<'w> {
         let Some(mut body) = self.body.take() else { return };
         match body.pursuit {
             Some(p) if !self.pursuit_done(&p) => {
-                if self.travelled < body.near_only_until {
-                    // the drive goes through what far returns alone laid: only what near
-                    // ones did stops it
-                    self.gather_near(now);
-                }
                 if self.drive_blocked(&est, &p, &body) {
                     // what the rangers report now lies across the rest of the drive
                     body.pursuit = None;
@@ -268,14 +250,9 @@ impl<'w> MainControl<'w> {
             body.short_memory_until = f64::NEG_INFINITY;
             body.nav.replan();
         }
-        if self.travelled >= body.near_only_until && body.near_only_until.is_finite() {
-            body.near_only_until = f64::NEG_INFINITY;
-            body.nav.replan();
-        }
         let mut tries = 0;
         loop {
-            let near_only = self.travelled < body.near_only_until;
-            let recall = near_only || self.travelled >= body.short_memory_until;
+            let recall = self.travelled >= body.short_memory_until;
             self.memory_snapshot(now, recall, est, floor, body);
             // where the robot stands closer than the margin (spill beside it, drift), the
             // route keeps what it has there, down to the recovery margin
@@ -298,7 +275,7 @@ impl<'w> MainControl<'w> {
                 body.nav.replan();
                 continue;
             }
-            if !failed || tries >= 3 {
+            if !failed || tries >= 2 {
                 return cmd;
             }
             tries += 1;
@@ -307,13 +284,9 @@ impl<'w> MainControl<'w> {
                 // at its edges): keep everything seen, closer to it
                 body.nav.set_margin(floor);
                 body.low_margin_until = self.travelled + FALLBACK_TRAVEL;
-            } else if recall && !near_only {
+            } else if recall {
                 // a way closed by what the robot saw a while ago: plan on what it sees now
                 body.short_memory_until = self.travelled + FALLBACK_TRAVEL;
-            } else if !near_only && body.failures > 0 {
-                // a way the look around left closed, by what only far returns laid: go
-                // and look from nearer
-                body.near_only_until = self.travelled + FALLBACK_TRAVEL;
             } else {
                 return cmd;
             }
@@ -327,8 +300,7 @@ impl<'w> MainControl<'w> {
         let offset = est.pos - self.local.pos;
         let region = self.world.bounds.inflated(1.0);
         self.segs.clear();
-        let range = if self.travelled < body.near_only_until { NEAR_RANGE } else { f64::INFINITY };
-        self.memory.segments_near(now, &region, offset, recall, (self.local.pos, range), &mut self.segs);
+        self.memory.segments(now, &region, offset, recall, &mut self.segs);
         let cfg = &self.allowed[self.config];
         let rect = body_rect(est.pos, est.heading, cfg.half_length, cfg.half_width);
         let f2 = floor * floor;
@@ -352,16 +324,6 @@ impl<'w> MainControl<'w> {
         body.segments = self.off_trail(offset, &body.segments).0;
         // the planner's view again (turns_clear, scans)
         self.gather(now, None);
-    }
-
-    /// The planner's view ([`MainControl::gather`]) of the hits some near return laid
-    /// ([`NEAR_RANGE`]), into `self.segs`.
-    fn gather_near(&mut self, now: f64) {
-        let est = self.est.pose();
-        let offset = est.pos - self.local.pos;
-        let region = self.planner.field(&est).aabb().inflated(0.3);
-        self.segs.clear();
-        self.memory.segments_near(now, &region, offset, false, (self.local.pos, NEAR_RANGE), &mut self.segs);
     }
 
     /// The cells (centres, local frame) that `cmd`'s body with the route's margin would newly
