@@ -82,6 +82,25 @@ fn the_body_route_tries_a_lower_margin_before_forgetting() {
     arrives_clean(&builtin::get("gap-ladder").unwrap(), 0, &body_route(SensorNoise::realistic()));
 }
 
+/// A 12 x 6 m world with a wall across it whose one slit (0.2 m) no body fits: the run
+/// ends short of the target (`stuck`: on the memory's holes the whole way's search runs
+/// out of states before it proves the target closed), the record saying why, without
+/// touching anything.
+#[test]
+fn the_body_route_behind_a_closed_wall_ends_short_and_says_why() {
+    let text = "name = \"closed\"\nbounds = [0.0, 0.0, 12.0, 6.0]\nstart = [2.0, 3.0]\ngoal = [10.0, 3.0]\nconfigurations = [\"T\", \"d\", \"L\"]\n\
+                [[obstacles]]\npoints = [[6.0, 0.0], [6.2, 0.0], [6.2, 2.9], [6.0, 2.9]]\n\
+                [[obstacles]]\npoints = [[6.0, 3.1], [6.2, 3.1], [6.2, 6.0], [6.0, 6.0]]\n";
+    let sc = Scenario::from_toml(text, "closed.toml").unwrap();
+    let run = run_sonar_with(&sc, &RunOptions::default(), &body_route(SensorNoise::realistic()));
+    let rec = &run.record;
+    assert!(matches!(rec.outcome, Outcome::Unreachable | Outcome::Stuck), "{:?}: {:?}", rec.outcome, rec.reason);
+    let why = rec.reason.as_deref().unwrap_or("");
+    assert!(why.starts_with("6 plans in a row found no path over the sonar memory"), "{why}");
+    let v = verify_with(&sc, rec, BodyModel::Rectangle);
+    assert!(v.is_empty(), "{} violations, first: {}", v.len(), v[0]);
+}
+
 /// The median over a run's steps of the true body's clearance from the world, metres.
 fn median_clearance(sc: &Scenario, rec: &RunRecord) -> f64 {
     use shapeshift::geometry::{body_rect, distance2_rect_segment};

@@ -361,6 +361,7 @@ impl<'a> SonarSim<'a> {
             self.escapes,
         );
         record.perception = Some("sonar".into());
+        record.reason = self.main.reason().map(str::to_string);
         if so.record_sensors {
             record.sensing = Some(Sensing { noise: noise_name(&so.sensors.noise).into(), steps: self.sensed });
         }

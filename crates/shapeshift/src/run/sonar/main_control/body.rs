@@ -205,6 +205,11 @@ impl<'w> MainControl<'w> {
             Some(o) => {
                 body.failures += 1;
                 if body.failures >= BODY_FAILURES {
+                    let why = body.nav.reason().unwrap_or("no path");
+                    self.reason = Some(format!(
+                        "{BODY_FAILURES} plans in a row found no path over the sonar memory, looking around \
+                         between them: {why}"
+                    ));
                     self.finish(o);
                 } else if self.moving() {
                     self.state = State::Stop;

@@ -157,6 +157,8 @@ pub struct MainControl<'w> {
     next_heartbeat: f64,
     events: Vec<MainEvent>,
     outcome: Option<Outcome>,
+    /// See [`MainControl::reason`].
+    reason: Option<String>,
     /// Ticks spent per activity (see [`MainControl::activity`]).
     ticks: [u64; ACTIVITIES],
     /// The body route ([`SonarOptions::body_route`]), when the run drives it.
@@ -283,6 +285,7 @@ impl<'w> MainControl<'w> {
             next_heartbeat: 0.0,
             events: Vec::new(),
             outcome: None,
+            reason: None,
             ticks: [0; ACTIVITIES],
             body: so.uses_body_route(scenario, opts).then(|| BodyDrive::new(scenario, opts, so)),
             allowed,
@@ -308,6 +311,11 @@ impl<'w> MainControl<'w> {
     /// How the run ended, once it has.
     pub fn outcome(&self) -> Option<Outcome> {
         self.outcome
+    }
+
+    /// Why the run ended as it did, when the route says (a body route that found no path).
+    pub fn reason(&self) -> Option<&str> {
+        self.reason.as_deref()
     }
 
     /// Plans made so far.
