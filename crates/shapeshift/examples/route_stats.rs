@@ -1,7 +1,8 @@
 //! Drives the navigator on built-in scenarios and prints, per run, the body route's
 //! plans, the states its searches expanded and the wall time.
 //!
-//! `cargo run --release --example route_stats -- [NAME ...]`
+//! `cargo run --release --example route_stats -- [NAME ...]` (built-in scenarios or
+//! scenario files; none: every built-in)
 
 use shapeshift::geometry::Pose;
 use shapeshift::run::navigator::Navigator;
@@ -14,9 +15,12 @@ fn main() {
         names = builtin::names().iter().map(|s| s.to_string()).collect();
     }
     for name in names {
-        let Some(sc) = builtin::get(&name) else {
-            eprintln!("no built-in scenario {name}");
-            std::process::exit(2);
+        let sc = match builtin::load(&name) {
+            Ok(sc) => sc,
+            Err(e) => {
+                eprintln!("error: {e}");
+                std::process::exit(2);
+            }
         };
         let t0 = std::time::Instant::now();
         let mut nav = Navigator::new(&sc, &RunOptions::default()).expect("a built-in is valid");

@@ -3,6 +3,7 @@
 //! configuration).
 //!
 //! `cargo run --release -p shapeshift --example sonar_body_probe -- [ideal|realistic] SEEDS NAME...`
+//! (NAME: a built-in scenario or a scenario file)
 //! (sonar options as TOML in the environment's OPTS, newlines as ';'; FIRST the first seed;
 //! DETAIL set: the worst step's estimate and the first violations; CONTACTS set: each
 //! stretch of touching steps, what the robot was doing (turning in place, driving forward
@@ -21,7 +22,7 @@ fn main() {
     let seeds: u64 = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(1);
     let first: u64 = std::env::var("FIRST").ok().and_then(|s| s.parse().ok()).unwrap_or(0);
     for n in &args[2..] {
-        let sc = shapeshift::scenario::builtin::get(n).unwrap();
+        let sc = shapeshift::scenario::builtin::load(n).unwrap_or_else(|e| panic!("{e}"));
         let edges: Vec<_> = sc.world.obstacles.iter().flat_map(|o| o.edges()).collect();
         for seed in first..first + seeds {
             let mut so = match std::env::var("OPTS") {
