@@ -23,7 +23,13 @@ fn main() {
             }
         };
         let t0 = std::time::Instant::now();
-        let mut nav = Navigator::new(&sc, &RunOptions::default()).expect("a built-in is valid");
+        let mut nav = match Navigator::new(&sc, &RunOptions::default()) {
+            Ok(nav) => nav,
+            Err(e) => {
+                eprintln!("error: {name}: {e}");
+                std::process::exit(2);
+            }
+        };
         let (mut pose, mut config, mut steps) = (Pose { pos: sc.start, heading: sc.start_heading }, 0, 0);
         let outcome = loop {
             let cmd = nav.step(&pose, config);

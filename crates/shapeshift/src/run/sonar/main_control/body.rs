@@ -108,8 +108,9 @@ impl<'w> BodyDrive<'w> {
 /// The navigator as the sonar run's body route ([`SonarOptions::body_route`]) sets it up
 /// for `scenario` with `opts`: keeping [`SonarOptions::route_margin`] (and where it has room
 /// [`SonarOptions::route_room`]), pricing narrow bodies at
-/// [`SonarOptions::route_narrow_cost`], searching within the body route's budget of states, and no step budget of its own (the run keeps its own). Hand
-/// it the sonar memory through [`Navigator::step_memory`] to see what the route would do.
+/// [`SonarOptions::route_narrow_cost`], searching within the body route's budget of
+/// states, with no step budget of its own (the run keeps its own). Hand it the sonar
+/// memory through [`Navigator::step_memory`] to see what the route would do.
 ///
 /// # Panics
 /// When `scenario` is not valid (the sonar run validates it first).
@@ -208,7 +209,7 @@ impl<'w> MainControl<'w> {
                     let why = body.nav.reason().unwrap_or("no path");
                     self.reason = Some(format!(
                         "{BODY_FAILURES} plans in a row found no path over the sonar memory, looking around \
-                         between them: {why}"
+                         (or waiting) between them: {why}"
                     ));
                     self.finish(o);
                 } else if self.moving() {
